@@ -1,0 +1,59 @@
+// Fixed-step explicit integrators (SPEC §6). The right-hand side is called with
+// the stage point rather than a time, so that the caller can evaluate the
+// time-dependent signals once per distinct stage time (t, t + dt/2, t + dt).
+//
+// Classical RK4 (Butcher tableau):
+//    0  |
+//   1/2 | 1/2
+//   1/2 | 0    1/2
+//    1  | 0    0    1
+//   ----+-------------------
+//       | 1/6  1/3  1/3  1/6
+#pragma once
+
+namespace quadsim {
+
+enum class StagePoint { start, mid, end };  // t, t + dt/2, t + dt
+
+constexpr double stage_time(double t, double dt, StagePoint point) {
+  switch (point) {
+    case StagePoint::start:
+      return t;
+    case StagePoint::mid:
+      return t + 0.5 * dt;
+    case StagePoint::end:
+      return t + dt;
+  }
+  return t;
+}
+
+/// Workspace for rk4_step, so that a step allocates nothing.
+template <class State>
+struct Rk4Workspace {
+  State k2, k3, k4, stage;
+};
+
+/// x <- x + dt/6 (k1 + 2 k2 + 2 k3 + k4). `k1` = f(start, x) is passed in because
+/// the simulation loop evaluates it anyway to record the sample at t_k.
+/// `f(StagePoint, const State&, State&)` returns false on failure, which stops the
+/// step (x unchanged) and is returned.
+template <class State, class Rhs>
+bool rk4_step(Rhs&& f, State& x, const State& k1, double dt, Rk4Workspace<State>& w) {
+  const double half_dt = 0.5 * dt;
+  w.stage = x + half_dt * k1;
+  if (!f(StagePoint::mid, w.stage, w.k2)) return false;
+  w.stage = x + half_dt * w.k2;
+  if (!f(StagePoint::mid, w.stage, w.k3)) return false;
+  w.stage = x + dt * w.k3;
+  if (!f(StagePoint::end, w.stage, w.k4)) return false;
+  x += (dt / 6.0) * (k1 + 2.0 * w.k2 + 2.0 * w.k3 + w.k4);
+  return true;
+}
+
+/// x <- x + dt k1, with k1 = f(start, x).
+template <class State>
+void euler_step(State& x, const State& k1, double dt) {
+  x += dt * k1;
+}
+
+}  // namespace quadsim

@@ -1,0 +1,52 @@
+// Quadrotor plant model (SPEC §2): six decoupled double integrators with the
+// rigid-body coupling of the rotational rows and thrust-vector translation.
+#pragma once
+
+#include <array>
+
+#include "quadsim/core/scenario.hpp"
+#include "quadsim/core/types.hpp"
+
+namespace quadsim {
+
+struct VehicleModel {
+  double mass = 0.0;     // m [kg]
+  double gravity = 0.0;  // g [m/s^2]
+  /// Effective coupling coefficients of the rotational rows: a1, a2, a3 of
+  /// SPEC §2, plus (+1, -1, +1) for `coupling: as_printed` (the paper's Eq. (1)).
+  std::array<double, 3> coupling{};
+  /// Input gains b1 = l/Ix, b2 = l/Iy, b3 = 1/Iz.
+  std::array<double, 3> input_gain{};
+
+  static VehicleModel from_config(const VehicleConfig& config) {
+    const auto [ix, iy, iz] = config.inertia;
+    VehicleModel model;
+    model.mass = config.mass;
+    model.gravity = config.gravity;
+    model.coupling = {(iy - iz) / ix, (iz - ix) / iy, (ix - iy) / iz};
+    if (config.coupling == Coupling::as_printed) {
+      model.coupling[0] += 1.0;
+      model.coupling[1] -= 1.0;
+      model.coupling[2] += 1.0;
+    }
+    model.input_gain = {config.arm_length / ix, config.arm_length / iy, 1.0 / iz};
+    return model;
+  }
+
+  /// Nominal accelerations f_i(q, v, u) (SPEC §2 without d_i). The attitude enters
+  /// only through cos(phi) cos(theta), computed once per stage by the caller.
+  [[nodiscard]] PerChannel nominal_acceleration(const PerChannel& v, const Inputs& u,
+                                                double cos_phi_cos_theta) const {
+    const double thrust_per_mass = u[kU1] / mass;
+    return {
+        coupling[0] * v[1] * v[2] + input_gain[0] * u[kU2],  // phi:   a1 dtheta dpsi + b1 U2
+        coupling[1] * v[0] * v[2] + input_gain[1] * u[kU3],  // theta: a2 dphi dpsi + b2 U3
+        coupling[2] * v[0] * v[1] + input_gain[2] * u[kU4],  // psi:   a3 dphi dtheta + b3 U4
+        u[kUx] * thrust_per_mass,                            // x:     ux U1 / m
+        u[kUy] * thrust_per_mass,                            // y:     uy U1 / m
+        cos_phi_cos_theta * thrust_per_mass - gravity,       // z:     cphi ctheta U1/m - g
+    };
+  }
+};
+
+}  // namespace quadsim
