@@ -1,0 +1,88 @@
+// Integrators (SPEC §6): order of accuracy by halving dt, and RK4 exactness on
+// polynomials of degree <= 4 in t.
+#include <gtest/gtest.h>
+
+#include <Eigen/Core>
+#include <cmath>
+
+#include "quadsim/core/integrator.hpp"
+
+namespace quadsim {
+namespace {
+
+using State1 = Eigen::Matrix<double, 1, 1>;
+using State2 = Eigen::Matrix<double, 2, 1>;
+
+/// Integrates dx/dt = f(t, x) from 0 to t_end with n steps, t_k = k dt.
+template <class State, class F>
+State integrate(F f, State x, double t_end, long long n, bool rk4) {
+  const double dt = t_end / static_cast<double>(n);
+  Rk4Workspace<State> workspace;
+  for (long long k = 0; k < n; ++k) {
+    const double t = static_cast<double>(k) * dt;
+    const auto rhs = [&](StagePoint point, const State& state, State& dx) {
+      dx = f(stage_time(t, dt, point), state);
+      return true;
+    };
+    State k1;
+    rhs(StagePoint::start, x, k1);
+    if (rk4) {
+      rk4_step(rhs, x, k1, dt, workspace);
+    } else {
+      euler_step(x, k1, dt);
+    }
+  }
+  return x;
+}
+
+// Harmonic oscillator x'' = -x: x = cos t, v = -sin t.
+State2 oscillator(double, const State2& x) { return State2(x[1], -x[0]); }
+
+double oscillator_error(long long n, bool rk4) {
+  const State2 x = integrate<State2>(oscillator, State2(1.0, 0.0), 2.0, n, rk4);
+  return std::hypot(x[0] - std::cos(2.0), x[1] + std::sin(2.0));
+}
+
+TEST(Integrator, EulerIsFirstOrder) {
+  // GIVEN the error at n and 2n steps WHEN halving dt THEN it halves (ratio 2).
+  const double ratio = oscillator_error(2000, false) / oscillator_error(4000, false);
+  EXPECT_NEAR(ratio, 2.0, 0.02);
+}
+
+TEST(Integrator, Rk4IsFourthOrder) {
+  // Halving dt divides the error by 2^4 = 16.
+  const double ratio = oscillator_error(50, true) / oscillator_error(100, true);
+  EXPECT_NEAR(ratio, 16.0, 0.3);
+}
+
+TEST(Integrator, Rk4IsExactForQuarticSolution) {
+  // For a right-hand side in t only, RK4 is Simpson's rule, exact for integrands
+  // up to degree 3: x' = 4t^3 - 3t^2 + 2t + 1 gives x = x0 + t^4 - t^3 + t^2 + t.
+  const auto cubic = [](double t, const State1&) {
+    return State1(4 * t * t * t - 3 * t * t + 2 * t + 1);
+  };
+  const State1 x = integrate<State1>(cubic, State1(0.5), 1.7, 7, true);
+  const double t = 1.7;
+  EXPECT_NEAR(x[0], 0.5 + std::pow(t, 4) - std::pow(t, 3) + t * t + t, 1e-13);
+}
+
+TEST(Integrator, EulerIsExactForConstantRate) {
+  const auto f = [](double, const State1&) { return State1(3.0); };
+  const State1 x = integrate<State1>(f, State1(1.0), 2.0, 8, false);
+  EXPECT_NEAR(x[0], 7.0, 1e-14);
+}
+
+TEST(Integrator, Rk4StopsAndLeavesStateWhenRhsFails) {
+  State1 x(1.0);
+  const State1 k1(1.0);
+  Rk4Workspace<State1> workspace;
+  const auto failing = [](StagePoint point, const State1&, State1& dx) {
+    dx = State1(1.0);
+    return point != StagePoint::end;
+  };
+  EXPECT_FALSE(rk4_step(failing, x, k1, 0.1, workspace));
+  EXPECT_EQ(x[0], 1.0);
+}
+
+}  // namespace
+}  // namespace quadsim
