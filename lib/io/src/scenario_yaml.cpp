@@ -1,0 +1,892 @@
+// Scenario YAML (SPEC §10) <-> quadsim::Scenario.
+//
+// The schema is written once, in describe_scenario(): Reader walks a YAML tree
+// through it into a Scenario, Writer walks a Scenario through it into YAML text,
+// and the keys each map declares there are the only valid keys (unknown-key
+// errors and their suggestions come from the same calls). Range rules live in
+// quadsim::validate(); this file maps its key paths back to YAML locations.
+#include "quadsim/io/scenario_yaml.hpp"
+
+#include <fmt/format.h>
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <cctype>
+#include <charconv>
+#include <deque>
+#include <fstream>
+#include <iterator>
+#include <map>
+#include <numbers>
+#include <optional>
+#include <system_error>
+#include <type_traits>
+#include <utility>
+
+namespace quadsim::io {
+namespace {
+
+enum class Presence { optional, required };
+
+// ---------------------------------------------------------------------------
+// The schema (SPEC §10). Archive is Reader or Writer; S is Scenario or const
+// Scenario, Sig is Signal or const Signal.
+
+template <class Archive, class Sig>
+void describe_signal(Archive& archive, Sig& signal) {  // SPEC §4
+  archive.scalar("offset", signal.offset);
+  archive.scalar("slope", signal.slope);
+  archive.list("sines", signal.sines, [&archive](auto& sine) {
+    archive.scalar("amplitude", sine.amplitude);
+    archive.angular_frequency("omega", "frequency", sine.omega);
+    archive.scalar("phase", sine.phase);
+  });
+}
+
+template <class Archive, class S>
+void describe_scenario(Archive& archive, S& s) {
+  archive.scalar("name", s.name, Presence::required);
+  archive.scalar("description", s.description);
+  archive.section("simulation", [&] {
+    archive.scalar("duration", s.simulation.duration);
+    archive.scalar("dt", s.simulation.dt);
+    archive.choice("integrator", s.simulation.integrator, kIntegratorNames);
+  });
+  archive.section("vehicle", [&] {
+    archive.scalar("mass", s.vehicle.mass);
+    archive.scalar("gravity", s.vehicle.gravity);
+    archive.fixed_list("inertia", s.vehicle.inertia);
+    archive.scalar("arm_length", s.vehicle.arm_length);
+    archive.choice("coupling", s.vehicle.coupling, kCouplingNames);
+    archive.choice("horizontal", s.vehicle.horizontal, kHorizontalNames);
+  });
+  // q_i(0) by channel name, v_i(0) as d<name>, in the layout of types.hpp.
+  archive.section("initial_state", [&] {
+    for (std::size_t i = 0; i < kChannels; ++i) {
+      archive.scalar(kChannelNames[i], s.initial_state[position_index(i)]);
+    }
+    for (std::size_t i = 0; i < kChannels; ++i) {
+      archive.scalar(fmt::format("d{}", kChannelNames[i]), s.initial_state[velocity_index(i)]);
+    }
+  });
+  archive.signals_by_channel("reference", s.reference, std::nullopt);
+  archive.signals_by_channel("disturbance", s.disturbance, "all");
+  archive.section("controller", [&] {
+    archive.per_channel("lambda", s.controller.lambda);
+    archive.per_channel("k1", s.controller.k1);
+    archive.per_channel("k2", s.controller.k2);
+    archive.choice("switching", s.controller.switching, kSwitchingNames);
+    archive.scalar("boundary_layer", s.controller.boundary_layer);
+    archive.scalar("compensation", s.controller.compensation);
+    archive.choice("feedback", s.controller.feedback, kFeedbackNames);
+  });
+  archive.section("observer", [&] {
+    archive.per_channel("lambda", s.observer.lambda);
+    archive.per_channel("alpha", s.observer.alpha);
+    archive.scalar("filter_tau", s.observer.filter_tau);
+    archive.choice("initial", s.observer.initial, kObserverInitialNames);
+  });
+  archive.section("output", [&] {
+    archive.scalar("file", s.output.file);
+    archive.scalar("every", s.output.every);
+    archive.scalar("trajectory", s.output.trajectory);
+  });
+}
+
+// ---------------------------------------------------------------------------
+// Key paths, locations and suggestions.
+
+std::string join_path(std::string_view parent, std::string_view segment) {
+  return parent.empty() ? std::string(segment) : fmt::format("{}.{}", parent, segment);
+}
+
+/// True when `prefix` is `path` or one of its leading dotted segments.
+bool is_path_prefix(std::string_view prefix, std::string_view path) {
+  return path.starts_with(prefix) && (path.size() == prefix.size() || path[prefix.size()] == '.');
+}
+
+/// Where a node sits. `yaml` is the path as the document spells it (list items by
+/// position), which is what `--set` keys name; `canonical` is the path validate()
+/// uses and messages show (per-channel list items by channel name).
+struct KeyPath {
+  std::string yaml;
+  std::string canonical;
+
+  [[nodiscard]] KeyPath child(std::string_view segment) const { return child(segment, segment); }
+  [[nodiscard]] KeyPath child(std::string_view yaml_segment,
+                              std::string_view canonical_segment) const {
+    return {join_path(yaml, yaml_segment), join_path(canonical, canonical_segment)};
+  }
+};
+
+std::string override_text(const Override& override_arg) {
+  return fmt::format("--set {}={}", override_arg.key, override_arg.value);
+}
+
+/// Turns a node's path and mark into the location that starts a message: the
+/// `--set` that wrote the node, else file:line:col (1-based), else the file.
+class Locator {
+ public:
+  Locator(std::string source_name, std::span<const Override> overrides)
+      : source_name_(std::move(source_name)), overrides_(overrides) {}
+
+  [[nodiscard]] std::string locate(std::string_view yaml_path, const YAML::Mark& mark) const {
+    // A later override wins over an earlier one at the same place.
+    for (auto it = overrides_.rbegin(); it != overrides_.rend(); ++it) {
+      if (is_path_prefix(it->key, yaml_path)) return override_text(*it);
+    }
+    if (!mark.is_null()) return at_mark(mark);
+    // No mark: an intermediate map that an override created on its way down.
+    for (auto it = overrides_.rbegin(); it != overrides_.rend(); ++it) {
+      if (is_path_prefix(yaml_path, it->key)) return override_text(*it);
+    }
+    return source_name_;
+  }
+
+  [[nodiscard]] std::string at_mark(const YAML::Mark& mark) const {
+    return fmt::format("{}:{}:{}", source_name_, mark.line + 1, mark.column + 1);
+  }
+  [[nodiscard]] const std::string& source_name() const { return source_name_; }
+
+ private:
+  std::string source_name_;
+  std::span<const Override> overrides_;
+};
+
+[[noreturn]] void fail(std::string_view location, std::string_view path, std::string_view message) {
+  if (path.empty()) throw ScenarioError(fmt::format("{}: {}", location, message));
+  throw ScenarioError(fmt::format("{}: {}: {}", location, path, message));
+}
+
+/// Levenshtein distance counting a swap of adjacent characters as one edit
+/// (optimal string alignment), so "omgea" is one edit from "omega".
+std::size_t edit_distance(std::string_view a, std::string_view b) {
+  std::vector<std::vector<std::size_t>> d(a.size() + 1, std::vector<std::size_t>(b.size() + 1));
+  for (std::size_t i = 0; i <= a.size(); ++i) d[i][0] = i;
+  for (std::size_t j = 0; j <= b.size(); ++j) d[0][j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t substitution = d[i - 1][j - 1] + (a[i - 1] == b[j - 1] ? 0 : 1);
+      d[i][j] = std::min({d[i - 1][j] + 1, d[i][j - 1] + 1, substitution});
+      if (i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1]) {
+        d[i][j] = std::min(d[i][j], d[i - 2][j - 2] + 1);
+      }
+    }
+  }
+  return d[a.size()][b.size()];
+}
+
+/// " (did you mean 'k1'?)" when a valid name is close to `typed` (at most one
+/// edit per three characters), else " (expected one of: a, b, c)".
+std::string suggestion(std::string_view typed, const std::vector<std::string>& valid) {
+  const std::size_t tolerance = std::max<std::size_t>(1, typed.size() / 3);
+  std::optional<std::string_view> nearest;
+  std::size_t nearest_distance = tolerance + 1;
+  for (const std::string& name : valid) {
+    const std::size_t distance = edit_distance(typed, name);
+    if (distance < nearest_distance) {
+      nearest = name;
+      nearest_distance = distance;
+    }
+  }
+  if (nearest) return fmt::format(" (did you mean '{}'?)", *nearest);
+  return fmt::format(" (expected one of: {})", fmt::join(valid, ", "));
+}
+
+std::string describe_node(const YAML::Node& node) {
+  switch (node.Type()) {
+    case YAML::NodeType::Map: return "a map";
+    case YAML::NodeType::Sequence: return "a list";
+    case YAML::NodeType::Scalar:
+      return node.Tag() == "!" ? fmt::format("the quoted string \"{}\"", node.Scalar())
+                               : fmt::format("'{}'", node.Scalar());
+    default: return "nothing";
+  }
+}
+
+// ---------------------------------------------------------------------------
+// Scalars. Numbers are parsed with from_chars (exact, locale-free); quoted
+// scalars are strings, never numbers or booleans.
+
+bool is_plain_scalar(const YAML::Node& node) { return node.IsScalar() && node.Tag() != "!"; }
+
+/// The YAML spellings of infinity and NaN (.inf, -.Inf, .NaN, ...), refused by name.
+bool names_non_finite(std::string_view text) {
+  std::string lowered;
+  for (char c : text) lowered += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  std::string_view rest = lowered;
+  if (rest.starts_with('+') || rest.starts_with('-')) rest.remove_prefix(1);
+  if (rest.starts_with('.')) rest.remove_prefix(1);
+  return rest == "inf" || rest == "infinity" || rest == "nan";
+}
+
+template <class Number>
+struct ParsedNumber {
+  Number value{};
+  std::errc error = std::errc{};  // invalid_argument or result_out_of_range
+};
+
+template <class Number>
+ParsedNumber<Number> parse_number_text(std::string_view text) {
+  if (text.starts_with('+')) text.remove_prefix(1);
+  ParsedNumber<Number> parsed;
+  const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), parsed.value);
+  parsed.error = end == text.data() + text.size() ? error : std::errc::invalid_argument;
+  return parsed;
+}
+
+/// A list index in a --set key: digits without a leading zero.
+std::optional<std::size_t> parse_index(std::string_view segment) {
+  if (segment.empty() || (segment.size() > 1 && segment[0] == '0')) return std::nullopt;
+  if (!std::all_of(segment.begin(), segment.end(), [](char c) { return c >= '0' && c <= '9'; })) {
+    return std::nullopt;
+  }
+  const ParsedNumber<std::size_t> index = parse_number_text<std::size_t>(segment);
+  if (index.error != std::errc{}) return std::nullopt;
+  return index.value;
+}
+
+/// Canonical path -> location of the node it was read from, so that validate()'s
+/// ConfigError paths point back into the file or at a --set.
+class LocationIndex {
+ public:
+  void record(const std::string& canonical_path, std::string location) {
+    locations_[canonical_path] = std::move(location);
+  }
+
+  /// Registers every location under `from` again under `to` (a disturbance
+  /// channel that takes the `all` signal points at `all`).
+  void alias(const std::string& from, const std::string& to) {
+    std::vector<std::pair<std::string, std::string>> copies;
+    for (const auto& [path, location] : locations_) {
+      if (is_path_prefix(from, path)) copies.emplace_back(to + path.substr(from.size()), location);
+    }
+    for (auto& [path, location] : copies) locations_[path] = std::move(location);
+  }
+
+  /// The location of the longest registered prefix of `path`.
+  [[nodiscard]] std::optional<std::string> find(std::string_view path) const {
+    while (!path.empty()) {
+      if (const auto it = locations_.find(std::string(path)); it != locations_.end()) {
+        return it->second;
+      }
+      const std::size_t dot = path.rfind('.');
+      path = dot == std::string_view::npos ? std::string_view{} : path.substr(0, dot);
+    }
+    return std::nullopt;
+  }
+
+ private:
+  std::map<std::string, std::string> locations_;
+};
+
+// ---------------------------------------------------------------------------
+// Reader: YAML tree -> Scenario, strictly.
+
+class Reader {
+ public:
+  Reader(const Locator& locator, LocationIndex& locations)
+      : locator_(locator), locations_(locations) {}
+
+  /// Reads the top-level map through `describe`.
+  template <class Describe>
+  void read_document(const YAML::Node& root, Describe&& describe) {
+    within_map(root, KeyPath{}, describe);
+  }
+
+  template <class Value>
+  void scalar(std::string_view key, Value& value, Presence presence = Presence::optional) {
+    if (const Member* member = find_member(key, presence)) {
+      value = read<Value>(member->value, current_path().child(key));
+    }
+  }
+
+  template <class Enum, std::size_t N>
+  void choice(std::string_view key, Enum& value, const std::array<EnumName<Enum>, N>& names) {
+    const Member* member = find_member(key, Presence::optional);
+    if (!member) return;
+    const KeyPath path = current_path().child(key);
+    const std::string text = read<std::string>(member->value, path);
+    const std::optional<Enum> parsed = parse_enum(names, text);
+    if (!parsed) {
+      std::vector<std::string_view> choices;
+      for (const auto& entry : names) choices.push_back(entry.name);
+      fail_at(path, member->value,
+              fmt::format("'{}' is not a valid choice (expected one of: {})", text,
+                          fmt::join(choices, ", ")));
+    }
+    value = *parsed;
+  }
+
+  template <std::size_t N>
+  void fixed_list(std::string_view key, std::array<double, N>& values) {
+    const Member* member = find_member(key, Presence::optional);
+    if (!member) return;
+    const KeyPath path = current_path().child(key);
+    const YAML::Node& node = member->value;
+    if (!node.IsSequence() || node.size() != N) {
+      fail_at(path, node, fmt::format("expected a list of {} numbers, got {}", N,
+                                      node.IsSequence() ? fmt::format("{} items", node.size())
+                                                        : describe_node(node)));
+    }
+    locations_.record(path.canonical, locate(path, node));
+    for (std::size_t i = 0; i < N; ++i) {
+      values[i] = read<double>(node[i], path.child(std::to_string(i)));
+    }
+  }
+
+  /// Per-channel value (SPEC §10): a scalar for all six, a list of six, or a map
+  /// of channel names with an optional `default`; channels the map leaves out keep
+  /// `default`, or the value already in `values` (the key's own default).
+  void per_channel(std::string_view key, PerChannel& values) {
+    const Member* member = find_member(key, Presence::optional);
+    if (!member) return;
+    const KeyPath path = current_path().child(key);
+    const YAML::Node& node = member->value;
+    locations_.record(path.canonical, locate(path, node));
+    if (is_plain_scalar(node)) {
+      values = filled(read<double>(node, path));
+      for (std::string_view channel : kChannelNames) {
+        locations_.record(path.child(channel).canonical, locate(path, node));
+      }
+    } else if (node.IsSequence()) {
+      if (node.size() != kChannels) {
+        fail_at(path, node, fmt::format("expected 6 values (phi, theta, psi, x, y, z), got {}",
+                                        node.size()));
+      }
+      for (std::size_t i = 0; i < kChannels; ++i) {
+        values[i] = read<double>(node[i], path.child(std::to_string(i), kChannelNames[i]));
+      }
+    } else if (node.IsMap()) {
+      within_map(node, path, [&] {
+        std::optional<double> fallback;
+        std::string fallback_location;
+        if (const Member* given = find_member("default", Presence::optional)) {
+          fallback = read<double>(given->value, path.child("default"));
+          fallback_location = locate(path.child("default"), given->value);
+        }
+        for (std::size_t i = 0; i < kChannels; ++i) {
+          const std::string_view channel = kChannelNames[i];
+          if (const Member* given = find_member(channel, Presence::optional)) {
+            values[i] = read<double>(given->value, path.child(channel));
+          } else if (fallback) {
+            values[i] = *fallback;
+            locations_.record(path.child(channel).canonical, fallback_location);
+          }
+        }
+      });
+    } else {
+      fail_wrong_type(path, node, "a number, a list of 6 or a map of channel names");
+    }
+  }
+
+  template <class Describe>
+  void section(std::string_view key, Describe&& describe) {
+    const Member* member = find_member(key, Presence::optional);
+    if (!member) return;
+    const KeyPath path = current_path().child(key);
+    if (!member->value.IsMap() && !member->value.IsNull()) {
+      fail_wrong_type(path, member->value, "a map");
+    }
+    within_map(member->value, path, describe);
+  }
+
+  void signal(std::string_view key, Signal& target) {
+    section(key, [&] { describe_signal(*this, target); });
+  }
+
+  /// A map from channel name to signal; `all_key`, when given, names a signal
+  /// for every channel the map does not name (SPEC §10 `disturbance.all`).
+  void signals_by_channel(std::string_view key, std::array<Signal, kChannels>& signals,
+                          std::optional<std::string_view> all_key) {
+    section(key, [&] {
+      const KeyPath path = current_path();
+      std::optional<Signal> for_all;
+      if (all_key && find_member(*all_key, Presence::optional)) {
+        signal(*all_key, for_all.emplace());
+      }
+      for (std::size_t i = 0; i < kChannels; ++i) {
+        const std::string_view channel = kChannelNames[i];
+        if (find_member(channel, Presence::optional)) {
+          signal(channel, signals[i]);
+        } else if (for_all) {
+          signals[i] = *for_all;
+          locations_.alias(path.child(*all_key).canonical, path.child(channel).canonical);
+        }
+      }
+    });
+  }
+
+  template <class Item, class Describe>
+  void list(std::string_view key, std::vector<Item>& items, Describe&& describe_item) {
+    const Member* member = find_member(key, Presence::optional);
+    if (!member) return;
+    const KeyPath path = current_path().child(key);
+    const YAML::Node& node = member->value;
+    if (!node.IsSequence() && !node.IsNull()) {
+      fail_wrong_type(path, node, "a list");
+    }
+    locations_.record(path.canonical, locate(path, node));
+    items.clear();
+    for (std::size_t i = 0; i < node.size(); ++i) {
+      const KeyPath item_path = path.child(std::to_string(i));
+      const YAML::Node item_node = node[i];
+      if (!item_node.IsMap()) {
+        fail_wrong_type(item_path, item_node, "a map");
+      }
+      Item& item = items.emplace_back();
+      within_map(item_node, item_path, [&] { describe_item(item); });
+    }
+  }
+
+  /// Exactly one of `omega_key` [rad/s] or `frequency_key` [Hz], the latter
+  /// converted once here: omega = 2 pi f (SPEC §4).
+  void angular_frequency(std::string_view omega_key, std::string_view frequency_key,
+                         double& omega) {
+    const Member* in_rad_per_s = find_member(omega_key, Presence::optional);
+    const Member* in_hz = find_member(frequency_key, Presence::optional);
+    const KeyPath path = current_path();
+    if (in_rad_per_s && in_hz) {
+      fail_at(path.child(frequency_key), in_hz->key,
+              fmt::format("give either {} [rad/s] or {} [Hz], not both", omega_key, frequency_key));
+    }
+    if (!in_rad_per_s && !in_hz) {
+      report_missing(path, fmt::format("a sine needs {} [rad/s] or {} [Hz]", omega_key,
+                                       frequency_key));
+    } else if (in_rad_per_s) {
+      omega = read<double>(in_rad_per_s->value, path.child(omega_key));
+    } else {
+      const KeyPath hz_path = path.child(frequency_key);
+      omega = 2.0 * std::numbers::pi * read<double>(in_hz->value, hz_path);
+      locations_.record(path.child(omega_key).canonical, locate(hz_path, in_hz->value));
+    }
+  }
+
+ private:
+  struct Member {
+    std::string name;
+    YAML::Node key;
+    YAML::Node value;
+  };
+  struct MapScope {
+    KeyPath path;
+    YAML::Node map;
+    std::vector<Member> members;        // in document order
+    std::vector<std::string> declared;  // keys the schema asked for
+    // A missing key is reported after the unknown keys: a misspelt key is the
+    // likelier cause, and its message names the fix.
+    std::optional<std::string> missing_key_error;
+  };
+
+  [[nodiscard]] const KeyPath& current_path() const { return scopes_.back().path; }
+
+  [[nodiscard]] std::string locate(const KeyPath& path, const YAML::Node& node) const {
+    return locator_.locate(path.yaml, node.Mark());
+  }
+
+  [[noreturn]] void fail_at(const KeyPath& path, const YAML::Node& node,
+                            std::string_view message) const {
+    fail(locate(path, node), path.canonical, message);
+  }
+
+  [[noreturn]] void fail_wrong_type(const KeyPath& path, const YAML::Node& node,
+                                    std::string_view expected) const {
+    fail_at(path, node, fmt::format("expected {}, got {}", expected, describe_node(node)));
+  }
+
+  /// Declares `key` valid in the current map and returns its entry, if present.
+  const Member* find_member(std::string_view key, Presence presence) {
+    MapScope& scope = scopes_.back();
+    if (std::find(scope.declared.begin(), scope.declared.end(), key) == scope.declared.end()) {
+      scope.declared.emplace_back(key);
+    }
+    for (const Member& member : scope.members) {
+      if (member.name == key) return &member;
+    }
+    if (presence == Presence::required) {
+      report_missing(scope.path.child(key), "required key is missing");
+    }
+    return nullptr;
+  }
+
+  void report_missing(const KeyPath& path, std::string_view message) {
+    MapScope& scope = scopes_.back();
+    if (!scope.missing_key_error) {
+      scope.missing_key_error =
+          fmt::format("{}: {}: {}", locate(scope.path, scope.map), path.canonical, message);
+    }
+  }
+
+  /// Opens `map` (null reads as an empty map), runs `describe` on it, then
+  /// refuses every key that `describe` did not declare.
+  template <class Describe>
+  void within_map(const YAML::Node& map, const KeyPath& path, Describe&& describe) {
+    locations_.record(path.canonical, locate(path, map));
+    MapScope& scope = scopes_.emplace_back(MapScope{path, map, {}, {}, {}});
+    if (map.IsMap()) {
+      for (const auto& entry : map) {
+        const KeyPath key_path = path.child(entry.first.IsScalar() ? entry.first.Scalar() : "?");
+        if (!entry.first.IsScalar()) {
+          fail_wrong_type(key_path, entry.first, "a key name");
+        }
+        // yaml-cpp keeps both entries of a repeated key; refuse the second one.
+        for (const Member& earlier : scope.members) {
+          if (earlier.name == entry.first.Scalar()) {
+            fail_at(key_path, entry.first,
+                    fmt::format("duplicate key (first given at line {})",
+                                earlier.key.Mark().line + 1));
+          }
+        }
+        scope.members.push_back({entry.first.Scalar(), entry.first, entry.second});
+      }
+    }
+    describe();
+    const MapScope& done = scopes_.back();
+    for (const Member& member : done.members) {
+      if (std::find(done.declared.begin(), done.declared.end(), member.name) ==
+          done.declared.end()) {
+        fail_at(done.path.child(member.name), member.key,
+                "unknown key" + suggestion(member.name, done.declared));
+      }
+    }
+    if (done.missing_key_error) throw ScenarioError(*done.missing_key_error);
+    scopes_.pop_back();
+  }
+
+  template <class Value>
+  Value read(const YAML::Node& node, const KeyPath& path) {
+    locations_.record(path.canonical, locate(path, node));
+    if constexpr (std::is_same_v<Value, std::string>) {
+      if (node.IsNull()) return {};
+      if (!node.IsScalar()) fail_wrong_type(path, node, "a string");
+      return node.Scalar();
+    } else if constexpr (std::is_same_v<Value, bool>) {
+      // YAML 1.2 core schema booleans only: not yes/no/on/off.
+      const std::string text = is_plain_scalar(node) ? node.Scalar() : std::string();
+      if (text == "true" || text == "True" || text == "TRUE") return true;
+      if (text == "false" || text == "False" || text == "FALSE") return false;
+      fail_wrong_type(path, node, "true or false");
+    } else {
+      constexpr std::string_view kKind = std::is_integral_v<Value> ? "an integer" : "a number";
+      if (!is_plain_scalar(node)) fail_wrong_type(path, node, kKind);
+      const std::string& text = node.Scalar();
+      if (names_non_finite(text)) {
+        fail_at(path, node, fmt::format("must be a finite number, got '{}'", text));
+      }
+      const ParsedNumber<Value> parsed = parse_number_text<Value>(text);
+      if (parsed.error == std::errc::result_out_of_range) {
+        fail_at(path, node, fmt::format("'{}' is out of range", text));
+      }
+      if (parsed.error != std::errc{}) {
+        fail_at(path, node, fmt::format("expected {}, got '{}'", kKind, text));
+      }
+      return parsed.value;
+    }
+  }
+
+  const Locator& locator_;
+  LocationIndex& locations_;
+  std::deque<MapScope> scopes_;  // a deque: Member pointers stay valid as scopes open
+};
+
+// ---------------------------------------------------------------------------
+// Writer: Scenario -> YAML text with every key. Sections are block maps; signals
+// and lists are written in flow style, one line each.
+
+struct OutputNode {
+  enum class Style { scalar, block_map, flow_map, flow_list };
+  Style style = Style::scalar;
+  std::string text;                // scalar
+  std::vector<std::string> keys;   // maps: one per child
+  std::vector<OutputNode> children;
+};
+
+/// Shortest text that reads back to the same double (fmt's default).
+std::string format_number(double value) { return fmt::format("{}", value); }
+
+std::string quoted(const std::string& text) {
+  YAML::Emitter emitter;
+  emitter << YAML::DoubleQuoted << text;
+  return emitter.c_str();
+}
+
+class Writer {
+ public:
+  Writer() { root_.style = OutputNode::Style::block_map; }
+
+  void scalar(std::string_view key, double value, Presence = Presence::optional) {
+    add(key, leaf(format_number(value)));
+  }
+  void scalar(std::string_view key, int value, Presence = Presence::optional) {
+    add(key, leaf(fmt::format("{}", value)));
+  }
+  void scalar(std::string_view key, bool value, Presence = Presence::optional) {
+    add(key, leaf(value ? "true" : "false"));
+  }
+  void scalar(std::string_view key, const std::string& value, Presence = Presence::optional) {
+    add(key, leaf(quoted(value)));
+  }
+
+  template <class Enum, std::size_t N>
+  void choice(std::string_view key, Enum value, const std::array<EnumName<Enum>, N>& names) {
+    add(key, leaf(std::string(name_of(names, value))));
+  }
+
+  template <std::size_t N>
+  void fixed_list(std::string_view key, const std::array<double, N>& values) {
+    add(key, number_list(values));
+  }
+
+  /// A scalar when all six channels agree, else the list of six.
+  void per_channel(std::string_view key, const PerChannel& values) {
+    const bool uniform = std::all_of(values.begin(), values.end(),
+                                     [&](double value) { return value == values[0]; });
+    add(key, uniform ? leaf(format_number(values[0])) : number_list(values));
+  }
+
+  template <class Describe>
+  void section(std::string_view key, Describe&& describe) {
+    within(key, flow_depth_ > 0 ? OutputNode::Style::flow_map : OutputNode::Style::block_map,
+           describe);
+  }
+
+  void signal(std::string_view key, const Signal& source) {
+    ++flow_depth_;
+    within(key, OutputNode::Style::flow_map, [&] { describe_signal(*this, source); });
+    --flow_depth_;
+  }
+
+  /// Every channel written out by name; `all` is a reading convenience only.
+  void signals_by_channel(std::string_view key, const std::array<Signal, kChannels>& signals,
+                          std::optional<std::string_view> /*all_key*/) {
+    section(key, [&] {
+      for (std::size_t i = 0; i < kChannels; ++i) signal(kChannelNames[i], signals[i]);
+    });
+  }
+
+  template <class Item, class Describe>
+  void list(std::string_view key, const std::vector<Item>& items, Describe&& describe_item) {
+    OutputNode& list_node = add(key, OutputNode{OutputNode::Style::flow_list, {}, {}, {}});
+    for (const Item& item : items) {
+      list_node.children.push_back(OutputNode{OutputNode::Style::flow_map, {}, {}, {}});
+      open_.push_back(&list_node.children.back());
+      ++flow_depth_;
+      describe_item(item);
+      --flow_depth_;
+      open_.pop_back();
+    }
+  }
+
+  /// Always written as omega [rad/s]; `frequency` exists only for reading.
+  void angular_frequency(std::string_view omega_key, std::string_view /*frequency_key*/,
+                         double omega) {
+    scalar(omega_key, omega);
+  }
+
+  [[nodiscard]] std::string render() const {
+    std::string out;
+    render_block(root_, 0, out);
+    return out;
+  }
+
+ private:
+  static OutputNode leaf(std::string text) {
+    return OutputNode{OutputNode::Style::scalar, std::move(text), {}, {}};
+  }
+
+  template <std::size_t N>
+  static OutputNode number_list(const std::array<double, N>& values) {
+    OutputNode node{OutputNode::Style::flow_list, {}, {}, {}};
+    for (double value : values) node.children.push_back(leaf(format_number(value)));
+    return node;
+  }
+
+  OutputNode& add(std::string_view key, OutputNode node) {
+    OutputNode& parent = *open_.back();
+    parent.keys.emplace_back(key);
+    return parent.children.emplace_back(std::move(node));
+  }
+
+  template <class Describe>
+  void within(std::string_view key, OutputNode::Style style, Describe&& describe) {
+    open_.push_back(&add(key, OutputNode{style, {}, {}, {}}));
+    describe();
+    open_.pop_back();
+  }
+
+  static std::string render_flow(const OutputNode& node) {
+    std::vector<std::string> parts;
+    for (std::size_t i = 0; i < node.children.size(); ++i) {
+      const std::string value = render_flow(node.children[i]);
+      parts.push_back(node.keys.empty() ? value : fmt::format("{}: {}", node.keys[i], value));
+    }
+    switch (node.style) {
+      case OutputNode::Style::scalar: return node.text;
+      case OutputNode::Style::flow_list: return fmt::format("[{}]", fmt::join(parts, ", "));
+      default: return fmt::format("{{{}}}", fmt::join(parts, ", "));
+    }
+  }
+
+  static void render_block(const OutputNode& map, std::size_t indent, std::string& out) {
+    for (std::size_t i = 0; i < map.children.size(); ++i) {
+      const OutputNode& child = map.children[i];
+      if (child.style == OutputNode::Style::block_map) {
+        out += fmt::format("{:{}}{}:\n", "", indent, map.keys[i]);
+        render_block(child, indent + 2, out);
+      } else {
+        out += fmt::format("{:{}}{}: {}\n", "", indent, map.keys[i], render_flow(child));
+      }
+    }
+  }
+
+  OutputNode root_;
+  std::vector<OutputNode*> open_{&root_};  // the maps being filled, innermost last
+  int flow_depth_ = 0;
+};
+
+// ---------------------------------------------------------------------------
+// Overrides (SPEC §10 `--set`), applied to the YAML tree before conversion.
+
+std::vector<std::string> split_key(const Override& override_arg) {
+  std::vector<std::string> segments;
+  std::string_view rest = override_arg.key;
+  while (true) {
+    const std::size_t dot = rest.find('.');
+    segments.emplace_back(rest.substr(0, dot));
+    if (segments.back().empty()) {
+      fail(override_text(override_arg), override_arg.key, "empty segment in the key path");
+    }
+    if (dot == std::string_view::npos) return segments;
+    rest.remove_prefix(dot + 1);
+  }
+}
+
+/// Sets `value` at segments[depth..] below `node`, creating missing maps; an
+/// integer segment indexes an existing list.
+void set_below(YAML::Node node, const std::vector<std::string>& segments, std::size_t depth,
+               const YAML::Node& value, const Override& override_arg) {
+  const std::string& segment = segments[depth];
+  const bool last = depth + 1 == segments.size();
+  const auto parent_end = segments.begin() + static_cast<std::ptrdiff_t>(depth);
+  const std::string parent_path = fmt::format("{}", fmt::join(segments.begin(), parent_end, "."));
+  const auto refuse = [&](std::string_view message) {
+    fail(override_text(override_arg), parent_path, message);
+  };
+
+  if (node.IsSequence()) {
+    const std::optional<std::size_t> index = parse_index(segment);
+    if (!index) refuse(fmt::format("is a list; '{}' is not a list index", segment));
+    if (*index >= node.size()) {
+      refuse(fmt::format("index {} is out of range (the list has {} items)", *index, node.size()));
+    }
+    if (last) {
+      node[*index] = value;
+    } else {
+      set_below(node[*index], segments, depth + 1, value, override_arg);
+    }
+    return;
+  }
+  if (!node.IsMap() && !node.IsNull()) {
+    refuse(fmt::format("is a single value; cannot set '{}' inside it", segment));
+  }
+  if (last) {
+    node[segment] = value;
+    return;
+  }
+  const YAML::Node child = node[segment];
+  if (!child.IsDefined() || child.IsNull()) {
+    if (parse_index(segments[depth + 1])) {
+      fail(override_text(override_arg), join_path(parent_path, segment),
+           fmt::format("there is no list to index with '{}'", segments[depth + 1]));
+    }
+    node[segment] = YAML::Node(YAML::NodeType::Map);
+  }
+  set_below(node[segment], segments, depth + 1, value, override_arg);
+}
+
+void apply_override(YAML::Node& root, const Override& override_arg) {
+  YAML::Node value;
+  try {
+    value = YAML::Load(override_arg.value);
+  } catch (const YAML::ParserException& error) {
+    fail(override_text(override_arg), override_arg.key,
+         fmt::format("the value is not valid YAML: {}", error.msg));
+  }
+  set_below(root, split_key(override_arg), 0, value, override_arg);
+}
+
+// ---------------------------------------------------------------------------
+
+Scenario load(std::string_view yaml, std::string source_name,
+              std::span<const Override> overrides) {
+  const Locator locator(std::move(source_name), overrides);
+  YAML::Node root;
+  try {
+    root = YAML::Load(std::string(yaml));
+  } catch (const YAML::ParserException& error) {
+    fail(locator.at_mark(error.mark), "", fmt::format("YAML syntax error: {}", error.msg));
+  }
+  if (root.IsNull()) {
+    fail(locator.source_name(), "", "the scenario is empty (expected a map with at least 'name')");
+  }
+  if (!root.IsMap()) {
+    fail(locator.at_mark(root.Mark()), "",
+         fmt::format("expected a map of keys at the top level, got {}", describe_node(root)));
+  }
+  for (const Override& override_arg : overrides) apply_override(root, override_arg);
+
+  LocationIndex locations;
+  Reader reader(locator, locations);
+  Scenario scenario;
+  reader.read_document(root, [&] { describe_scenario(reader, scenario); });
+
+  try {
+    validate(scenario);
+  } catch (const ConfigError& error) {
+    const std::string location = locations.find(error.path()).value_or(locator.source_name());
+    const std::string_view message = error.what();
+    // validate()'s messages normally start with the path already.
+    fail(location, message.starts_with(error.path()) ? "" : error.path(), message);
+  }
+  return scenario;
+}
+
+}  // namespace
+
+Override parse_override(std::string_view text) {
+  const std::size_t equals = text.find('=');
+  if (equals == std::string_view::npos) {
+    throw ScenarioError(fmt::format("--set {}: expected KEY=VALUE", text));
+  }
+  if (equals == 0) throw ScenarioError(fmt::format("--set {}: the key is empty", text));
+  return {std::string(text.substr(0, equals)), std::string(text.substr(equals + 1))};
+}
+
+Scenario load_scenario_file(const std::filesystem::path& path,
+                            std::span<const Override> overrides) {
+  const std::string name = path.string();
+  std::error_code error;
+  if (!std::filesystem::exists(path, error)) {
+    throw ScenarioError(fmt::format("{}: scenario file not found", name));
+  }
+  if (std::filesystem::is_directory(path, error)) {
+    throw ScenarioError(fmt::format("{}: is a directory, not a scenario file", name));
+  }
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw ScenarioError(fmt::format("{}: cannot read the scenario file", name));
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  return load(text, name, overrides);
+}
+
+Scenario load_scenario_string(std::string_view yaml, std::string_view source_name,
+                              std::span<const Override> overrides) {
+  return load(yaml, std::string(source_name), overrides);
+}
+
+std::string to_yaml(const Scenario& scenario) {
+  Writer writer;
+  describe_scenario(writer, scenario);
+  return writer.render();
+}
+
+}  // namespace quadsim::io
