@@ -1,0 +1,90 @@
+// HDF5 result files, layout version 1 (SPEC §9).
+#pragma once
+
+#include <filesystem>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "quadsim/core/simulation.hpp"
+
+namespace quadsim::io {
+
+inline constexpr int kResultFormatVersion = 1;
+
+/// A file could not be written or read (exit code 4), or is not a quadsim result.
+class ResultFileError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Streams decimated samples into /trajectory in chunks (memory does not grow with
+/// the run), then writes /metrics and the root attributes. Everything goes to a
+/// temporary file in the destination folder, renamed over `path` by finish();
+/// if finish() is never reached the temporary file is removed, so an existing
+/// result at `path` is never left half-written.
+class ResultWriter final : public Recorder {
+ public:
+  /// `scenario_yaml` is the resolved scenario text (io::to_yaml).
+  /// `trajectory` false omits /trajectory (record() must then not be called).
+  ResultWriter(const std::filesystem::path& path, const Scenario& scenario,
+               const std::string& scenario_yaml, bool trajectory);
+  ~ResultWriter() override;
+  ResultWriter(const ResultWriter&) = delete;
+  ResultWriter& operator=(const ResultWriter&) = delete;
+
+  void record(const Sample& sample) override;
+
+  /// Writes metrics and status attributes, closes and renames into place.
+  void finish(const RunResult& result);
+
+  /// The temporary file currently being written (for signal handlers to unlink).
+  [[nodiscard]] const std::filesystem::path& temporary_path() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// What `quadsim metrics` and `quadsim check` need from a result.
+struct StoredResult {
+  int format_version = 0;
+  std::string quadsim_version;
+  std::string scenario_name;
+  std::string scenario_yaml;
+  std::string status;         // "completed" | "diverged" | "interrupted"
+  std::string status_detail;
+  double dt = 0.0;
+  double duration = 0.0;
+  std::string integrator;
+  long long steps = 0;
+  MetricTables metrics;
+};
+
+/// Reads the root attributes and /metrics. Throws ResultFileError with a clear
+/// message when the file is missing, not HDF5, not a quadsim result, truncated,
+/// or of a newer format_version.
+StoredResult read_result(const std::filesystem::path& path);
+
+/// One /trajectory dataset read back whole, with its storage layout (for tests and
+/// small tools; long runs are better read in slices, e.g. with h5py).
+struct StoredDataset {
+  std::size_t rows = 0;
+  std::size_t columns = 0;     // 1 for the 1-D `time`
+  std::vector<double> values;  // row-major, rows x columns
+  std::string column_names;    // the `columns` attribute; empty for `time`
+  std::string units;           // the `units` attribute
+  bool extendible = false;     // unlimited number of rows
+  std::size_t chunk_rows = 0;  // 0 when not chunked
+  bool shuffle = false;
+  int deflate_level = -1;      // -1 when not deflate-compressed
+};
+
+/// Reads /trajectory/<name> (e.g. "state") of a result that read_result accepts.
+/// Throws ResultFileError when the file has no such dataset (for instance when it
+/// was written without a trajectory).
+StoredDataset read_trajectory_dataset(const std::filesystem::path& path, std::string_view name);
+
+}  // namespace quadsim::io

@@ -1,0 +1,687 @@
+// HDF5 result files, layout version 1 (SPEC §9), written under a temporary name
+// and renamed into place (SPEC §8).
+#include "quadsim/io/result_file.hpp"
+
+#include <H5Cpp.h>
+#include <fcntl.h>
+#include <fmt/format.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <array>
+#include <cerrno>
+#include <cstddef>
+#include <cstring>
+#include <optional>
+#include <span>
+#include <system_error>
+#include <utility>
+
+namespace quadsim::io {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+inline constexpr std::string_view kFormatName = "quadsim-result";
+/// Rows buffered in memory per trajectory dataset and appended in one HDF5 write;
+/// also the chunk height, so a full block fills exactly one chunk.
+inline constexpr hsize_t kBlockRows = 4096;
+/// zlib level for /trajectory: level 1 gets most of the gain on smooth signals
+/// (after the shuffle filter) at a fraction of the time of higher levels.
+inline constexpr int kDeflateLevel = 1;
+/// Width of the fixed-length name field (`channel`, `input`) of the /metrics rows.
+inline constexpr std::size_t kNameLength = 16;
+
+inline constexpr std::array<EnumName<RunStatus>, 3> kRunStatusNames{
+    {{RunStatus::completed, "completed"},
+     {RunStatus::diverged, "diverged"},
+     {RunStatus::interrupted, "interrupted"}}};
+
+std::string quoted(const fs::path& path) { return fmt::format("'{}'", path.string()); }
+
+// ---------------------------------------------------------------------------
+// HDF5 errors
+
+/// The innermost entry of HDF5's error stack (e.g. "truncated file: eof = 4096,
+/// ..."), which says more than the C++ wrapper's "H5Fopen failed".
+std::string innermost_hdf5_message() {
+  std::string message;
+  const H5E_walk2_t keep_first = [](unsigned n, const H5E_error2_t* error, void* out) -> herr_t {
+    if (n == 0 && error->desc != nullptr) *static_cast<std::string*>(out) = error->desc;
+    return 0;
+  };
+  H5Ewalk2(H5E_DEFAULT, H5E_WALK_UPWARD, keep_first, &message);
+  return message;
+}
+
+std::string describe(const H5::Exception& error) {
+  std::string detail = innermost_hdf5_message();
+  return detail.empty() ? error.getDetailMsg() : detail;
+}
+
+/// Runs `action`, turning HDF5 exceptions into ResultFileError("cannot <verb>
+/// results file '<path>': <reason>").
+template <class Action>
+decltype(auto) translating_hdf5_errors(const fs::path& path, std::string_view verb,
+                                       Action&& action) {
+  try {
+    return std::forward<Action>(action)();
+  } catch (const H5::Exception& error) {
+    throw ResultFileError(
+        fmt::format("cannot {} results file {}: {}", verb, quoted(path), describe(error)));
+  }
+}
+
+// ---------------------------------------------------------------------------
+// Strings and attributes
+
+/// UTF-8 strings: variable length (read by h5py as str) unless `length` is given.
+H5::StrType utf8_string_type(std::size_t length = H5T_VARIABLE) {
+  H5::StrType type(H5::PredType::C_S1, length);
+  type.setCset(H5T_CSET_UTF8);
+  if (length != H5T_VARIABLE) type.setStrpad(H5T_STR_NULLPAD);  // numpy's 'S<n>'
+  return type;
+}
+
+void write_attribute(H5::H5Object& object, const char* name, std::string_view value) {
+  const H5::StrType type = utf8_string_type();
+  object.createAttribute(name, type, H5::DataSpace(H5S_SCALAR)).write(type, std::string(value));
+}
+
+template <class Number>
+void write_attribute(H5::H5Object& object, const char* name, const H5::PredType& file_type,
+                     const H5::PredType& memory_type, Number value) {
+  object.createAttribute(name, file_type, H5::DataSpace(H5S_SCALAR)).write(memory_type, &value);
+}
+
+std::string read_string_attribute(const H5::H5Object& object, const char* name) {
+  const H5::Attribute attribute = object.openAttribute(name);
+  std::string value;
+  attribute.read(attribute.getStrType(), value);
+  return value;
+}
+
+template <class Number>
+Number read_number_attribute(const H5::H5Object& object, const char* name,
+                             const H5::PredType& memory_type) {
+  Number value{};
+  object.openAttribute(name).read(memory_type, &value);
+  return value;
+}
+
+// ---------------------------------------------------------------------------
+// /trajectory columns and units (SPEC §9)
+
+std::string joined(const std::vector<std::string>& parts) {
+  std::string text;
+  for (const std::string& part : parts) {
+    if (!text.empty()) text += ',';
+    text += part;
+  }
+  return text;
+}
+
+/// Unit of the `derivative`-th time derivative of channel `channel`'s q.
+std::string channel_unit(std::size_t channel, int derivative) {
+  const bool angle = channel <= static_cast<std::size_t>(Channel::psi);
+  static constexpr std::array<std::string_view, 3> kPerTime = {"", "/s", "/s^2"};
+  return std::string(angle ? "rad" : "m") + std::string(kPerTime.at(derivative));
+}
+
+struct ColumnText {
+  std::string names;
+  std::string units;
+};
+
+/// q and its derivatives up to `highest` per channel, derivatives named with a
+/// "d" prefix each: highest 1 is the state layout, 2 the reference r, dr, ddr.
+ColumnText derivative_columns(int highest) {
+  std::vector<std::string> names, units;
+  for (std::size_t channel = 0; channel < kChannels; ++channel) {
+    std::string prefix;
+    for (int derivative = 0; derivative <= highest; ++derivative, prefix += 'd') {
+      names.push_back(prefix + std::string(kChannelNames[channel]));
+      units.push_back(channel_unit(channel, derivative));
+    }
+  }
+  return {joined(names), joined(units)};
+}
+
+/// One column per channel, named as the channel, in units of q's `derivative`-th
+/// derivative (disturbances are accelerations, sliding surfaces rates).
+ColumnText channel_columns(int derivative) {
+  std::vector<std::string> names, units;
+  for (std::size_t channel = 0; channel < kChannels; ++channel) {
+    names.emplace_back(kChannelNames[channel]);
+    units.push_back(channel_unit(channel, derivative));
+  }
+  return {joined(names), joined(units)};
+}
+
+ColumnText control_columns() {
+  // U2..U4 are scaled by the arm length l as in the paper (b1 = l / Ix, SPEC §2),
+  // so they are written as N m like true torques.
+  static constexpr std::array<std::string_view, kInputs> kInputUnits = {"N",   "N m", "N m",
+                                                                        "N m", "1",   "1"};
+  std::vector<std::string> names, units;
+  for (std::size_t input = 0; input < kInputs; ++input) {
+    names.emplace_back(kInputNames[input]);
+    units.emplace_back(kInputUnits[input]);
+  }
+  return {joined(names), joined(units)};
+}
+
+/// One /trajectory dataset: where its row comes from in a Sample, and how it is
+/// labelled. `time` is 1-D (rank 1, no `columns`); the others are [n x width].
+struct TrajectoryField {
+  std::string name;
+  int rank;
+  hsize_t width;
+  std::span<const double> (*values)(const Sample&);
+  ColumnText columns;
+};
+
+const std::vector<TrajectoryField>& trajectory_fields() {
+  static const std::vector<TrajectoryField> fields = {
+      {"time", 1, 1, [](const Sample& s) { return std::span<const double>(&s.time, 1); },
+       {"", "s"}},
+      {"state", 2, kPlantStates,
+       [](const Sample& s) { return std::span<const double>(s.state); }, derivative_columns(1)},
+      {"reference", 2, 3 * kChannels,
+       [](const Sample& s) { return std::span<const double>(s.reference); },
+       derivative_columns(2)},
+      {"estimate", 2, kPlantStates,
+       [](const Sample& s) { return std::span<const double>(s.estimate); },
+       derivative_columns(1)},
+      {"disturbance", 2, kChannels,
+       [](const Sample& s) { return std::span<const double>(s.disturbance); },
+       channel_columns(2)},
+      {"disturbance_estimate", 2, kChannels,
+       [](const Sample& s) { return std::span<const double>(s.disturbance_estimate); },
+       channel_columns(2)},
+      {"control", 2, kInputs, [](const Sample& s) { return std::span<const double>(s.control); },
+       control_columns()},
+      {"sliding_surface", 2, kChannels,
+       [](const Sample& s) { return std::span<const double>(s.sliding_surface); },
+       channel_columns(1)},
+  };
+  return fields;
+}
+
+H5::DataSet create_trajectory_dataset(H5::Group& group, const TrajectoryField& field) {
+  const std::array<hsize_t, 2> initial_size = {0, field.width};
+  const std::array<hsize_t, 2> maximum_size = {H5S_UNLIMITED, field.width};
+  const std::array<hsize_t, 2> chunk_size = {kBlockRows, field.width};
+  H5::DSetCreatPropList creation;
+  creation.setChunk(field.rank, chunk_size.data());
+  creation.setShuffle();
+  creation.setDeflate(kDeflateLevel);
+  H5::DataSet dataset =
+      group.createDataSet(field.name, H5::PredType::IEEE_F64LE,
+                          H5::DataSpace(field.rank, initial_size.data(), maximum_size.data()),
+                          creation);
+  if (!field.columns.names.empty()) write_attribute(dataset, "columns", field.columns.names);
+  write_attribute(dataset, "units", field.columns.units);
+  return dataset;
+}
+
+// ---------------------------------------------------------------------------
+// /metrics compound tables (SPEC §9). The rows have no padding (names are 16
+// bytes, then doubles), so the memory layout is also the file layout.
+
+using Name = std::array<char, kNameLength>;
+
+struct TrackingRow {
+  Name channel;
+  double ISE, IAE, ITAE, RMSE, max_abs, final_abs;
+};
+struct DisturbanceRow {
+  Name channel;
+  double FIT, RMSE;
+};
+struct ControlRow {
+  Name input;
+  double total_variation, energy, max_abs;
+};
+static_assert(sizeof(TrackingRow) == kNameLength + 6 * sizeof(double));
+static_assert(sizeof(DisturbanceRow) == kNameLength + 2 * sizeof(double));
+static_assert(sizeof(ControlRow) == kNameLength + 3 * sizeof(double));
+
+Name to_name(std::string_view text) {
+  Name name{};
+  text.copy(name.data(), name.size());
+  return name;
+}
+
+std::string_view from_name(const Name& name) {
+  const auto end = std::find(name.begin(), name.end(), '\0');
+  return {name.data(), static_cast<std::size_t>(end - name.begin())};
+}
+
+H5::CompType tracking_row_type() {
+  H5::CompType type(sizeof(TrackingRow));
+  type.insertMember("channel", offsetof(TrackingRow, channel), utf8_string_type(kNameLength));
+  type.insertMember("ISE", offsetof(TrackingRow, ISE), H5::PredType::NATIVE_DOUBLE);
+  type.insertMember("IAE", offsetof(TrackingRow, IAE), H5::PredType::NATIVE_DOUBLE);
+  type.insertMember("ITAE", offsetof(TrackingRow, ITAE), H5::PredType::NATIVE_DOUBLE);
+  type.insertMember("RMSE", offsetof(TrackingRow, RMSE), H5::PredType::NATIVE_DOUBLE);
+  type.insertMember("max_abs", offsetof(TrackingRow, max_abs), H5::PredType::NATIVE_DOUBLE);
+  type.insertMember("final_abs", offsetof(TrackingRow, final_abs), H5::PredType::NATIVE_DOUBLE);
+  return type;
+}
+
+H5::CompType disturbance_row_type() {
+  H5::CompType type(sizeof(DisturbanceRow));
+  type.insertMember("channel", offsetof(DisturbanceRow, channel), utf8_string_type(kNameLength));
+  type.insertMember("FIT", offsetof(DisturbanceRow, FIT), H5::PredType::NATIVE_DOUBLE);
+  type.insertMember("RMSE", offsetof(DisturbanceRow, RMSE), H5::PredType::NATIVE_DOUBLE);
+  return type;
+}
+
+H5::CompType control_row_type() {
+  H5::CompType type(sizeof(ControlRow));
+  type.insertMember("input", offsetof(ControlRow, input), utf8_string_type(kNameLength));
+  type.insertMember("total_variation", offsetof(ControlRow, total_variation),
+                    H5::PredType::NATIVE_DOUBLE);
+  type.insertMember("energy", offsetof(ControlRow, energy), H5::PredType::NATIVE_DOUBLE);
+  type.insertMember("max_abs", offsetof(ControlRow, max_abs), H5::PredType::NATIVE_DOUBLE);
+  return type;
+}
+
+template <class Row, std::size_t N>
+void write_table(H5::Group& group, const char* name, const H5::CompType& type,
+                 const std::array<Row, N>& rows) {
+  const hsize_t count = N;
+  group.createDataSet(name, type, H5::DataSpace(1, &count)).write(rows.data(), type);
+}
+
+void write_metrics(H5::H5File& file, const MetricTables& metrics) {
+  std::array<TrackingRow, kChannels> tracking{};
+  std::array<DisturbanceRow, kChannels> disturbance{};
+  for (std::size_t i = 0; i < kChannels; ++i) {
+    const TrackingMetrics& t = metrics.tracking[i];
+    tracking[i] = {to_name(kChannelNames[i]), t.ISE, t.IAE, t.ITAE, t.RMSE, t.max_abs,
+                   t.final_abs};
+    const DisturbanceMetrics& d = metrics.disturbance[i];
+    disturbance[i] = {to_name(kChannelNames[i]), d.FIT, d.RMSE};
+  }
+  std::array<ControlRow, kInputs> control{};
+  for (std::size_t i = 0; i < kInputs; ++i) {
+    const ControlMetrics& c = metrics.control[i];
+    control[i] = {to_name(kInputNames[i]), c.total_variation, c.energy, c.max_abs};
+  }
+  H5::Group group = file.createGroup("metrics");
+  write_table(group, "tracking", tracking_row_type(), tracking);
+  write_table(group, "disturbance", disturbance_row_type(), disturbance);
+  write_table(group, "control", control_row_type(), control);
+}
+
+/// Reads a table written by write_table, checking its length and that row i is
+/// named `expected_names[i]` (SPEC §9: rows in channel or input order).
+template <class Row, std::size_t N>
+std::array<Row, N> read_table(const H5::Group& group, const char* name, const H5::CompType& type,
+                              Name Row::*name_field,
+                              const std::array<std::string_view, N>& expected_names,
+                              const fs::path& path) {
+  if (!group.nameExists(name)) {
+    throw ResultFileError(fmt::format("{} has no /metrics/{} (truncated or corrupt file)",
+                                      quoted(path), name));
+  }
+  const H5::DataSet dataset = group.openDataSet(name);
+  if (dataset.getSpace().getSimpleExtentNpoints() != static_cast<hssize_t>(N)) {
+    throw ResultFileError(fmt::format("{} is corrupt: /metrics/{} has {} rows, expected {}",
+                                      quoted(path), name,
+                                      dataset.getSpace().getSimpleExtentNpoints(), N));
+  }
+  std::array<Row, N> rows{};
+  dataset.read(rows.data(), type);
+  for (std::size_t i = 0; i < N; ++i) {
+    const std::string_view row_name = from_name(rows[i].*name_field);
+    if (row_name != expected_names[i]) {
+      throw ResultFileError(fmt::format("{} is corrupt: /metrics/{} row {} is '{}', expected '{}'",
+                                        quoted(path), name, i, row_name, expected_names[i]));
+    }
+  }
+  return rows;
+}
+
+MetricTables read_metrics(const H5::H5File& file, const fs::path& path) {
+  if (!file.nameExists("metrics")) {
+    throw ResultFileError(
+        fmt::format("{} has no /metrics (truncated or corrupt file)", quoted(path)));
+  }
+  const H5::Group group = file.openGroup("metrics");
+  const auto tracking = read_table(group, "tracking", tracking_row_type(), &TrackingRow::channel,
+                                   kChannelNames, path);
+  const auto disturbance = read_table(group, "disturbance", disturbance_row_type(),
+                                      &DisturbanceRow::channel, kChannelNames, path);
+  const auto control =
+      read_table(group, "control", control_row_type(), &ControlRow::input, kInputNames, path);
+  MetricTables metrics;
+  for (std::size_t i = 0; i < kChannels; ++i) {
+    const TrackingRow& t = tracking[i];
+    metrics.tracking[i] = {t.ISE, t.IAE, t.ITAE, t.RMSE, t.max_abs, t.final_abs};
+    metrics.disturbance[i] = {disturbance[i].FIT, disturbance[i].RMSE};
+  }
+  for (std::size_t i = 0; i < kInputs; ++i) {
+    const ControlRow& c = control[i];
+    metrics.control[i] = {c.total_variation, c.energy, c.max_abs};
+  }
+  return metrics;
+}
+
+// ---------------------------------------------------------------------------
+// Opening for reading
+
+/// Opens `path` read-only after checking that it is a quadsim result this build
+/// can read: a readable HDF5 file, format "quadsim-result", format_version <= ours.
+H5::H5File open_result(const fs::path& path) {
+  H5::Exception::dontPrint();
+  const int descriptor = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (descriptor < 0) {
+    throw ResultFileError(
+        fmt::format("cannot read results file {}: {}", quoted(path), std::strerror(errno)));
+  }
+  ::close(descriptor);
+  std::error_code ignored;
+  if (fs::is_directory(path, ignored)) {
+    throw ResultFileError(
+        fmt::format("cannot read results file {}: {}", quoted(path), std::strerror(EISDIR)));
+  }
+  bool is_hdf5 = false;
+  try {
+    is_hdf5 = H5::H5File::isHdf5(path.string());
+  } catch (const H5::Exception&) {
+    // A file HDF5 cannot even probe is not one it can read.
+  }
+  if (!is_hdf5) throw ResultFileError(fmt::format("{} is not an HDF5 file", quoted(path)));
+
+  H5::H5File file;
+  try {
+    file.openFile(path.string(), H5F_ACC_RDONLY);
+  } catch (const H5::Exception& error) {
+    throw ResultFileError(fmt::format("cannot read results file {}: truncated or corrupt ({})",
+                                      quoted(path), describe(error)));
+  }
+  return translating_hdf5_errors(path, "read", [&] {
+    if (!file.attrExists("format")) {
+      throw ResultFileError(
+          fmt::format("{} is not a quadsim result (no 'format' attribute)", quoted(path)));
+    }
+    const std::string format = read_string_attribute(file, "format");
+    if (format != kFormatName) {
+      throw ResultFileError(fmt::format("{} is not a quadsim result (format is '{}', not '{}')",
+                                        quoted(path), format, kFormatName));
+    }
+    if (!file.attrExists("format_version")) {
+      throw ResultFileError(fmt::format("{} is corrupt: no 'format_version' attribute",
+                                        quoted(path)));
+    }
+    const int version = read_number_attribute<int>(file, "format_version",
+                                                   H5::PredType::NATIVE_INT);
+    if (version > kResultFormatVersion) {
+      throw ResultFileError(fmt::format(
+          "{} was written by a newer quadsim (format_version {}; this build reads {})",
+          quoted(path), version, kResultFormatVersion));
+    }
+    if (version < 1) {
+      throw ResultFileError(
+          fmt::format("{} is corrupt: invalid format_version {}", quoted(path), version));
+    }
+    return file;
+  });
+}
+
+void require_attribute(const H5::H5Object& object, const char* name, const fs::path& path) {
+  if (!object.attrExists(name)) {
+    throw ResultFileError(fmt::format("{} is corrupt: no '{}' attribute", quoted(path), name));
+  }
+}
+
+/// One /trajectory dataset and its block of buffered rows.
+struct TrajectoryBuffer {
+  const TrajectoryField* field;
+  H5::DataSet dataset;
+  std::vector<double> rows;  // up to kBlockRows rows, row-major
+};
+
+fs::path temporary_path_for(const fs::path& destination) {
+  return destination.parent_path() /
+         fmt::format(".{}.tmp-{}", destination.filename().string(), ::getpid());
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------------------
+// ResultWriter
+
+struct ResultWriter::Impl {
+  fs::path destination;
+  fs::path temporary;  // empty until created, and again once renamed or removed
+  std::optional<H5::H5File> file;
+  std::vector<TrajectoryBuffer> trajectory;  // empty without a trajectory
+  hsize_t buffered_rows = 0;
+  hsize_t written_rows = 0;
+
+  Impl() = default;
+  Impl(const Impl&) = delete;
+  Impl& operator=(const Impl&) = delete;
+  /// Without finish(), the partial file is closed and removed (SPEC §8).
+  ~Impl() {
+    try {
+      close();
+    } catch (const H5::Exception&) {
+      // Being discarded anyway.
+    }
+    std::error_code ignored;
+    if (!temporary.empty()) fs::remove(temporary, ignored);
+  }
+
+  void create_trajectory() {
+    H5::Group group = file->createGroup("trajectory");
+    for (const TrajectoryField& field : trajectory_fields()) {
+      TrajectoryBuffer& buffer =
+          trajectory.emplace_back(TrajectoryBuffer{&field, create_trajectory_dataset(group, field), {}});
+      buffer.rows.reserve(kBlockRows * field.width);
+    }
+  }
+
+  /// Appends the buffered block to every dataset (n grows by buffered_rows).
+  void append_buffered_rows() {
+    if (buffered_rows == 0) return;
+    for (TrajectoryBuffer& buffer : trajectory) {
+      const TrajectoryField& field = *buffer.field;
+      const std::array<hsize_t, 2> new_size = {written_rows + buffered_rows, field.width};
+      const std::array<hsize_t, 2> start = {written_rows, 0};
+      const std::array<hsize_t, 2> count = {buffered_rows, field.width};
+      buffer.dataset.extend(new_size.data());
+      const H5::DataSpace file_space = buffer.dataset.getSpace();
+      file_space.selectHyperslab(H5S_SELECT_SET, count.data(), start.data());
+      buffer.dataset.write(buffer.rows.data(), H5::PredType::NATIVE_DOUBLE,
+                           H5::DataSpace(field.rank, count.data()), file_space);
+      buffer.rows.clear();
+    }
+    written_rows += buffered_rows;
+    buffered_rows = 0;
+  }
+
+  void close() {
+    trajectory.clear();
+    if (file) {
+      file->close();
+      file.reset();
+    }
+  }
+};
+
+ResultWriter::ResultWriter(const fs::path& path, const Scenario& scenario,
+                           const std::string& scenario_yaml, bool trajectory)
+    : impl_(std::make_unique<Impl>()) {
+  H5::Exception::dontPrint();
+  Impl& impl = *impl_;
+  impl.destination = path;
+  std::error_code ignored;
+  if (path.filename().empty()) {
+    throw ResultFileError(
+        fmt::format("cannot create results file {}: not a file name", quoted(path)));
+  }
+  if (fs::is_directory(path, ignored)) {
+    throw ResultFileError(
+        fmt::format("cannot create results file {}: {}", quoted(path), std::strerror(EISDIR)));
+  }
+  // Created with open(2) first so a missing or read-only folder gets errno's words.
+  const fs::path temporary = temporary_path_for(path);
+  const int descriptor = ::open(temporary.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
+  if (descriptor < 0) {
+    throw ResultFileError(
+        fmt::format("cannot create results file {}: {}", quoted(path), std::strerror(errno)));
+  }
+  ::close(descriptor);
+  impl.temporary = temporary;
+
+  translating_hdf5_errors(path, "create", [&] {
+    // Closing the file closes every object still open in it.
+    H5::FileAccPropList access;
+    access.setFcloseDegree(H5F_CLOSE_STRONG);
+    impl.file.emplace(temporary.string(), H5F_ACC_TRUNC, H5::FileCreatPropList::DEFAULT, access);
+    H5::H5File& file = *impl.file;
+    write_attribute(file, "format", kFormatName);
+    write_attribute(file, "format_version", H5::PredType::STD_I32LE, H5::PredType::NATIVE_INT,
+                    kResultFormatVersion);
+    write_attribute(file, "quadsim_version", QUADSIM_VERSION);
+    write_attribute(file, "scenario_name", scenario.name);
+    write_attribute(file, "scenario_yaml", scenario_yaml);
+    write_attribute(file, "dt", H5::PredType::IEEE_F64LE, H5::PredType::NATIVE_DOUBLE,
+                    scenario.simulation.dt);
+    write_attribute(file, "duration", H5::PredType::IEEE_F64LE, H5::PredType::NATIVE_DOUBLE,
+                    scenario.simulation.duration);
+    write_attribute(file, "integrator", name_of(kIntegratorNames, scenario.simulation.integrator));
+    write_attribute(file, "steps", H5::PredType::STD_I64LE, H5::PredType::NATIVE_LLONG,
+                    scenario.steps());
+    if (trajectory) impl.create_trajectory();
+  });
+}
+
+ResultWriter::~ResultWriter() = default;
+
+void ResultWriter::record(const Sample& sample) {
+  Impl& impl = *impl_;
+  if (impl.trajectory.empty()) {
+    throw std::logic_error("ResultWriter::record: the writer was created without a trajectory");
+  }
+  for (TrajectoryBuffer& buffer : impl.trajectory) {
+    const std::span<const double> values = buffer.field->values(sample);
+    buffer.rows.insert(buffer.rows.end(), values.begin(), values.end());
+  }
+  if (++impl.buffered_rows == kBlockRows) {
+    translating_hdf5_errors(impl.destination, "write", [&] { impl.append_buffered_rows(); });
+  }
+}
+
+void ResultWriter::finish(const RunResult& result) {
+  Impl& impl = *impl_;
+  if (!impl.file) throw std::logic_error("ResultWriter::finish called twice");
+  translating_hdf5_errors(impl.destination, "write", [&] {
+    impl.append_buffered_rows();
+    write_metrics(*impl.file, result.metrics);
+    write_attribute(*impl.file, "status", name_of(kRunStatusNames, result.status));
+    write_attribute(*impl.file, "status_detail", result.status_detail);
+    impl.file->flush(H5F_SCOPE_GLOBAL);
+    impl.close();
+  });
+  std::error_code error;
+  fs::rename(impl.temporary, impl.destination, error);
+  if (error) {
+    throw ResultFileError(fmt::format("cannot move {} onto results file {}: {}",
+                                      quoted(impl.temporary), quoted(impl.destination),
+                                      error.message()));
+  }
+  impl.temporary.clear();
+}
+
+const fs::path& ResultWriter::temporary_path() const { return impl_->temporary; }
+
+// ---------------------------------------------------------------------------
+// Reading
+
+StoredResult read_result(const fs::path& path) {
+  const H5::H5File file = open_result(path);
+  return translating_hdf5_errors(path, "read", [&] {
+    for (const char* name : {"quadsim_version", "scenario_name", "scenario_yaml", "status",
+                             "status_detail", "dt", "duration", "integrator", "steps"}) {
+      require_attribute(file, name, path);
+    }
+    StoredResult stored;
+    stored.format_version =
+        read_number_attribute<int>(file, "format_version", H5::PredType::NATIVE_INT);
+    stored.quadsim_version = read_string_attribute(file, "quadsim_version");
+    stored.scenario_name = read_string_attribute(file, "scenario_name");
+    stored.scenario_yaml = read_string_attribute(file, "scenario_yaml");
+    stored.status = read_string_attribute(file, "status");
+    stored.status_detail = read_string_attribute(file, "status_detail");
+    stored.dt = read_number_attribute<double>(file, "dt", H5::PredType::NATIVE_DOUBLE);
+    stored.duration = read_number_attribute<double>(file, "duration", H5::PredType::NATIVE_DOUBLE);
+    stored.integrator = read_string_attribute(file, "integrator");
+    stored.steps = read_number_attribute<long long>(file, "steps", H5::PredType::NATIVE_LLONG);
+    stored.metrics = read_metrics(file, path);
+    return stored;
+  });
+}
+
+StoredDataset read_trajectory_dataset(const fs::path& path, std::string_view name) {
+  const H5::H5File file = open_result(path);
+  return translating_hdf5_errors(path, "read", [&] {
+    if (!file.nameExists("trajectory")) {
+      throw ResultFileError(
+          fmt::format("{} has no /trajectory (written without a trajectory)", quoted(path)));
+    }
+    const H5::Group group = file.openGroup("trajectory");
+    const std::string dataset_name(name);
+    if (!group.nameExists(dataset_name)) {
+      throw ResultFileError(fmt::format("{} has no /trajectory/{}", quoted(path), name));
+    }
+    const H5::DataSet dataset = group.openDataSet(dataset_name);
+    const H5::DataSpace space = dataset.getSpace();
+    const int rank = space.getSimpleExtentNdims();
+    if (rank < 1 || rank > 2) {
+      throw ResultFileError(fmt::format("{} is corrupt: /trajectory/{} has rank {}",
+                                        quoted(path), name, rank));
+    }
+    std::array<hsize_t, 2> size = {0, 1};
+    std::array<hsize_t, 2> maximum_size = {0, 1};
+    space.getSimpleExtentDims(size.data(), maximum_size.data());
+
+    StoredDataset stored;
+    stored.rows = size[0];
+    stored.columns = size[1];
+    stored.extendible = maximum_size[0] == H5S_UNLIMITED;
+    stored.values.resize(stored.rows * stored.columns);
+    if (!stored.values.empty()) dataset.read(stored.values.data(), H5::PredType::NATIVE_DOUBLE);
+    if (dataset.attrExists("columns")) stored.column_names = read_string_attribute(dataset, "columns");
+    if (dataset.attrExists("units")) stored.units = read_string_attribute(dataset, "units");
+
+    const H5::DSetCreatPropList creation = dataset.getCreatePlist();
+    if (creation.getLayout() == H5D_CHUNKED) {
+      std::array<hsize_t, 2> chunk = {0, 0};
+      creation.getChunk(rank, chunk.data());
+      stored.chunk_rows = chunk[0];
+    }
+    for (int i = 0; i < creation.getNfilters(); ++i) {
+      unsigned flags = 0;
+      unsigned config = 0;
+      std::array<unsigned, 8> parameters{};
+      std::size_t parameter_count = parameters.size();
+      std::array<char, 64> filter_name{};
+      const H5Z_filter_t filter = creation.getFilter(i, flags, parameter_count, parameters.data(),
+                                                     filter_name.size(), filter_name.data(), config);
+      if (filter == H5Z_FILTER_SHUFFLE) stored.shuffle = true;
+      if (filter == H5Z_FILTER_DEFLATE && parameter_count > 0) {
+        stored.deflate_level = static_cast<int>(parameters[0]);
+      }
+    }
+    return stored;
+  });
+}
+
+}  // namespace quadsim::io

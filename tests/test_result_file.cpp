@@ -1,0 +1,492 @@
+// HDF5 result files: layout version 1 (SPEC §9), atomic output (SPEC §8), and
+// clear errors for files that are not readable quadsim results.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "quadsim/io/result_file.hpp"
+
+namespace quadsim::io {
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr const char* kPython = "/usr/bin/python3";
+
+// ---------------------------------------------------------------------------
+// Synthetic data: every stored number says where it belongs.
+
+/// The trajectory datasets in the order of SPEC §9, with their column count and
+/// the `columns` and `units` attributes spelled out as SPEC §9 gives them.
+struct ExpectedDataset {
+  const char* name;
+  std::size_t columns;
+  const char* column_names;  // "" for the 1-D time
+  const char* units;
+};
+const std::array<ExpectedDataset, 8> kExpectedDatasets = {{
+    {"time", 1, "", "s"},
+    {"state", 12, "phi,dphi,theta,dtheta,psi,dpsi,x,dx,y,dy,z,dz",
+     "rad,rad/s,rad,rad/s,rad,rad/s,m,m/s,m,m/s,m,m/s"},
+    {"reference", 18,
+     "phi,dphi,ddphi,theta,dtheta,ddtheta,psi,dpsi,ddpsi,x,dx,ddx,y,dy,ddy,z,dz,ddz",
+     "rad,rad/s,rad/s^2,rad,rad/s,rad/s^2,rad,rad/s,rad/s^2,m,m/s,m/s^2,m,m/s,m/s^2,m,m/s,m/s^2"},
+    {"estimate", 12, "phi,dphi,theta,dtheta,psi,dpsi,x,dx,y,dy,z,dz",
+     "rad,rad/s,rad,rad/s,rad,rad/s,m,m/s,m,m/s,m,m/s"},
+    {"disturbance", 6, "phi,theta,psi,x,y,z", "rad/s^2,rad/s^2,rad/s^2,m/s^2,m/s^2,m/s^2"},
+    {"disturbance_estimate", 6, "phi,theta,psi,x,y,z",
+     "rad/s^2,rad/s^2,rad/s^2,m/s^2,m/s^2,m/s^2"},
+    {"control", 6, "U1,U2,U3,U4,ux,uy", "N,N m,N m,N m,1,1"},
+    {"sliding_surface", 6, "phi,theta,psi,x,y,z", "rad/s,rad/s,rad/s,m/s,m/s,m/s"},
+}};
+
+/// Value of column `column` of dataset number `dataset` (kExpectedDatasets order)
+/// at row `row`. The 1/3 is not representable in binary, so storing as float or
+/// mixing up rows, datasets or columns shows.
+double encoded(std::size_t row, std::size_t dataset, std::size_t column) {
+  return 1000.0 * static_cast<double>(row) + 100.0 * static_cast<double>(dataset) +
+         static_cast<double>(column) + 1.0 / 3.0;
+}
+
+template <std::size_t N>
+void fill_encoded(std::array<double, N>& values, std::size_t row, std::size_t dataset) {
+  for (std::size_t column = 0; column < N; ++column) values[column] = encoded(row, dataset, column);
+}
+
+Sample encoded_sample(std::size_t row) {
+  Sample sample;
+  sample.step = static_cast<long long>(row);
+  sample.time = encoded(row, 0, 0);
+  fill_encoded(sample.state, row, 1);
+  fill_encoded(sample.reference, row, 2);
+  fill_encoded(sample.estimate, row, 3);
+  fill_encoded(sample.disturbance, row, 4);
+  fill_encoded(sample.disturbance_estimate, row, 5);
+  fill_encoded(sample.control, row, 6);
+  fill_encoded(sample.sliding_surface, row, 7);
+  return sample;
+}
+
+/// Distinct values in every field; FIT of psi is NaN (a constant disturbance, SPEC §7).
+MetricTables distinct_metrics() {
+  double next = 0.5;
+  const auto value = [&next] { return next += 1.25; };
+  MetricTables metrics;
+  for (TrackingMetrics& t : metrics.tracking) {
+    t = {value(), value(), value(), value(), value(), value()};
+  }
+  for (DisturbanceMetrics& d : metrics.disturbance) d = {value(), value()};
+  metrics.disturbance[static_cast<std::size_t>(Channel::psi)].FIT =
+      std::numeric_limits<double>::quiet_NaN();
+  for (ControlMetrics& c : metrics.control) c = {value(), value(), value()};
+  return metrics;
+}
+
+Scenario small_scenario() {
+  Scenario scenario;
+  scenario.name = "round_trip";
+  scenario.simulation.dt = 1e-3;
+  scenario.simulation.duration = 0.5;  // N = 500
+  scenario.simulation.integrator = IntegratorKind::euler;
+  return scenario;
+}
+
+// Non-ASCII on purpose: the attributes are UTF-8 strings.
+constexpr const char* kScenarioYaml =
+    "name: round_trip\n"
+    "description: \"ω = 2π f, ±1.3\"\n"
+    "simulation: {duration: 0.5, dt: 0.001, integrator: euler}\n";
+
+RunResult diverged_result() {
+  RunResult result;
+  result.status = RunStatus::diverged;
+  result.status_detail = "diverged at t = 0.25 s: cos(phi) cos(theta) <= 1e-6";
+  result.steps_completed = 250;
+  result.end_time = 0.25;
+  result.metrics = distinct_metrics();
+  return result;
+}
+
+// ---------------------------------------------------------------------------
+// Files
+
+std::string file_contents(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+void write_file(const fs::path& path, const std::string& contents) {
+  std::ofstream(path, std::ios::binary) << contents;
+}
+
+std::vector<fs::path> folder_entries(const fs::path& folder) {
+  std::vector<fs::path> entries;
+  for (const fs::directory_entry& entry : fs::directory_iterator(folder)) {
+    entries.push_back(entry.path().filename());
+  }
+  return entries;
+}
+
+/// Offset of the only occurrence of `bytes` in `contents`, or npos (with a test
+/// failure) when there is none or more than one.
+std::size_t unique_offset(const std::string& contents, const std::string& bytes) {
+  const std::size_t offset = contents.find(bytes);
+  const bool unique = offset != std::string::npos &&
+                      contents.find(bytes, offset + 1) == std::string::npos;
+  EXPECT_TRUE(unique) << "expected exactly one occurrence of '" << bytes.c_str() << "'";
+  return unique ? offset : std::string::npos;
+}
+
+std::size_t padded_to_8(std::size_t size) { return (size + 7) / 8 * 8; }
+
+/// Overwrites the value of the root's int32 attribute `name` in place. HDF5 file
+/// format spec, attribute message version 1 (what the default, earliest-version
+/// file layout uses): version, reserved, name size (2 bytes), datatype size (2),
+/// dataspace size (2), then name, datatype and dataspace each padded to 8 bytes,
+/// then the data.
+void overwrite_int32_attribute(const fs::path& path, const std::string& name,
+                               std::int32_t expected_old, std::int32_t new_value) {
+  std::string contents = file_contents(path);
+  const std::size_t name_offset = unique_offset(contents, name + '\0');
+  ASSERT_NE(name_offset, std::string::npos);
+  ASSERT_GE(name_offset, 8U);
+  const auto u16_at = [&contents](std::size_t offset) {
+    return static_cast<std::size_t>(static_cast<unsigned char>(contents[offset])) |
+           static_cast<std::size_t>(static_cast<unsigned char>(contents[offset + 1])) << 8U;
+  };
+  const std::size_t header = name_offset - 8;
+  ASSERT_EQ(contents[header], 1) << "not an attribute message version 1";
+  ASSERT_EQ(u16_at(header + 2), name.size() + 1);
+  const std::size_t data_offset = name_offset + padded_to_8(name.size() + 1) +
+                                  padded_to_8(u16_at(header + 4)) + padded_to_8(u16_at(header + 6));
+  ASSERT_LE(data_offset + 4, contents.size());
+  std::int32_t old_value = 0;
+  std::memcpy(&old_value, contents.data() + data_offset, 4);  // little-endian host
+  ASSERT_EQ(old_value, expected_old);
+  std::memcpy(contents.data() + data_offset, &new_value, 4);
+  write_file(path, contents);
+}
+
+/// Replaces the only occurrence of `from` by `to` (same length) in the file.
+void replace_unique_bytes(const fs::path& path, const std::string& from, const std::string& to) {
+  ASSERT_EQ(from.size(), to.size());
+  std::string contents = file_contents(path);
+  const std::size_t offset = unique_offset(contents, from);
+  ASSERT_NE(offset, std::string::npos);
+  contents.replace(offset, to.size(), to);
+  write_file(path, contents);
+}
+
+/// The ResultFileError message of `action`, or "" with a test failure.
+template <class Action>
+std::string result_file_error(Action&& action) {
+  try {
+    action();
+  } catch (const ResultFileError& error) {
+    return error.what();
+  }
+  ADD_FAILURE() << "expected a ResultFileError";
+  return "";
+}
+
+::testing::AssertionResult contains(const std::string& text, const std::string& part) {
+  if (text.find(part) != std::string::npos) return ::testing::AssertionSuccess();
+  return ::testing::AssertionFailure() << "'" << text << "' does not contain '" << part << "'";
+}
+
+std::string quoted(const fs::path& path) { return "'" + path.string() + "'"; }
+
+/// Output and exit status of a shell command.
+struct CommandResult {
+  int status = -1;
+  std::string output;
+};
+CommandResult run_command(const std::string& command) {
+  CommandResult result;
+  FILE* pipe = ::popen((command + " 2>&1").c_str(), "r");
+  if (pipe == nullptr) return result;
+  std::array<char, 512> chunk{};
+  while (std::fgets(chunk.data(), static_cast<int>(chunk.size()), pipe) != nullptr) {
+    result.output += chunk.data();
+  }
+  result.status = ::pclose(pipe);
+  return result;
+}
+
+// ---------------------------------------------------------------------------
+
+/// Each test gets a fresh folder under the system temporary directory.
+class ResultFile : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const std::string test_name = ::testing::UnitTest::GetInstance()->current_test_info()->name();
+    folder_ = fs::temp_directory_path() /
+              ("quadsim_test_result_file_" + std::to_string(::getpid()) + "_" + test_name);
+    fs::remove_all(folder_);
+    fs::create_directories(folder_);
+    path_ = folder_ / "result.h5";
+  }
+  void TearDown() override { fs::remove_all(folder_); }
+
+  /// A finished result with `rows` encoded samples and diverged_result().
+  void write_result(std::size_t rows, bool trajectory = true) {
+    ResultWriter writer(path_, small_scenario(), kScenarioYaml, trajectory);
+    for (std::size_t row = 0; row < rows; ++row) writer.record(encoded_sample(row));
+    writer.finish(diverged_result());
+  }
+
+  fs::path folder_;
+  fs::path path_;
+};
+
+TEST_F(ResultFile, RoundTripsEveryRootAttribute) {
+  write_result(3);
+  const StoredResult stored = read_result(path_);
+  EXPECT_EQ(stored.format_version, kResultFormatVersion);
+  EXPECT_EQ(stored.quadsim_version, QUADSIM_VERSION);
+  EXPECT_EQ(stored.scenario_name, "round_trip");
+  EXPECT_EQ(stored.scenario_yaml, kScenarioYaml);
+  EXPECT_EQ(stored.status, "diverged");
+  EXPECT_EQ(stored.status_detail, diverged_result().status_detail);
+  EXPECT_EQ(stored.dt, 1e-3);
+  EXPECT_EQ(stored.duration, 0.5);
+  EXPECT_EQ(stored.integrator, "euler");
+  EXPECT_EQ(stored.steps, 500);
+}
+
+TEST_F(ResultFile, CompletedRunHasCompletedStatusAndEmptyDetail) {
+  ResultWriter writer(path_, small_scenario(), kScenarioYaml, true);
+  writer.record(encoded_sample(0));
+  writer.finish(RunResult{});
+  const StoredResult stored = read_result(path_);
+  EXPECT_EQ(stored.status, "completed");
+  EXPECT_EQ(stored.status_detail, "");
+}
+
+TEST_F(ResultFile, RoundTripsEveryMetricExactly) {
+  write_result(3);
+  const MetricTables expected = distinct_metrics();
+  const MetricTables stored = read_result(path_).metrics;
+  for (std::size_t i = 0; i < kChannels; ++i) {
+    SCOPED_TRACE(kChannelNames[i]);
+    EXPECT_EQ(stored.tracking[i].ISE, expected.tracking[i].ISE);
+    EXPECT_EQ(stored.tracking[i].IAE, expected.tracking[i].IAE);
+    EXPECT_EQ(stored.tracking[i].ITAE, expected.tracking[i].ITAE);
+    EXPECT_EQ(stored.tracking[i].RMSE, expected.tracking[i].RMSE);
+    EXPECT_EQ(stored.tracking[i].max_abs, expected.tracking[i].max_abs);
+    EXPECT_EQ(stored.tracking[i].final_abs, expected.tracking[i].final_abs);
+    if (std::isnan(expected.disturbance[i].FIT)) {
+      EXPECT_TRUE(std::isnan(stored.disturbance[i].FIT));
+    } else {
+      EXPECT_EQ(stored.disturbance[i].FIT, expected.disturbance[i].FIT);
+    }
+    EXPECT_EQ(stored.disturbance[i].RMSE, expected.disturbance[i].RMSE);
+  }
+  for (std::size_t i = 0; i < kInputs; ++i) {
+    SCOPED_TRACE(kInputNames[i]);
+    EXPECT_EQ(stored.control[i].total_variation, expected.control[i].total_variation);
+    EXPECT_EQ(stored.control[i].energy, expected.control[i].energy);
+    EXPECT_EQ(stored.control[i].max_abs, expected.control[i].max_abs);
+  }
+}
+
+TEST_F(ResultFile, TrajectoryDatasetsHaveSpecLayoutAndValues) {
+  constexpr std::size_t kRows = 3;
+  write_result(kRows);
+  for (std::size_t dataset = 0; dataset < kExpectedDatasets.size(); ++dataset) {
+    const ExpectedDataset& expected = kExpectedDatasets[dataset];
+    SCOPED_TRACE(expected.name);
+    const StoredDataset stored = read_trajectory_dataset(path_, expected.name);
+    ASSERT_EQ(stored.rows, kRows);
+    ASSERT_EQ(stored.columns, expected.columns);
+    EXPECT_EQ(stored.column_names, expected.column_names);
+    EXPECT_EQ(stored.units, expected.units);
+    EXPECT_TRUE(stored.extendible);
+    EXPECT_GT(stored.chunk_rows, 0U);
+    EXPECT_TRUE(stored.shuffle);
+    EXPECT_EQ(stored.deflate_level, 1);
+    for (std::size_t row = 0; row < kRows; ++row) {
+      for (std::size_t column = 0; column < expected.columns; ++column) {
+        EXPECT_EQ(stored.values[row * expected.columns + column], encoded(row, dataset, column))
+            << "row " << row << ", column " << column;
+      }
+    }
+  }
+}
+
+TEST_F(ResultFile, RowsBeyondOneBufferBlockRoundTripExactly) {
+  // 10000 rows: two full 4096-row blocks and a partial one appended by finish().
+  constexpr std::size_t kRows = 10000;
+  write_result(kRows);
+  for (std::size_t dataset = 0; dataset < kExpectedDatasets.size(); ++dataset) {
+    const ExpectedDataset& expected = kExpectedDatasets[dataset];
+    SCOPED_TRACE(expected.name);
+    const StoredDataset stored = read_trajectory_dataset(path_, expected.name);
+    ASSERT_EQ(stored.rows, kRows);
+    ASSERT_EQ(stored.columns, expected.columns);
+    std::size_t mismatches = 0;
+    for (std::size_t row = 0; row < kRows; ++row) {
+      for (std::size_t column = 0; column < expected.columns; ++column) {
+        if (stored.values[row * expected.columns + column] != encoded(row, dataset, column)) {
+          ++mismatches;
+        }
+      }
+    }
+    EXPECT_EQ(mismatches, 0U);
+  }
+}
+
+TEST_F(ResultFile, WithoutTrajectoryOmitsTheGroup) {
+  write_result(0, /*trajectory=*/false);
+  EXPECT_EQ(read_result(path_).steps, 500);
+  EXPECT_TRUE(contains(result_file_error([&] { read_trajectory_dataset(path_, "time"); }),
+                       "has no /trajectory"));
+}
+
+TEST_F(ResultFile, RecordWithoutTrajectoryIsAProgrammingError) {
+  ResultWriter writer(path_, small_scenario(), kScenarioYaml, /*trajectory=*/false);
+  EXPECT_THROW(writer.record(encoded_sample(0)), std::logic_error);
+}
+
+TEST_F(ResultFile, WritesToAHiddenTemporaryInTheSameFolderUntilFinish) {
+  ResultWriter writer(path_, small_scenario(), kScenarioYaml, true);
+  const fs::path temporary = writer.temporary_path();
+  EXPECT_EQ(temporary.parent_path(), folder_);
+  EXPECT_EQ(temporary.filename().string(), ".result.h5.tmp-" + std::to_string(::getpid()));
+  EXPECT_TRUE(fs::exists(temporary));
+  EXPECT_FALSE(fs::exists(path_));
+
+  writer.finish(diverged_result());
+  EXPECT_FALSE(fs::exists(temporary));
+  EXPECT_EQ(folder_entries(folder_), std::vector<fs::path>{"result.h5"});
+  EXPECT_EQ(read_result(path_).status, "diverged");
+}
+
+TEST_F(ResultFile, FinishReplacesAnExistingResult) {
+  write_file(path_, "an older result\n");
+  write_result(3);
+  EXPECT_EQ(read_result(path_).scenario_name, "round_trip");
+  EXPECT_EQ(folder_entries(folder_), std::vector<fs::path>{"result.h5"});
+}
+
+TEST_F(ResultFile, WriterDestroyedWithoutFinishRemovesTemporaryAndKeepsDestination) {
+  // GIVEN an existing result, WHEN a new run is abandoned (exception, signal)
+  // before finish(), THEN the old file is untouched and nothing else is left.
+  const std::string previous = "previous result, must survive\n";
+  write_file(path_, previous);
+  fs::path temporary;
+  {
+    ResultWriter writer(path_, small_scenario(), kScenarioYaml, true);
+    temporary = writer.temporary_path();
+    for (std::size_t row = 0; row < 5000; ++row) writer.record(encoded_sample(row));
+    EXPECT_TRUE(fs::exists(temporary));
+  }
+  EXPECT_FALSE(fs::exists(temporary));
+  EXPECT_EQ(file_contents(path_), previous);
+  EXPECT_EQ(folder_entries(folder_), std::vector<fs::path>{"result.h5"});
+}
+
+TEST_F(ResultFile, MissingDestinationFolderIsAClearError) {
+  const fs::path path = folder_ / "missing" / "result.h5";
+  const std::string message = result_file_error(
+      [&] { ResultWriter writer(path, small_scenario(), kScenarioYaml, true); });
+  EXPECT_EQ(message, "cannot create results file " + quoted(path) + ": No such file or directory");
+  EXPECT_TRUE(folder_entries(folder_).empty());
+}
+
+TEST_F(ResultFile, DestinationFolderThatIsAFileIsAClearError) {
+  write_file(folder_ / "plain_file", "");
+  const fs::path path = folder_ / "plain_file" / "result.h5";
+  const std::string message = result_file_error(
+      [&] { ResultWriter writer(path, small_scenario(), kScenarioYaml, true); });
+  EXPECT_EQ(message, "cannot create results file " + quoted(path) + ": Not a directory");
+}
+
+TEST_F(ResultFile, ReadingAMissingFileIsAClearError) {
+  EXPECT_EQ(result_file_error([&] { read_result(path_); }),
+            "cannot read results file " + quoted(path_) + ": No such file or directory");
+}
+
+TEST_F(ResultFile, ReadingANonHdf5FileIsAClearError) {
+  write_file(path_, "table,name,metric,value\ntracking,phi,ISE,0.1\n");
+  EXPECT_EQ(result_file_error([&] { read_result(path_); }),
+            quoted(path_) + " is not an HDF5 file");
+}
+
+TEST_F(ResultFile, ReadingHdf5WithoutFormatAttributeIsAClearError) {
+  write_result(3);
+  // Renaming the attribute leaves a valid HDF5 file without `format`.
+  replace_unique_bytes(path_, std::string("format\0", 7), std::string("fxrmat\0", 7));
+  EXPECT_EQ(result_file_error([&] { read_result(path_); }),
+            quoted(path_) + " is not a quadsim result (no 'format' attribute)");
+}
+
+TEST_F(ResultFile, ReadingHdf5WithAnotherFormatIsAClearError) {
+  write_result(3);
+  replace_unique_bytes(path_, "quadsim-result", "quadsim-resulx");
+  EXPECT_EQ(result_file_error([&] { read_result(path_); }),
+            quoted(path_) +
+                " is not a quadsim result (format is 'quadsim-resulx', not 'quadsim-result')");
+}
+
+TEST_F(ResultFile, ReadingANewerFormatVersionIsAClearError) {
+  write_result(3);
+  overwrite_int32_attribute(path_, "format_version", kResultFormatVersion, kResultFormatVersion + 1);
+  EXPECT_EQ(result_file_error([&] { read_result(path_); }),
+            quoted(path_) +
+                " was written by a newer quadsim (format_version 2; this build reads 1)");
+}
+
+TEST_F(ResultFile, ReadingATruncatedFileIsAClearError) {
+  write_result(10000);
+  const std::string contents = file_contents(path_);
+  const fs::path truncated = folder_ / "truncated.h5";
+  write_file(truncated, contents.substr(0, contents.size() / 2));
+  const std::string message = result_file_error([&] { read_result(truncated); });
+  EXPECT_TRUE(contains(message, "cannot read results file " + quoted(truncated) +
+                                    ": truncated or corrupt"));
+}
+
+TEST_F(ResultFile, H5pyReadsAttributesAndMetricsAsTables) {
+  if (run_command(std::string(kPython) + " -c 'import h5py'").status != 0) {
+    GTEST_SKIP() << kPython << " cannot import h5py";
+  }
+  write_result(3);
+  const fs::path script = folder_ / "check.py";
+  write_file(script, R"(import sys, h5py
+f = h5py.File(sys.argv[1], "r")
+assert f.attrs["format"] == "quadsim-result", repr(f.attrs["format"])
+assert f.attrs["format_version"] == 1
+assert f.attrs["status"] == "diverged"
+assert f.attrs["scenario_yaml"].startswith("name: round_trip\n")
+tracking = f["metrics/tracking"][:]
+assert tracking.dtype.names == ("channel", "ISE", "IAE", "ITAE", "RMSE", "max_abs", "final_abs"), tracking.dtype
+assert [c.decode() for c in tracking["channel"]] == ["phi", "theta", "psi", "x", "y", "z"]
+assert tracking["ISE"][0] == 1.75, tracking["ISE"]
+assert f["metrics/disturbance"].dtype.names == ("channel", "FIT", "RMSE")
+control = f["metrics/control"][:]
+assert control.dtype.names == ("input", "total_variation", "energy", "max_abs")
+assert [c.decode() for c in control["input"]] == ["U1", "U2", "U3", "U4", "ux", "uy"]
+assert f["trajectory/state"].shape == (3, 12)
+assert f["trajectory/state"].attrs["columns"].split(",")[1] == "dphi"
+print("ok")
+)");
+  const CommandResult result =
+      run_command(std::string(kPython) + " " + script.string() + " " + path_.string());
+  EXPECT_EQ(result.status, 0) << result.output;
+  EXPECT_EQ(result.output, "ok\n");
+}
+
+}  // namespace
+}  // namespace quadsim::io
