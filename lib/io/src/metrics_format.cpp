@@ -1,0 +1,152 @@
+#include "quadsim/io/metrics_format.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <functional>
+
+namespace quadsim::io {
+
+namespace {
+
+// Field tables: one place names every metric and where it lives in the structs.
+template <class Row>
+struct Field {
+  std::string_view name;
+  double Row::*member;
+};
+
+constexpr Field<TrackingMetrics> kTrackingFields[] = {
+    {"ISE", &TrackingMetrics::ISE},         {"IAE", &TrackingMetrics::IAE},
+    {"ITAE", &TrackingMetrics::ITAE},       {"RMSE", &TrackingMetrics::RMSE},
+    {"max_abs", &TrackingMetrics::max_abs}, {"final_abs", &TrackingMetrics::final_abs}};
+constexpr Field<DisturbanceMetrics> kDisturbanceFields[] = {{"FIT", &DisturbanceMetrics::FIT},
+                                                            {"RMSE", &DisturbanceMetrics::RMSE}};
+constexpr Field<ControlMetrics> kControlFields[] = {
+    {"total_variation", &ControlMetrics::total_variation},
+    {"energy", &ControlMetrics::energy},
+    {"max_abs", &ControlMetrics::max_abs}};
+
+/// Calls visit(table, row names, rows, fields) for the three tables.
+template <class Tables, class Visit>
+void for_each_table(Tables& tables, Visit&& visit) {
+  visit(std::string_view("tracking"), kChannelNames, tables.tracking, kTrackingFields);
+  visit(std::string_view("disturbance"), kChannelNames, tables.disturbance, kDisturbanceFields);
+  visit(std::string_view("control"), kInputNames, tables.control, kControlFields);
+}
+
+std::string table_number(double value) {
+  if (std::isnan(value)) return "n/a";
+  return fmt::format("{:.6g}", value);
+}
+
+std::string json_number(double value) {
+  if (!std::isfinite(value)) return "null";
+  return fmt::format("{:.17g}", value);
+}
+
+constexpr std::string_view kTableTitles[] = {
+    "Tracking error e = r - q (ISE, IAE, ITAE, RMSE over [0, T])",
+    "Disturbance reconstruction (FIT in %)",
+    "Control effort (total variation = chattering index)"};
+
+}  // namespace
+
+std::optional<TableFormat> parse_table_format(std::string_view name) {
+  if (name == "table") return TableFormat::table;
+  if (name == "csv") return TableFormat::csv;
+  if (name == "json") return TableFormat::json;
+  return std::nullopt;
+}
+
+std::string csv_number(double value) {
+  if (std::isnan(value)) return "nan";
+  return fmt::format("{:.17g}", value);
+}
+
+std::vector<MetricRow> metric_rows(const MetricTables& tables) {
+  std::vector<MetricRow> rows;
+  for_each_table(tables, [&](std::string_view table, const auto& names, const auto& entries,
+                             const auto& fields) {
+    for (std::size_t i = 0; i < entries.size(); ++i) {
+      for (const auto& field : fields) {
+        rows.push_back({std::string(table), std::string(names[i]), std::string(field.name),
+                        entries[i].*field.member});
+      }
+    }
+  });
+  return rows;
+}
+
+MetricTables tables_from_rows(const std::vector<MetricRow>& rows) {
+  MetricTables tables;
+  for_each_table(tables, [&](std::string_view table, const auto& names, auto& entries,
+                             const auto& fields) {
+    for (const MetricRow& row : rows) {
+      if (row.table != table) continue;
+      for (std::size_t i = 0; i < entries.size(); ++i) {
+        if (row.name != names[i]) continue;
+        for (const auto& field : fields) {
+          if (row.metric == field.name) entries[i].*field.member = row.value;
+        }
+      }
+    }
+  });
+  return tables;
+}
+
+std::string format_metrics(const MetricTables& tables, TableFormat format) {
+  std::string out;
+  switch (format) {
+    case TableFormat::csv:
+      out = "table,name,metric,value\n";
+      for (const MetricRow& row : metric_rows(tables)) {
+        out += fmt::format("{},{},{},{}\n", row.table, row.name, row.metric, csv_number(row.value));
+      }
+      return out;
+    case TableFormat::json: {
+      // {"tracking": {"phi": {"ISE": ..., ...}, ...}, ...}
+      out.assign(1, '{');
+      std::string_view table_separator;
+      for_each_table(tables, [&](std::string_view table, const auto& names,
+                                 const auto& entries, const auto& fields) {
+        out += fmt::format("{}\n  \"{}\": {{", table_separator, table);
+        table_separator = ",";
+        for (std::size_t i = 0; i < entries.size(); ++i) {
+          out += fmt::format("{}\n    \"{}\": {{", i == 0 ? "" : ",", names[i]);
+          std::string_view field_separator;
+          for (const auto& field : fields) {
+            out += fmt::format("{}\"{}\": {}", field_separator, field.name,
+                               json_number(entries[i].*field.member));
+            field_separator = ", ";
+          }
+          out += "}";
+        }
+        out += "\n  }";
+      });
+      out += "\n}\n";
+      return out;
+    }
+    case TableFormat::table: {
+      int title = 0;
+      for_each_table(tables, [&](std::string_view, const auto& names, const auto& entries,
+                                 const auto& fields) {
+        if (title > 0) out += "\n";
+        out += fmt::format("{}\n{:<8}", kTableTitles[title++], "");
+        for (const auto& field : fields) out += fmt::format(" {:>15}", field.name);
+        out += "\n";
+        for (std::size_t i = 0; i < entries.size(); ++i) {
+          out += fmt::format("{:<8}", names[i]);
+          for (const auto& field : fields) {
+            out += fmt::format(" {:>15}", table_number(entries[i].*field.member));
+          }
+          out += "\n";
+        }
+      });
+      return out;
+    }
+  }
+  return out;
+}
+
+}  // namespace quadsim::io
