@@ -168,8 +168,8 @@ RunResult simulate(const Scenario& scenario, const RunOptions& options, Recorder
       if (!rk4_step(rhs, x, k1, dt, workspace)) {
         result.status = RunStatus::diverged;
         result.status_detail =
-            fmt::format("diverged in the step from t = {:.6g} s (step {}): {}", t, k,
-                        describe(stage_failure, stage_outputs));
+            fmt::format("diverged at t = {:.6g} s (step {}, within the RK4 step that follows): {}",
+                        t, k, describe(stage_failure, stage_outputs));
         record_last_good(x);
         break;
       }

@@ -26,7 +26,7 @@ struct Sample {
 };
 
 /// Receives the decimated samples (k = 0, every, 2 every, ..., and always the
-/// last one). Implementations stream them out; see io/result_writer.hpp.
+/// last one). Implementations stream them out; see quadsim/io/result_file.hpp.
 class Recorder {
  public:
   virtual ~Recorder() = default;

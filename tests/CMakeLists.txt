@@ -1,0 +1,29 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# One GoogleTest executable per area; each test case is its own ctest entry.
+function(quadsim_unit_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE quadsim::core quadsim::io GTest::gtest_main quadsim_warnings)
+  target_compile_definitions(${name} PRIVATE
+    QUADSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    QUADSIM_BINARY="$<TARGET_FILE:quadsim>")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+quadsim_unit_test(test_signal test_signal.cpp)
+quadsim_unit_test(test_integrator test_integrator.cpp)
+quadsim_unit_test(test_metrics test_metrics.cpp)
+quadsim_unit_test(test_closed_loop test_closed_loop.cpp)
+quadsim_unit_test(test_scenario_yaml test_scenario_yaml.cpp)
+quadsim_unit_test(test_result_file test_result_file.cpp)
+quadsim_unit_test(test_paper_cases test_paper_cases.cpp)
+
+# Golden metric tables of the paper's four cases, checked through `quadsim check`.
+foreach(case case1 case2 case3 case4)
+  add_test(NAME golden.${case}
+    COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/golden/check_case.sh $<TARGET_FILE:quadsim>
+            ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/golden_out ${case})
+endforeach()
+quadsim_unit_test(test_cli test_cli.cpp)
+add_dependencies(test_cli quadsim)
