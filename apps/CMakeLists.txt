@@ -1,2 +1,6 @@
-add_executable(quadsim quadsim/main.cpp)
+add_executable(quadsim
+  quadsim/main.cpp
+  quadsim/run_command.cpp
+  quadsim/result_commands.cpp
+)
 target_link_libraries(quadsim PRIVATE quadsim::core quadsim::io CLI11::CLI11 fmt::fmt quadsim_warnings)

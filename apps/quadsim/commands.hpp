@@ -1,0 +1,41 @@
+// The quadsim subcommands. Each add_*_command registers its options on the app
+// and returns what to run when it was the one parsed.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+#include <functional>
+#include <map>
+#include <string>
+
+#include "quadsim/io/metrics_format.hpp"
+
+namespace quadsim::cli {
+
+// SPEC §8.
+enum ExitCode : int {
+  kSuccess = 0,
+  kCheckFailed = 1,
+  kUsageError = 2,
+  kDiverged = 3,
+  kIoError = 4,
+  kInterrupted = 130,
+};
+
+struct Command {
+  CLI::App* app = nullptr;
+  std::function<int()> run;
+};
+
+Command add_run_command(CLI::App& app);
+Command add_validate_command(CLI::App& app);
+Command add_metrics_command(CLI::App& app);
+Command add_check_command(CLI::App& app);
+
+/// "quadsim: error: <message>" on stderr.
+void print_error(const std::string& message);
+
+/// --format table|csv|json, shared by the commands that print tables.
+void add_format_option(CLI::App& command, io::TableFormat& format);
+
+}  // namespace quadsim::cli
