@@ -5,6 +5,7 @@ add_library(quadsim_core
   core/src/scenario.cpp
   core/src/metrics.cpp
   core/src/closed_loop.cpp
+  core/src/exogenous.cpp
   core/src/simulation.cpp
 )
 add_library(quadsim::core ALIAS quadsim_core)

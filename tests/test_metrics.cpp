@@ -100,12 +100,17 @@ TEST(Metrics, ControlTotalVariationEnergyAndMax) {
   }
 }
 
-TEST(Metrics, TrapezoidIntegralOfSingleSampleIsZero) {
-  TrapezoidIntegral integral;
-  integral.add(5.0);
-  EXPECT_EQ(integral.value(0.1), 0.0);
-  integral.add(5.0);
-  EXPECT_DOUBLE_EQ(integral.value(0.1), 0.5);
+TEST(Metrics, OneSampleHasNoIntegralAndTwoSamplesOneTrapezoid) {
+  MetricsAccumulator one(0.1);
+  one.add(0.0, filled(5.0), filled(0.0), filled(0.0), filled(5.0));
+  EXPECT_EQ(one.finish().tracking[0].IAE, 0.0);
+  MetricsAccumulator two(0.1);
+  two.add(0.0, filled(5.0), filled(0.0), filled(0.0), filled(5.0));
+  two.add(0.1, filled(5.0), filled(0.0), filled(0.0), filled(5.0));
+  const MetricTables m = two.finish();
+  EXPECT_DOUBLE_EQ(m.tracking[0].IAE, 0.5);
+  EXPECT_DOUBLE_EQ(m.control[0].energy, 2.5);
+  EXPECT_EQ(m.control[0].total_variation, 0.0);
 }
 
 }  // namespace

@@ -2,8 +2,10 @@
 // against central finite differences.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
+#include "quadsim/core/exogenous.hpp"
 #include "quadsim/core/signal.hpp"
 
 namespace quadsim {
@@ -61,6 +63,55 @@ TEST(Signal, RampHasConstantRateAndNoAcceleration) {
   EXPECT_DOUBLE_EQ(v.value, 2.0);
   EXPECT_DOUBLE_EQ(v.rate, 0.5);
   EXPECT_DOUBLE_EQ(v.acceleration, 0.0);
+}
+
+TEST(ExogenousSource, PhasorsMatchDirectEvaluationOverALongRun) {
+  // The phasor rotation (exogenous.hpp) must agree with Signal::evaluate at every
+  // stage time of 10^6 steps, including across resynchronisations.
+  constexpr double kDt = 1e-4;
+  std::array<Signal, kChannels> references, disturbances;
+  references[0] = rich_signal();
+  references[5].slope = 0.5;
+  references[3].sines = {{1.0, 1.0, 0.0}};
+  disturbances[2].sines = {{1.3, 0.8, 0.1}, {0.2, 7.0, 0.0}};
+  disturbances[4].offset = 0.7;
+  ExogenousSource source(references, disturbances, kDt);
+  Exogenous at_step, at_mid;
+  double worst = 0.0;
+  const auto compare = [&](const Exogenous& exo, double t) {
+    for (std::size_t i = 0; i < kChannels; ++i) {
+      const SignalValue r = references[i].evaluate(t);
+      worst = std::max({worst, std::abs(exo.reference[i] - r.value),
+                        std::abs(exo.reference_rate[i] - r.rate),
+                        std::abs(exo.reference_acceleration[i] - r.acceleration),
+                        std::abs(exo.disturbance[i] - disturbances[i].value(t))});
+    }
+  };
+  for (long long k = 0; k < 1'000'000; ++k) {
+    const double t = static_cast<double>(k) * kDt;
+    source.at_step(at_step);
+    source.at_midpoint(at_mid);
+    if (k % 97 == 0 || k % ExogenousSource::kResyncSteps == ExogenousSource::kResyncSteps - 1) {
+      compare(at_step, t);
+      compare(at_mid, t + 0.5 * kDt);
+    }
+    source.advance();
+  }
+  // The ramp reaches 50 at t = 100 s, so values are O(10): 1e-12 is ~100 ulp.
+  EXPECT_LT(worst, 1e-12);
+  EXPECT_DOUBLE_EQ(source.time(), 100.0);
+}
+
+TEST(ExogenousSource, SeekEvaluatesDirectly) {
+  std::array<Signal, kChannels> references, disturbances;
+  references[1] = rich_signal();
+  ExogenousSource source(references, disturbances, 1e-3);
+  source.seek(12345);
+  Exogenous exo;
+  source.at_step(exo);
+  const SignalValue expected = references[1].evaluate(12.345);
+  EXPECT_NEAR(exo.reference[1], expected.value, 1e-15);
+  EXPECT_NEAR(exo.reference_acceleration[1], expected.acceleration, 1e-15);
 }
 
 }  // namespace

@@ -27,16 +27,6 @@ AugmentedState ClosedLoop::initial_state() const {
   return x;
 }
 
-void ClosedLoop::exogenous(double t, Exogenous& out) const {
-  for (std::size_t i = 0; i < kChannels; ++i) {
-    const SignalValue r = scenario_.reference[i].evaluate(t);
-    out.reference[i] = r.value;
-    out.reference_rate[i] = r.rate;
-    out.reference_acceleration[i] = r.acceleration;
-    out.disturbance[i] = scenario_.disturbance[i].value(t);
-  }
-}
-
 ControlFailure ClosedLoop::derivative(const Exogenous& exo, const AugmentedState& x,
                                       AugmentedState& dx, LoopOutputs& outputs) const {
   using L = AugmentedLayout;

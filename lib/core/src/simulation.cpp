@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "quadsim/core/closed_loop.hpp"
+#include "quadsim/core/exogenous.hpp"
 #include "quadsim/core/integrator.hpp"
 
 namespace quadsim {
@@ -46,6 +47,8 @@ std::string describe(ControlFailure failure, const LoopOutputs& outputs) {
 
 /// Empty when the state is sane; otherwise what is wrong with it (SPEC §5.3).
 std::string check_state(const AugmentedState& x) {
+  // Two vectorised reductions for the common case: the sum carries any NaN.
+  if (x.cwiseAbs().maxCoeff() <= kDivergenceBound && std::isfinite(x.sum())) return {};
   for (std::size_t i = 0; i < AugmentedLayout::size; ++i) {
     if (!std::isfinite(x[i])) {
       return fmt::format("state component {} = {} is not finite", augmented_component_name(i), x[i]);
@@ -84,6 +87,7 @@ void fill_sample(long long k, double t, const AugmentedState& x, const Exogenous
 
 RunResult simulate(const Scenario& scenario, const RunOptions& options, Recorder* recorder) {
   const ClosedLoop loop(scenario);
+  ExogenousSource signals(scenario.reference, scenario.disturbance, scenario.simulation.dt);
   const double dt = scenario.simulation.dt;
   const long long n_steps = scenario.steps();
   const bool rk4 = scenario.simulation.integrator == IntegratorKind::rk4;
@@ -98,7 +102,9 @@ RunResult simulate(const Scenario& scenario, const RunOptions& options, Recorder
   Rk4Workspace<AugmentedState> workspace;
   LoopOutputs outputs;
   LoopOutputs stage_outputs;
-  Exogenous exo_start, exo_mid, exo_end;
+  Exogenous exo_a, exo_b, exo_mid;
+  Exogenous* exo_start = &exo_a;  // signals at t_k
+  Exogenous* exo_end = &exo_b;    // signals at t_{k+1}
   Sample sample;
   PerChannel tracking_error{};
   ControlFailure stage_failure = ControlFailure::none;
@@ -110,15 +116,17 @@ RunResult simulate(const Scenario& scenario, const RunOptions& options, Recorder
   // the stored trajectory reaches the failure.
   const auto record_last_good = [&](const AugmentedState& state_at_last_good) {
     if (recorder == nullptr || last_good < 0 || last_recorded == last_good) return;
+    ExogenousSource replay(scenario.reference, scenario.disturbance, dt);
+    replay.seek(last_good);
     Exogenous exo;
-    loop.exogenous(last_good_time, exo);
+    replay.at_step(exo);
     AugmentedState unused;
     loop.derivative(exo, state_at_last_good, unused, outputs);
     fill_sample(last_good, last_good_time, state_at_last_good, exo, outputs, sample);
     recorder->record(sample);
   };
 
-  loop.exogenous(0.0, exo_start);
+  signals.at_step(*exo_start);
   for (long long k = 0;; ++k) {
     const double t = static_cast<double>(k) * dt;  // t_k = k dt, never accumulated
 
@@ -129,7 +137,7 @@ RunResult simulate(const Scenario& scenario, const RunOptions& options, Recorder
     }
 
     // Measure, observe, control at t_k: this is also RK4's first stage.
-    const ControlFailure failure = loop.derivative(exo_start, x, k1, outputs);
+    const ControlFailure failure = loop.derivative(*exo_start, x, k1, outputs);
     if (failure != ControlFailure::none) {
       result.status = RunStatus::diverged;
       result.status_detail =
@@ -142,13 +150,13 @@ RunResult simulate(const Scenario& scenario, const RunOptions& options, Recorder
 
     // Record: metrics at full rate, trajectory every Nth sample and the last.
     for (std::size_t i = 0; i < kChannels; ++i) {
-      tracking_error[i] = exo_start.reference[i] - x[AugmentedLayout::plant + position_index(i)];
+      tracking_error[i] = exo_start->reference[i] - x[AugmentedLayout::plant + position_index(i)];
     }
     PerChannel d_hat;
     for (std::size_t i = 0; i < kChannels; ++i) d_hat[i] = x[AugmentedLayout::disturbance_estimate + i];
-    metrics.add(t, tracking_error, exo_start.disturbance, d_hat, outputs.control);
+    metrics.add(t, tracking_error, exo_start->disturbance, d_hat, outputs.control);
     if (recorder != nullptr && (k % every == 0 || k == n_steps)) {
-      fill_sample(k, t, x, exo_start, outputs, sample);
+      fill_sample(k, t, x, *exo_start, outputs, sample);
       recorder->record(sample);
       last_recorded = k;
     }
@@ -156,12 +164,13 @@ RunResult simulate(const Scenario& scenario, const RunOptions& options, Recorder
 
     // Integrate from t_k to t_{k+1}.
     const double t_next = static_cast<double>(k + 1) * dt;
-    loop.exogenous(t_next, exo_end);
+    if (rk4) signals.at_midpoint(exo_mid);
+    signals.advance();
+    signals.at_step(*exo_end);
     previous_x = x;
     if (rk4) {
-      loop.exogenous(stage_time(t, dt, StagePoint::mid), exo_mid);
       const auto rhs = [&](StagePoint point, const AugmentedState& state, AugmentedState& dx) {
-        const Exogenous& exo = point == StagePoint::mid ? exo_mid : exo_end;
+        const Exogenous& exo = point == StagePoint::mid ? exo_mid : *exo_end;
         stage_failure = loop.derivative(exo, state, dx, stage_outputs);
         return stage_failure == ControlFailure::none;
       };
@@ -184,7 +193,7 @@ RunResult simulate(const Scenario& scenario, const RunOptions& options, Recorder
       record_last_good(previous_x);
       break;
     }
-    exo_start = exo_end;
+    std::swap(exo_start, exo_end);
   }
 
   result.steps_completed = last_good < 0 ? 0 : last_good;

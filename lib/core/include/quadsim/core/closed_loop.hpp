@@ -35,9 +35,6 @@ class ClosedLoop {
 
   [[nodiscard]] AugmentedState initial_state() const;
 
-  /// References and disturbances at time t.
-  void exogenous(double t, Exogenous& out) const;
-
   /// dx = F(x, exo); also the inputs and sliding variables it used.
   ControlFailure derivative(const Exogenous& exo, const AugmentedState& x,
                             AugmentedState& dx, LoopOutputs& outputs) const;

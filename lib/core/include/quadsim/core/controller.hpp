@@ -25,17 +25,23 @@ enum class ControlFailure { none, singular_attitude, zero_thrust };
 inline constexpr double kMinCosPhiCosTheta = 1e-6;
 inline constexpr double kMinThrust = 1e-9;  // [N]
 
-/// sigma(s) of SPEC §5.1.
-inline double switching_function(Switching kind, double s, double inverse_boundary_layer) {
-  switch (kind) {
-    case Switching::sign:
-      return sign_of(s);
-    case Switching::tanh:
-      return std::tanh(s * inverse_boundary_layer);
-    case Switching::sat:
-      return std::clamp(s * inverse_boundary_layer, -1.0, 1.0);
+/// tanh x = 1 - 2 / (exp(2x) + 1): one exp instead of std::tanh's expm1 path, a
+/// third of the cost (the tanh law evaluates it 24 times a step). Its error is a
+/// few 1e-16 absolute, which is what the law needs: sigma enters a_i as k1 sigma.
+/// Saturates cleanly: exp overflow gives 1, underflow -1.
+inline double fast_tanh(double x) { return 1.0 - 2.0 / (std::exp(2.0 * x) + 1.0); }
+
+/// sigma(s) of SPEC §5.1, chosen at compile time so that the per-channel loop of
+/// the law carries no branch on the kind.
+template <Switching kKind>
+inline double switching_function(double s, double inverse_boundary_layer) {
+  if constexpr (kKind == Switching::sign) {
+    return sign_of(s);
+  } else if constexpr (kKind == Switching::tanh) {
+    return fast_tanh(s * inverse_boundary_layer);
+  } else {
+    return std::clamp(s * inverse_boundary_layer, -1.0, 1.0);
   }
-  return 0.0;
 }
 
 class SlidingModeController {
@@ -43,6 +49,8 @@ class SlidingModeController {
   SlidingModeController(const ControllerConfig& config, const VehicleModel& model)
       : config_(config),
         model_(model),
+        inverse_input_gain_{1.0 / model.input_gain[0], 1.0 / model.input_gain[1],
+                            1.0 / model.input_gain[2]},
         inverse_boundary_layer_(1.0 / config.boundary_layer),
         compensation_weight_(config.compensation ? 1.0 : 0.0) {}
 
@@ -52,6 +60,22 @@ class SlidingModeController {
   ControlFailure compute(const PerChannel& q, const PerChannel& v_bar,
                          const PerChannel& d_hat, const Exogenous& exo,
                          double cos_phi_cos_theta, Inputs& u, PerChannel& s) const {
+    switch (config_.switching) {
+      case Switching::sign:
+        return compute_with<Switching::sign>(q, v_bar, d_hat, exo, cos_phi_cos_theta, u, s);
+      case Switching::tanh:
+        return compute_with<Switching::tanh>(q, v_bar, d_hat, exo, cos_phi_cos_theta, u, s);
+      case Switching::sat:
+        return compute_with<Switching::sat>(q, v_bar, d_hat, exo, cos_phi_cos_theta, u, s);
+    }
+    return ControlFailure::none;
+  }
+
+ private:
+  template <Switching kKind>
+  ControlFailure compute_with(const PerChannel& q, const PerChannel& v_bar,
+                              const PerChannel& d_hat, const Exogenous& exo,
+                              double cos_phi_cos_theta, Inputs& u, PerChannel& s) const {
     // a_i = ddr_i - c_i e2_i - k1_i sigma(s_i) - k2_i s_i - w d_hat_i   (SPEC §5.1)
     PerChannel a{};
     for (std::size_t i = 0; i < kChannels; ++i) {
@@ -59,26 +83,27 @@ class SlidingModeController {
       const double e2 = v_bar[i] - exo.reference_rate[i];
       s[i] = e2 + config_.lambda[i] * e1;
       a[i] = exo.reference_acceleration[i] - config_.lambda[i] * e2 -
-             config_.k1[i] * switching_function(config_.switching, s[i], inverse_boundary_layer_) -
+             config_.k1[i] * switching_function<kKind>(s[i], inverse_boundary_layer_) -
              config_.k2[i] * s[i] - compensation_weight_ * d_hat[i];
     }
     // Inversion into inputs with v_bar in the coupling terms (SPEC §5.2).
     const auto& c = model_.coupling;
-    const auto& b = model_.input_gain;
-    u[kU2] = (a[0] - c[0] * v_bar[1] * v_bar[2]) / b[0];
-    u[kU3] = (a[1] - c[1] * v_bar[0] * v_bar[2]) / b[1];
-    u[kU4] = (a[2] - c[2] * v_bar[0] * v_bar[1]) / b[2];
+    const auto& inverse_b = inverse_input_gain_;
+    u[kU2] = (a[0] - c[0] * v_bar[1] * v_bar[2]) * inverse_b[0];
+    u[kU3] = (a[1] - c[1] * v_bar[0] * v_bar[2]) * inverse_b[1];
+    u[kU4] = (a[2] - c[2] * v_bar[0] * v_bar[1]) * inverse_b[2];
     if (!(cos_phi_cos_theta > kMinCosPhiCosTheta)) return ControlFailure::singular_attitude;
     u[kU1] = model_.mass * (a[5] + model_.gravity) / cos_phi_cos_theta;
     if (!(std::abs(u[kU1]) >= kMinThrust)) return ControlFailure::zero_thrust;
-    u[kUx] = model_.mass * a[3] / u[kU1];
-    u[kUy] = model_.mass * a[4] / u[kU1];
+    const double mass_per_thrust = model_.mass / u[kU1];
+    u[kUx] = a[3] * mass_per_thrust;
+    u[kUy] = a[4] * mass_per_thrust;
     return ControlFailure::none;
   }
 
- private:
   ControllerConfig config_;
   VehicleModel model_;
+  std::array<double, 3> inverse_input_gain_;  // 1/b1, 1/b2, 1/b3
   double inverse_boundary_layer_;
   double compensation_weight_;
 };

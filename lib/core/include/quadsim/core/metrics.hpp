@@ -38,49 +38,9 @@ struct MetricTables {
   std::array<ControlMetrics, kInputs> control{};
 };
 
-/// Streaming trapezoid integral of f(t) sampled at t_k = k dt.
-class TrapezoidIntegral {
- public:
-  void add(double f) {
-    if (count_ == 0) first_ = f;
-    sum_ += f;
-    last_ = f;
-    ++count_;
-  }
-  /// dt (sum f_k - (f_0 + f_n)/2); zero for fewer than two samples.
-  [[nodiscard]] double value(double dt) const {
-    if (count_ < 2) return 0.0;
-    return dt * (sum_ - 0.5 * (first_ + last_));
-  }
-
- private:
-  double sum_ = 0.0;
-  double first_ = 0.0;
-  double last_ = 0.0;
-  long long count_ = 0;
-};
-
-/// Welford's running mean and sum of squared deviations (SPEC §7 forbids
-/// sum d^2 - n mean^2).
-class RunningVariance {
- public:
-  void add(double x) {
-    ++count_;
-    const double delta = x - mean_;
-    mean_ += delta / static_cast<double>(count_);
-    m2_ += delta * (x - mean_);
-  }
-  [[nodiscard]] double sum_squared_deviation() const { return m2_; }
-  [[nodiscard]] double mean() const { return mean_; }
-  [[nodiscard]] long long count() const { return count_; }
-
- private:
-  long long count_ = 0;
-  double mean_ = 0.0;
-  double m2_ = 0.0;
-};
-
-/// Accumulates all three tables, one sample at a time.
+/// Accumulates all three tables, one sample at a time. The per-channel sums are
+/// kept as arrays over channels so that each add() is a few short loops; the
+/// trapezoid rule is applied at the end as dt (sum f_k - (f_0 + f_n) / 2).
 class MetricsAccumulator {
  public:
   explicit MetricsAccumulator(double dt) : dt_(dt) {}
@@ -94,23 +54,22 @@ class MetricsAccumulator {
   [[nodiscard]] MetricTables finish() const;
 
  private:
-  struct ChannelAccumulator {
-    TrapezoidIntegral squared, absolute, time_weighted_absolute;
-    double max_abs = 0.0, last_abs = 0.0;
-    TrapezoidIntegral squared_estimate_error;
-    double sum_squared_estimate_error = 0.0;
-    RunningVariance disturbance;
+  /// The integrands of every trapezoid integral, per channel or input.
+  struct Integrands {
+    PerChannel squared_error{}, absolute_error{}, time_weighted_absolute_error{};
+    PerChannel squared_estimate_error{};
+    Inputs squared_control{};
   };
-  struct InputAccumulator {
-    TrapezoidIntegral squared;
-    double total_variation = 0.0, max_abs = 0.0, previous = 0.0;
-  };
+  static Integrands integrands(double t, const PerChannel& e, const PerChannel& d,
+                               const PerChannel& d_hat, const Inputs& u);
 
   double dt_;
   long long count_ = 0;
   double last_time_ = 0.0;
-  std::array<ChannelAccumulator, kChannels> channels_{};
-  std::array<InputAccumulator, kInputs> inputs_{};
+  Integrands sums_{}, first_{}, last_{};
+  PerChannel max_abs_error_{}, last_abs_error_{};
+  PerChannel disturbance_mean_{}, disturbance_m2_{};  // Welford, per channel
+  Inputs total_variation_{}, max_abs_control_{}, previous_control_{};
 };
 
 }  // namespace quadsim

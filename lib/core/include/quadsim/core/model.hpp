@@ -11,6 +11,7 @@ namespace quadsim {
 
 struct VehicleModel {
   double mass = 0.0;     // m [kg]
+  double inverse_mass = 0.0;
   double gravity = 0.0;  // g [m/s^2]
   /// Effective coupling coefficients of the rotational rows: a1, a2, a3 of
   /// SPEC §2, plus (+1, -1, +1) for `coupling: as_printed` (the paper's Eq. (1)).
@@ -22,6 +23,7 @@ struct VehicleModel {
     const auto [ix, iy, iz] = config.inertia;
     VehicleModel model;
     model.mass = config.mass;
+    model.inverse_mass = 1.0 / config.mass;
     model.gravity = config.gravity;
     model.coupling = {(iy - iz) / ix, (iz - ix) / iy, (ix - iy) / iz};
     if (config.coupling == Coupling::as_printed) {
@@ -37,7 +39,7 @@ struct VehicleModel {
   /// only through cos(phi) cos(theta), computed once per stage by the caller.
   [[nodiscard]] PerChannel nominal_acceleration(const PerChannel& v, const Inputs& u,
                                                 double cos_phi_cos_theta) const {
-    const double thrust_per_mass = u[kU1] / mass;
+    const double thrust_per_mass = u[kU1] * inverse_mass;
     return {
         coupling[0] * v[1] * v[2] + input_gain[0] * u[kU2],  // phi:   a1 dtheta dpsi + b1 U2
         coupling[1] * v[0] * v[2] + input_gain[1] * u[kU3],  // theta: a2 dphi dpsi + b2 U3

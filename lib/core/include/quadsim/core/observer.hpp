@@ -12,8 +12,8 @@
 namespace quadsim {
 
 /// sign with sign(0) = 0 (SPEC §3, §5.1).
-constexpr double sign_of(double value) {
-  return static_cast<double>((value > 0.0) - (value < 0.0));
+inline double sign_of(double value) {
+  return value == 0.0 ? 0.0 : std::copysign(1.0, value);
 }
 
 struct ObserverGains {

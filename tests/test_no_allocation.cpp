@@ -1,0 +1,93 @@
+// The step loop allocates nothing (issue 3): a run's heap allocations are its
+// set-up only, so their count does not depend on the number of steps.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cstdlib>
+#include <new>
+
+#include "quadsim/core/simulation.hpp"
+
+namespace {
+
+std::atomic<long long> g_allocations{0};
+
+}  // namespace
+
+// Counting replacements of the global allocation functions for this test binary.
+void* operator new(std::size_t size) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t size) { return operator new(size); }
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+
+namespace quadsim {
+namespace {
+
+/// Receives every sample and keeps a checksum, allocating nothing.
+struct ChecksumRecorder final : Recorder {
+  double checksum = 0.0;
+  void record(const Sample& sample) override { checksum += sample.state[0] + sample.control[0]; }
+};
+
+Scenario case3_like(double duration) {
+  Scenario s;
+  s.name = "alloc";
+  s.simulation.duration = duration;
+  s.reference[0].sines = {{0.1, 0.4, 0.0}};
+  s.reference[3].sines = {{1.0, 1.0, 0.0}};
+  s.reference[5].slope = 0.5;
+  const double omegas[] = {0.6, 0.7, 0.8, 0.9, 1.0, 1.1};
+  for (std::size_t i = 0; i < kChannels; ++i) s.disturbance[i].sines = {{1.3, omegas[i], 0.0}};
+  return s;
+}
+
+long long allocations_of_run(const Scenario& scenario, Switching switching, IntegratorKind kind,
+                             bool record) {
+  Scenario s = scenario;
+  s.controller.switching = switching;
+  s.simulation.integrator = kind;
+  ChecksumRecorder recorder;
+  RunOptions options;
+  options.every = 1;
+  options.record = record;
+  const long long before = g_allocations.load();
+  const RunResult result = simulate(s, options, &recorder);
+  const long long count = g_allocations.load() - before;
+  EXPECT_EQ(result.status, RunStatus::completed);
+  return count;
+}
+
+TEST(NoAllocation, StepLoopAllocatesNothing) {
+  // GIVEN the same scenario at 100 steps and at 20000 steps
+  const Scenario short_run = case3_like(0.01);
+  const Scenario long_run = case3_like(2.0);
+  for (Switching switching : {Switching::sign, Switching::tanh, Switching::sat}) {
+    for (IntegratorKind kind : {IntegratorKind::rk4, IntegratorKind::euler}) {
+      for (bool record : {true, false}) {
+        // WHEN both run THEN they allocate equally often: only during set-up
+        const long long few = allocations_of_run(short_run, switching, kind, record);
+        const long long many = allocations_of_run(long_run, switching, kind, record);
+        EXPECT_EQ(few, many) << "switching " << static_cast<int>(switching) << ", integrator "
+                             << static_cast<int>(kind) << ", record " << record;
+        EXPECT_LT(many, 64) << "set-up should take a handful of allocations";
+      }
+    }
+  }
+}
+
+TEST(NoAllocation, CountingAllocatorSeesAllocations) {
+  // The counter is live: a vector growing to 1000 elements allocates.
+  const long long before = g_allocations.load();
+  std::vector<int> growing;
+  for (int i = 0; i < 1000; ++i) growing.push_back(i);
+  EXPECT_GT(g_allocations.load() - before, 1);
+}
+
+}  // namespace
+}  // namespace quadsim
