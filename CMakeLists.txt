@@ -7,6 +7,10 @@ endif()
 
 option(QUADSIM_BUILD_TESTS "Build the unit and regression tests" ON)
 option(QUADSIM_BUILD_BENCHMARKS "Build the Google Benchmark harness" OFF)
+# Debian's shared HDF5 drags in libcurl, OpenSSL, Kerberos and ~25 more libraries
+# (for its S3 driver), which costs ~10 ms at every process start; a sweep starts
+# thousands. The static archives, linked with --as-needed, bring in none of them.
+option(QUADSIM_STATIC_DEPENDENCIES "Link HDF5 and yaml-cpp statically" ON)
 
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 # The quadsim executable lands at build/quadsim, as README and scripts expect.
@@ -16,7 +20,19 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(fmt REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(CLI11 REQUIRED)
+find_package(ZLIB REQUIRED)
+find_package(Threads REQUIRED)
+if(QUADSIM_STATIC_DEPENDENCIES)
+  set(HDF5_USE_STATIC_LIBRARIES ON)
+endif()
 find_package(HDF5 REQUIRED COMPONENTS C CXX)
+if(QUADSIM_STATIC_DEPENDENCIES)
+  find_library(QUADSIM_YAML_CPP_STATIC NAMES libyaml-cpp.a REQUIRED)
+  set(QUADSIM_YAML_CPP ${QUADSIM_YAML_CPP_STATIC})
+  add_link_options(LINKER:--as-needed)
+else()
+  set(QUADSIM_YAML_CPP yaml-cpp)
+endif()
 
 # Warnings through an interface target rather than global flags.
 add_library(quadsim_warnings INTERFACE)

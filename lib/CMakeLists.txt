@@ -30,7 +30,12 @@ target_include_directories(quadsim_io PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/io/include>
   $<INSTALL_INTERFACE:include>)
 target_include_directories(quadsim_io PRIVATE ${HDF5_INCLUDE_DIRS})
+if(QUADSIM_STATIC_DEPENDENCIES)
+  # The yaml-cpp headers come with the static archive's package.
+  target_include_directories(quadsim_io PRIVATE $<TARGET_PROPERTY:yaml-cpp,INTERFACE_INCLUDE_DIRECTORIES>)
+endif()
 target_link_libraries(quadsim_io
   PUBLIC quadsim::core
-  PRIVATE yaml-cpp ${HDF5_CXX_LIBRARIES} ${HDF5_LIBRARIES} quadsim_warnings)
+  PRIVATE ${QUADSIM_YAML_CPP} ${HDF5_CXX_LIBRARIES} ${HDF5_LIBRARIES} ZLIB::ZLIB Threads::Threads
+          quadsim_warnings)
 target_compile_definitions(quadsim_io PRIVATE ${HDF5_DEFINITIONS})

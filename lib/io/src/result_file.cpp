@@ -6,13 +6,17 @@
 #include <fcntl.h>
 #include <fmt/format.h>
 #include <unistd.h>
+#include <zlib.h>
 
 #include <algorithm>
 #include <array>
 #include <cerrno>
 #include <cstddef>
+#include <condition_variable>
 #include <cstring>
+#include <mutex>
 #include <optional>
+#include <thread>
 #include <span>
 #include <system_error>
 #include <utility>
@@ -27,9 +31,13 @@ inline constexpr std::string_view kFormatName = "quadsim-result";
 /// Rows buffered in memory per trajectory dataset and appended in one HDF5 write;
 /// also the chunk height, so a full block fills exactly one chunk.
 inline constexpr hsize_t kBlockRows = 4096;
-/// zlib level for /trajectory: level 1 gets most of the gain on smooth signals
-/// (after the shuffle filter) at a fraction of the time of higher levels.
+/// zlib level and strategy for /trajectory chunks. Trajectories of doubles gain
+/// little from LZ77 matching (shuffle + level 1: 1.33x smaller; Huffman coding of
+/// the shuffled bytes alone: 1.16x) but matching costs 2.5x the time, and the
+/// compressor must keep pace with the simulation on the second core (issue 3).
+/// Any deflate reader (h5py, h5dump, MATLAB) reads either.
 inline constexpr int kDeflateLevel = 1;
+inline constexpr int kDeflateStrategy = Z_HUFFMAN_ONLY;
 /// Width of the fixed-length name field (`channel`, `input`) of the /metrics rows.
 inline constexpr std::size_t kNameLength = 16;
 
@@ -439,11 +447,165 @@ void require_attribute(const H5::H5Object& object, const char* name, const fs::p
   }
 }
 
-/// One /trajectory dataset and its block of buffered rows.
-struct TrajectoryBuffer {
-  const TrajectoryField* field;
-  H5::DataSet dataset;
-  std::vector<double> rows;  // up to kBlockRows rows, row-major
+/// Rows for every /trajectory dataset, up to kBlockRows of each, row-major.
+struct TrajectoryBlock {
+  std::vector<std::vector<double>> rows;  // per dataset, in trajectory_fields() order
+  hsize_t count = 0;                      // rows filled
+  hsize_t first_row = 0;                  // where its first row goes in the datasets
+};
+
+/// Filters full chunks itself (the shuffle and deflate filters the datasets
+/// declare, SPEC §9) and stores them with H5Dwrite_chunk on a worker thread, so
+/// that compression runs on the second core while the simulation goes on. Two
+/// blocks alternate: the caller fills one while the worker writes the other.
+/// HDF5 is only ever called by one thread at a time: the worker between
+/// construction and finish(), the caller before and after.
+class BackgroundChunkWriter {
+ public:
+  explicit BackgroundChunkWriter(std::vector<H5::DataSet> datasets)
+      : datasets_(std::move(datasets)) {
+    for (TrajectoryBlock& block : blocks_) {
+      for (const TrajectoryField& field : trajectory_fields()) {
+        block.rows.emplace_back().reserve(kBlockRows * field.width);
+      }
+    }
+    worker_ = std::thread([this] { run(); });
+  }
+  BackgroundChunkWriter(const BackgroundChunkWriter&) = delete;
+  BackgroundChunkWriter& operator=(const BackgroundChunkWriter&) = delete;
+  ~BackgroundChunkWriter() { stop(); }
+
+  TrajectoryBlock& filling() { return blocks_[filling_]; }
+
+  /// Hands the filled block to the worker and starts the other one; waits while
+  /// the worker is still on that one. Throws what the worker failed with.
+  void submit() {
+    std::unique_lock lock(mutex_);
+    idle_.wait(lock, [&] { return !busy_ && pending_ == nullptr; });
+    throw_failure();
+    const hsize_t next_row = blocks_[filling_].first_row + blocks_[filling_].count;
+    pending_ = &blocks_[filling_];
+    filling_ ^= 1;
+    TrajectoryBlock& next = blocks_[filling_];
+    for (std::vector<double>& rows : next.rows) rows.clear();
+    next.count = 0;
+    next.first_row = next_row;
+    work_.notify_one();
+  }
+
+  /// Writes what is buffered, waits for the worker and ends it.
+  void finish() {
+    if (filling().count > 0) submit();
+    stop();
+    throw_failure();
+  }
+
+ private:
+  void throw_failure() const {
+    if (!failure_.empty()) throw ResultFileError(failure_);
+  }
+
+  void stop() {
+    {
+      std::unique_lock lock(mutex_);
+      idle_.wait(lock, [&] { return !busy_ && pending_ == nullptr; });
+      stopping_ = true;
+    }
+    work_.notify_one();
+    if (worker_.joinable()) worker_.join();
+  }
+
+  void run() {
+    for (;;) {
+      TrajectoryBlock* block = nullptr;
+      {
+        std::unique_lock lock(mutex_);
+        work_.wait(lock, [&] { return stopping_ || pending_ != nullptr; });
+        if (pending_ == nullptr) return;
+        block = pending_;
+        pending_ = nullptr;
+        busy_ = true;
+      }
+      std::string failure;
+      try {
+        write_block(*block);
+      } catch (const H5::Exception& error) {
+        failure = describe(error);
+      } catch (const std::exception& error) {
+        failure = error.what();
+      }
+      {
+        std::lock_guard lock(mutex_);
+        busy_ = false;
+        if (!failure.empty() && failure_.empty()) failure_ = failure;
+      }
+      idle_.notify_all();
+    }
+  }
+
+  void write_block(const TrajectoryBlock& block) {
+    const auto& fields = trajectory_fields();
+    for (std::size_t d = 0; d < datasets_.size(); ++d) {
+      const hsize_t width = fields[d].width;
+      // The chunk is always whole; an edge chunk's unused rows are zero.
+      chunk_.assign(kBlockRows * width, 0.0);
+      std::copy(block.rows[d].begin(), block.rows[d].end(), chunk_.begin());
+      shuffle_bytes();
+      deflate_shuffled();
+      const std::array<hsize_t, 2> extent = {block.first_row + block.count, width};
+      datasets_[d].extend(extent.data());
+      const std::array<hsize_t, 2> offset = {block.first_row, 0};
+      if (H5Dwrite_chunk(datasets_[d].getId(), H5P_DEFAULT, 0, offset.data(), compressed_size_,
+                         compressed_.data()) < 0) {
+        throw ResultFileError(innermost_hdf5_message());
+      }
+    }
+  }
+
+  /// HDF5's shuffle filter: byte j of element i goes to j * n + i.
+  void shuffle_bytes() {
+    const std::size_t n = chunk_.size();
+    shuffled_.resize(n * sizeof(double));
+    const auto* in = reinterpret_cast<const unsigned char*>(chunk_.data());
+    for (std::size_t i = 0; i < n; ++i) {
+      for (std::size_t j = 0; j < sizeof(double); ++j) shuffled_[j * n + i] = in[i * sizeof(double) + j];
+    }
+  }
+
+  /// HDF5's deflate filter: a zlib stream of the whole chunk.
+  void deflate_shuffled() {
+    z_stream stream{};
+    if (deflateInit2(&stream, kDeflateLevel, Z_DEFLATED, 15, 8, kDeflateStrategy) != Z_OK) {
+      throw ResultFileError("zlib could not start a deflate stream");
+    }
+    compressed_.resize(deflateBound(&stream, static_cast<uLong>(shuffled_.size())));
+    stream.next_in = shuffled_.data();
+    stream.avail_in = static_cast<uInt>(shuffled_.size());
+    stream.next_out = compressed_.data();
+    stream.avail_out = static_cast<uInt>(compressed_.size());
+    const int status = deflate(&stream, Z_FINISH);
+    compressed_size_ = stream.total_out;
+    deflateEnd(&stream);
+    if (status != Z_STREAM_END) throw ResultFileError("zlib could not compress a chunk");
+  }
+
+  std::vector<H5::DataSet> datasets_;
+  std::array<TrajectoryBlock, 2> blocks_;
+  int filling_ = 0;
+
+  std::mutex mutex_;
+  std::condition_variable work_, idle_;
+  TrajectoryBlock* pending_ = nullptr;
+  bool busy_ = false;
+  bool stopping_ = false;
+  std::string failure_;  // the worker's first failure, reported by the caller
+
+  // The worker's scratch, reused for every chunk.
+  std::vector<double> chunk_;
+  std::vector<unsigned char> shuffled_, compressed_;
+  std::size_t compressed_size_ = 0;
+
+  std::thread worker_;  // last: started once everything above exists
 };
 
 fs::path temporary_path_for(const fs::path& destination) {
@@ -460,9 +622,7 @@ struct ResultWriter::Impl {
   fs::path destination;
   fs::path temporary;  // empty until created, and again once renamed or removed
   std::optional<H5::H5File> file;
-  std::vector<TrajectoryBuffer> trajectory;  // empty without a trajectory
-  hsize_t buffered_rows = 0;
-  hsize_t written_rows = 0;
+  std::optional<BackgroundChunkWriter> trajectory;  // empty without a trajectory
 
   Impl() = default;
   Impl(const Impl&) = delete;
@@ -471,7 +631,7 @@ struct ResultWriter::Impl {
   ~Impl() {
     try {
       close();
-    } catch (const H5::Exception&) {
+    } catch (const std::exception&) {
       // Being discarded anyway.
     }
     std::error_code ignored;
@@ -480,34 +640,27 @@ struct ResultWriter::Impl {
 
   void create_trajectory() {
     H5::Group group = file->createGroup("trajectory");
+    std::vector<H5::DataSet> datasets;
     for (const TrajectoryField& field : trajectory_fields()) {
-      TrajectoryBuffer& buffer =
-          trajectory.emplace_back(TrajectoryBuffer{&field, create_trajectory_dataset(group, field), {}});
-      buffer.rows.reserve(kBlockRows * field.width);
+      datasets.push_back(create_trajectory_dataset(group, field));
     }
+    trajectory.emplace(std::move(datasets));
   }
 
-  /// Appends the buffered block to every dataset (n grows by buffered_rows).
-  void append_buffered_rows() {
-    if (buffered_rows == 0) return;
-    for (TrajectoryBuffer& buffer : trajectory) {
-      const TrajectoryField& field = *buffer.field;
-      const std::array<hsize_t, 2> new_size = {written_rows + buffered_rows, field.width};
-      const std::array<hsize_t, 2> start = {written_rows, 0};
-      const std::array<hsize_t, 2> count = {buffered_rows, field.width};
-      buffer.dataset.extend(new_size.data());
-      const H5::DataSpace file_space = buffer.dataset.getSpace();
-      file_space.selectHyperslab(H5S_SELECT_SET, count.data(), start.data());
-      buffer.dataset.write(buffer.rows.data(), H5::PredType::NATIVE_DOUBLE,
-                           H5::DataSpace(field.rank, count.data()), file_space);
-      buffer.rows.clear();
+  /// Runs a trajectory hand-over; a failure of the worker (HDF5 or zlib) names
+  /// the destination like every other write error.
+  template <class Action>
+  void writing_trajectory(Action&& action) {
+    try {
+      action(*trajectory);
+    } catch (const ResultFileError& error) {
+      throw ResultFileError(
+          fmt::format("cannot write results file {}: {}", quoted(destination), error.what()));
     }
-    written_rows += buffered_rows;
-    buffered_rows = 0;
   }
 
   void close() {
-    trajectory.clear();
+    trajectory.reset();
     if (file) {
       file->close();
       file.reset();
@@ -567,23 +720,27 @@ ResultWriter::~ResultWriter() = default;
 
 void ResultWriter::record(const Sample& sample) {
   Impl& impl = *impl_;
-  if (impl.trajectory.empty()) {
+  if (!impl.trajectory) {
     throw std::logic_error("ResultWriter::record: the writer was created without a trajectory");
   }
-  for (TrajectoryBuffer& buffer : impl.trajectory) {
-    const std::span<const double> values = buffer.field->values(sample);
-    buffer.rows.insert(buffer.rows.end(), values.begin(), values.end());
+  TrajectoryBlock& block = impl.trajectory->filling();
+  const auto& fields = trajectory_fields();
+  for (std::size_t d = 0; d < fields.size(); ++d) {
+    const std::span<const double> values = fields[d].values(sample);
+    block.rows[d].insert(block.rows[d].end(), values.begin(), values.end());
   }
-  if (++impl.buffered_rows == kBlockRows) {
-    translating_hdf5_errors(impl.destination, "write", [&] { impl.append_buffered_rows(); });
+  if (++block.count == kBlockRows) {
+    impl.writing_trajectory([](BackgroundChunkWriter& writer) { writer.submit(); });
   }
 }
 
 void ResultWriter::finish(const RunResult& result) {
   Impl& impl = *impl_;
   if (!impl.file) throw std::logic_error("ResultWriter::finish called twice");
+  if (impl.trajectory) {
+    impl.writing_trajectory([](BackgroundChunkWriter& writer) { writer.finish(); });
+  }
   translating_hdf5_errors(impl.destination, "write", [&] {
-    impl.append_buffered_rows();
     write_metrics(*impl.file, result.metrics);
     write_attribute(*impl.file, "status", name_of(kRunStatusNames, result.status));
     write_attribute(*impl.file, "status_detail", result.status_detail);
