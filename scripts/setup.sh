@@ -14,7 +14,7 @@ packages=(
   g++ cmake make pkg-config
   libeigen3-dev libyaml-cpp-dev libcli11-dev libfmt-dev libhdf5-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  python3-numpy python3-h5py python3-matplotlib
+  python3-numpy python3-h5py python3-matplotlib time
 )
 
 missing=()
@@ -35,5 +35,5 @@ if ((${#missing[@]} > 0)); then
   DEBIAN_FRONTEND=noninteractive "${apt_get[@]}" install -y -qq --no-install-recommends "${missing[@]}"
 fi
 
-cmake -S . -B "$build_dir" -DCMAKE_BUILD_TYPE=Release
+cmake -S . -B "$build_dir" -DCMAKE_BUILD_TYPE=Release -DQUADSIM_BUILD_BENCHMARKS=ON
 cmake --build "$build_dir" -j "$(nproc)"

@@ -1,0 +1,129 @@
+// Micro-benchmarks of the pieces of a run (issue 3). Run from the build:
+//   build/quadsim_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+// Whole-process timings are scripts/bench.sh's job.
+#include <benchmark/benchmark.h>
+
+#include <filesystem>
+#include <string>
+
+#include "quadsim/core/closed_loop.hpp"
+#include "quadsim/core/exogenous.hpp"
+#include "quadsim/core/integrator.hpp"
+#include "quadsim/core/metrics.hpp"
+#include "quadsim/core/simulation.hpp"
+#include "quadsim/io/result_file.hpp"
+#include "quadsim/io/scenario_yaml.hpp"
+
+namespace {
+
+using namespace quadsim;
+
+Scenario load_case(int number) {
+  return io::load_scenario_file(std::string(QUADSIM_SOURCE_DIR) + "/configs/case" +
+                                std::to_string(number) + ".yaml");
+}
+
+/// The closed loop of case 3 at t = 1 s, a little away from the reference.
+struct LoopAtOneSecond {
+  Scenario scenario = load_case(3);
+  ClosedLoop loop{scenario};
+  ExogenousSource signals{scenario.reference, scenario.disturbance, scenario.simulation.dt};
+  AugmentedState x = loop.initial_state();
+  Exogenous exo;
+  LoopAtOneSecond() {
+    signals.seek(10000);
+    signals.at_step(exo);
+    x[AugmentedLayout::plant + position_index(3)] = 0.8;
+    x[AugmentedLayout::plant + velocity_index(3)] = 0.5;
+    x[AugmentedLayout::plant + position_index(0)] = 0.03;
+  }
+};
+
+void BM_RightHandSide(benchmark::State& state) {
+  LoopAtOneSecond fixture;
+  AugmentedState dx;
+  LoopOutputs outputs;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(fixture.loop.derivative(fixture.exo, fixture.x, dx, outputs));
+    benchmark::DoNotOptimize(dx.data());
+  }
+}
+BENCHMARK(BM_RightHandSide);
+
+void BM_Rk4Step(benchmark::State& state) {
+  // One step as simulate() takes it: the signals at the new stage times, the
+  // first stage, and the three others.
+  LoopAtOneSecond fixture;
+  const double dt = fixture.scenario.simulation.dt;
+  AugmentedState k1;
+  LoopOutputs outputs;
+  Rk4Workspace<AugmentedState> workspace;
+  Exogenous exo_mid, exo_end;
+  for (auto _ : state) {
+    AugmentedState x = fixture.x;
+    fixture.loop.derivative(fixture.exo, x, k1, outputs);
+    fixture.signals.at_midpoint(exo_mid);
+    fixture.signals.advance();
+    fixture.signals.at_step(exo_end);
+    const auto rhs = [&](StagePoint point, const AugmentedState& s, AugmentedState& dx) {
+      return fixture.loop.derivative(point == StagePoint::mid ? exo_mid : exo_end, s, dx,
+                                     outputs) == ControlFailure::none;
+    };
+    benchmark::DoNotOptimize(rk4_step(rhs, x, k1, dt, workspace));
+    benchmark::DoNotOptimize(x.data());
+  }
+}
+BENCHMARK(BM_Rk4Step);
+
+void BM_FullRun(benchmark::State& state) {
+  const Scenario scenario = load_case(static_cast<int>(state.range(0)));
+  RunOptions options;
+  options.record = false;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(simulate(scenario, options, nullptr).metrics.tracking[0].ISE);
+  }
+  state.counters["steps/s"] = benchmark::Counter(
+      static_cast<double>(scenario.steps()), benchmark::Counter::kIsIterationInvariantRate);
+}
+BENCHMARK(BM_FullRun)->Arg(3)->Arg(4)->Unit(benchmark::kMillisecond);
+
+void BM_MetricsAccumulate(benchmark::State& state) {
+  MetricsAccumulator metrics(1e-4);
+  const PerChannel e = {0.01, -0.02, 0.003, 0.1, -0.2, 0.05};
+  const PerChannel d = {1.3, 1.2, 1.1, 1.0, 0.9, 0.8};
+  const PerChannel d_hat = {1.29, 1.21, 1.12, 0.98, 0.91, 0.79};
+  const Inputs u = {13.7, 0.01, -0.01, 0.02, 0.1, -0.1};
+  double t = 0.0;
+  for (auto _ : state) {
+    metrics.add(t, e, d, d_hat, u);
+    t += 1e-4;
+  }
+  benchmark::DoNotOptimize(metrics.finish());
+}
+BENCHMARK(BM_MetricsAccumulate);
+
+void BM_Hdf5RowWriting(benchmark::State& state) {
+  // 15001 rows: case 3 at the default output.every = 10, written and renamed.
+  const Scenario scenario = load_case(3);
+  const std::string yaml = io::to_yaml(scenario);
+  const auto path = std::filesystem::temp_directory_path() / "quadsim_bench_rows.h5";
+  Sample sample;
+  RunResult result;
+  for (auto _ : state) {
+    io::ResultWriter writer(path, scenario, yaml, true);
+    for (long long k = 0; k <= 15000; ++k) {
+      sample.step = k * 10;
+      sample.time = static_cast<double>(k) * 1e-3;
+      for (std::size_t i = 0; i < kPlantStates; ++i) sample.state[i] = std::sin(sample.time + static_cast<double>(i));
+      writer.record(sample);
+    }
+    writer.finish(result);
+  }
+  std::filesystem::remove(path);
+  state.SetItemsProcessed(state.iterations() * 15001);
+}
+BENCHMARK(BM_Hdf5RowWriting)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();
