@@ -28,3 +28,17 @@ foreach(case case1 case2 case3 case4)
 endforeach()
 quadsim_unit_test(test_cli test_cli.cpp)
 add_dependencies(test_cli quadsim)
+
+# Figures and the reproduction report (scripts/plot.py, report.py, plot_sweep.py) on
+# short runs of the binary, with Debian's numpy, h5py and matplotlib; one ctest
+# entry per test class so they run in parallel.
+set(QUADSIM_PLOT_PYTHON /usr/bin/python3 CACHE FILEPATH
+    "Python with numpy, h5py and matplotlib for the plot tests")
+foreach(suite PlotCompleted PlotDiverged PlotRejects Report Sweep)
+  add_test(NAME plots.${suite}
+    COMMAND ${QUADSIM_PLOT_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/plots/test_plots.py
+            $<TARGET_FILE:quadsim> ${PROJECT_SOURCE_DIR} -k ${suite}Test)
+  # A private matplotlib cache: HOME may be read-only on CI.
+  set_tests_properties(plots.${suite} PROPERTIES TIMEOUT 180
+    ENVIRONMENT "MPLCONFIGDIR=${CMAKE_CURRENT_BINARY_DIR}/plots_mplconfig")
+endforeach()

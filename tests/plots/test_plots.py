@@ -1,0 +1,354 @@
+#!/usr/bin/python3
+"""End-to-end tests of scripts/plot.py, report.py, plot_sweep.py and collect_runs.py
+on short runs of the real binary.
+
+    /usr/bin/python3 tests/plots/test_plots.py QUADSIM SOURCE_DIR [unittest options, e.g. -k Report]
+
+Every image is checked to exist, decode, have its fixed pixel size and not be
+blank; the report is checked to contain every table, heading and figure, each
+referenced image existing.
+"""
+
+import html.parser
+import re
+import subprocess
+import sys
+import tempfile
+import unittest
+from pathlib import Path
+
+import h5py
+import matplotlib.image
+import numpy as np
+
+QUADSIM: Path
+SOURCE: Path
+PYTHON = sys.executable  # the interpreter running this test, with numpy/h5py/matplotlib
+
+FIGURE_KEYS = ("tracking", "path3d", "errors", "disturbance", "control", "sliding")
+# (width, height) in pixels: plot.py's figure sizes at 100 dpi.
+FIGURE_PIXELS = {key: (1300, 750) for key in FIGURE_KEYS} | {"path3d": (800, 700)}
+SWEEP_PIXELS = (800, 600)
+CASES = ("case1", "case2", "case3", "case4")
+SHORT = "simulation.duration=1.0"
+
+
+def run(*command, expect=0, cwd=None) -> subprocess.CompletedProcess:
+    completed = subprocess.run([str(part) for part in command], capture_output=True, text=True,
+                               cwd=cwd, timeout=300)
+    if completed.returncode != expect:
+        raise AssertionError(f"{' '.join(map(str, command))} exited {completed.returncode}, "
+                             f"expected {expect}\nstdout:\n{completed.stdout}\nstderr:\n{completed.stderr}")
+    return completed
+
+
+def script(name: str) -> list:
+    return [PYTHON, SOURCE / "scripts" / name]
+
+
+def simulate(scenario: Path, output: Path, *options, expect=0) -> Path:
+    run(QUADSIM, scenario, "-o", output, "--quiet", *options, expect=expect)
+    return output
+
+
+class ImageChecks(unittest.TestCase):
+    def assert_image(self, path: Path, size: tuple[int, int]) -> None:
+        """Exists, decodes as PNG, has `size` (width, height), and shows something:
+        many distinct colours and a spread of brightness, which a blank or
+        single-colour canvas lacks."""
+        self.assertTrue(path.is_file(), f"{path} missing")
+        with path.open("rb") as file:
+            self.assertEqual(file.read(8), b"\x89PNG\r\n\x1a\n", f"{path} is not a PNG")
+        pixels = matplotlib.image.imread(path)
+        self.assertEqual((pixels.shape[1], pixels.shape[0]), size, f"{path} pixel size")
+        rgb = pixels[..., :3].reshape(-1, 3)
+        packed = np.round(rgb * 255).astype(np.uint32) @ np.array([1 << 16, 1 << 8, 1], np.uint32)
+        colours = np.unique(packed).size
+        self.assertGreater(colours, 50, f"{path} has only {colours} colours")
+        self.assertGreater(float(rgb.mean(axis=1).std()), 0.05, f"{path} looks blank")
+
+
+class PlotCompletedTest(ImageChecks):
+    """plot.py on a short completed run of case 3."""
+
+    @classmethod
+    def setUpClass(cls):
+        cls.work = tempfile.TemporaryDirectory()
+        cls.dir = Path(cls.work.name)
+        cls.result = simulate(SOURCE / "configs" / "case3.yaml", cls.dir / "case3.h5", "--set", SHORT)
+
+    @classmethod
+    def tearDownClass(cls):
+        cls.work.cleanup()
+
+    def test_writes_every_figure_as_png_beside_the_result(self):
+        completed = run(*script("plot.py"), self.result)
+        listed = completed.stdout.split()
+        for key in FIGURE_KEYS:
+            path = self.dir / "case3_figures" / f"{key}.png"
+            self.assertIn(str(path), listed)
+            self.assert_image(path, FIGURE_PIXELS[key])
+
+    def test_svg_format(self):
+        run(*script("plot.py"), self.result, "-o", self.dir / "svg", "--format", "svg")
+        for key in FIGURE_KEYS:
+            text = (self.dir / "svg" / f"{key}.svg").read_text()
+            self.assertIn("<svg", text)
+
+    def test_titles_name_the_scenario_and_fit(self):
+        sys.path.insert(0, str(SOURCE / "scripts"))
+        import plot
+        result = plot.load_result(self.result)
+        figure = plot.plot_disturbance(result)
+        texts = [text.get_text() for text in figure.texts]
+        self.assertTrue(any(text.startswith("case3:") for text in texts), texts)
+        fit_phi = result.metric("disturbance", "phi", "FIT")
+        titles = [ax.get_title() for ax in figure.axes]
+        self.assertIn(f"FIT {fit_phi:.2f} %", titles[0])
+        self.assertFalse(any("DIVERGED" in text for text in texts))
+
+
+class PlotDivergedTest(ImageChecks):
+    """plot.py on a result that diverged: plotted up to the failure, titles say so."""
+
+    @classmethod
+    def setUpClass(cls):
+        cls.work = tempfile.TemporaryDirectory()
+        cls.dir = Path(cls.work.name)
+        cls.result = simulate(SOURCE / "tests" / "plots" / "unstable.yaml", cls.dir / "unstable.h5",
+                              expect=3)
+
+    @classmethod
+    def tearDownClass(cls):
+        cls.work.cleanup()
+
+    def test_plots_up_to_the_failure(self):
+        completed = run(*script("plot.py"), self.result, "-o", self.dir / "figures")
+        self.assertIn("diverged", completed.stderr)
+        for key in FIGURE_KEYS:
+            self.assert_image(self.dir / "figures" / f"{key}.png", FIGURE_PIXELS[key])
+
+    def test_title_says_diverged_and_when(self):
+        sys.path.insert(0, str(SOURCE / "scripts"))
+        import plot
+        result = plot.load_result(self.result)
+        self.assertTrue(result.diverged)
+        self.assertLess(result.time[-1], result.duration)
+        for _, _, make in plot.FIGURES:
+            figure = make(result)
+            texts = " ".join(text.get_text() for text in figure.texts)
+            self.assertIn("DIVERGED", texts)
+            self.assertIn(f"t = {result.failure_time:g} s", texts)
+
+
+class PlotRejectsTest(unittest.TestCase):
+    """plot.py exits 2 with a message naming the problem."""
+
+    @classmethod
+    def setUpClass(cls):
+        cls.work = tempfile.TemporaryDirectory()
+        cls.dir = Path(cls.work.name)
+
+    @classmethod
+    def tearDownClass(cls):
+        cls.work.cleanup()
+
+    def assert_rejected(self, path: Path, message: str) -> None:
+        completed = run(*script("plot.py"), path, "-o", self.dir / "out", expect=2)
+        self.assertIn(message, completed.stderr)
+        self.assertFalse((self.dir / "out").exists())
+
+    def test_result_without_trajectory(self):
+        result = simulate(SOURCE / "configs" / "case3.yaml", self.dir / "metrics_only.h5",
+                          "--set", SHORT, "--no-trajectory")
+        self.assert_rejected(result, "no /trajectory")
+
+    def test_not_hdf5(self):
+        self.assert_rejected(SOURCE / "configs" / "case3.yaml", "not a quadsim result")
+
+    def test_hdf5_of_something_else(self):
+        path = self.dir / "other.h5"
+        with h5py.File(path, "w") as file:
+            file["trajectory/time"] = np.arange(3.0)
+        self.assert_rejected(path, "not a quadsim result")
+
+    def test_missing_file(self):
+        self.assert_rejected(self.dir / "absent.h5", "absent.h5")
+
+
+class HeadingsTablesImages(html.parser.HTMLParser):
+    def __init__(self):
+        super().__init__()
+        self.headings, self.tables, self.images = [], [], []
+        self._heading = None
+
+    def handle_starttag(self, tag, attrs):
+        attrs = dict(attrs)
+        if tag in ("h1", "h2", "h3"):
+            self._heading = ""
+        elif tag == "table":
+            self.tables.append(attrs.get("id"))
+        elif tag == "img":
+            self.images.append(attrs["src"])
+
+    def handle_data(self, data):
+        if self._heading is not None:
+            self._heading += data
+
+    def handle_endtag(self, tag):
+        if tag in ("h1", "h2", "h3") and self._heading is not None:
+            self.headings.append(self._heading.strip())
+            self._heading = None
+
+
+class ReportTest(ImageChecks):
+    """report.py --run on the four cases shortened to 1 s."""
+
+    EXPECTED_TABLES = (["runs", "findings-compensation", "findings-fit", "findings-chattering",
+                        "findings-attitude"]
+                       + [f"paper-{case}" for case in CASES]
+                       + [f"{case}-{table}" for case in CASES
+                          for table in ("tracking", "disturbance", "control")])
+    EXPECTED_HEADINGS = (["Runs", "Findings", "ISE reduction from compensation, case 1 → case 2",
+                          "Disturbance reconstruction FIT per channel",
+                          "Chattering: control total variation, sign (case 3) against tanh (case 4)",
+                          "Attitude error peak-to-peak", "The paper's Tables 2–5 beside quadsim"]
+                         + [f"Case {n}: Table {n + 1}" for n in range(1, 5)]
+                         + [f"Case {n}: figures and metrics" for n in range(1, 5)])
+    EXPECTED_IMAGES = [f"{case}/{key}.png" for case in CASES for key in FIGURE_KEYS]
+
+    @classmethod
+    def setUpClass(cls):
+        cls.work = tempfile.TemporaryDirectory()
+        cls.dir = Path(cls.work.name)
+        cls.out = cls.dir / "report"
+        run(*script("report.py"), "--run", "--quadsim", QUADSIM, "--configs", SOURCE / "configs",
+            "--results", cls.dir / "results", "-o", cls.out, "--set", SHORT)
+        cls.html = (cls.out / "index.html").read_text(encoding="utf-8")
+        cls.markdown = (cls.out / "report.md").read_text(encoding="utf-8")
+
+    @classmethod
+    def tearDownClass(cls):
+        cls.work.cleanup()
+
+    def test_html_has_every_table_heading_and_figure(self):
+        parsed = HeadingsTablesImages()
+        parsed.feed(self.html)
+        self.assertEqual(sorted(parsed.tables), sorted(self.EXPECTED_TABLES))
+        for heading in self.EXPECTED_HEADINGS:
+            self.assertIn(heading, parsed.headings)
+        self.assertEqual(sorted(parsed.images), sorted(self.EXPECTED_IMAGES))
+        for src in parsed.images:
+            self.assertFalse(Path(src).is_absolute() or src.startswith(("http:", "https:")),
+                             f"{src}: the page must work from its folder")
+            _, key = src.removesuffix(".png").split("/")
+            self.assert_image(self.out / src, FIGURE_PIXELS[key])
+
+    def test_markdown_twin_has_the_same_content(self):
+        headings = [line.lstrip("#").strip() for line in self.markdown.splitlines()
+                    if line.startswith("#")]
+        for heading in self.EXPECTED_HEADINGS:
+            self.assertIn(heading, headings)
+        tables = re.findall(r"<!-- table: ([\w-]+) -->", self.markdown)
+        self.assertEqual(sorted(tables), sorted(self.EXPECTED_TABLES))
+        images = re.findall(r"!\[[^\]]*\]\(([^)]+)\)", self.markdown)
+        self.assertEqual(sorted(images), sorted(self.EXPECTED_IMAGES))
+        for src in images:
+            self.assertTrue((self.out / src).is_file(), src)
+
+    def test_paper_values_sit_beside_quadsim(self):
+        for printed in ("0.104884", "0.918579", "0.619259", "0.005050", "0.532516", "0.533590",
+                        "96.56–96.57", "92–95"):
+            self.assertIn(printed, self.html)
+            self.assertIn(printed, self.markdown)
+        with h5py.File(self.dir / "results" / "case1.h5") as file:
+            ise_phi = float(file["metrics/tracking"][0]["ISE"])
+        self.assertIn(f"| φ | 0.104884 | {ise_phi:.6f} |", self.markdown)
+
+    def test_findings_match_the_results(self):
+        variation = {}
+        for case in ("case3", "case4"):
+            with h5py.File(self.dir / "results" / f"{case}.h5") as file:
+                variation[case] = float(file["metrics/control"][0]["total_variation"])
+        ratio = variation["case3"] / variation["case4"]
+        self.assertRegex(self.markdown, rf"\| U1 \| [^|]+ \| [^|]+ \| {ratio:.3g}× \|")
+
+    def test_short_runs_are_flagged(self):
+        self.assertIn("other than the paper's 15 s", self.markdown)
+
+    def test_missing_results_are_an_error(self):
+        completed = run(*script("report.py"), "--results", self.dir / "none", "-o",
+                        self.dir / "unused", expect=2)
+        self.assertIn("--run", completed.stderr)
+
+
+class SweepTest(ImageChecks):
+    """A shell-loop sweep collected into the aggregate table, and its heat map."""
+
+    @classmethod
+    def setUpClass(cls):
+        cls.work = tempfile.TemporaryDirectory()
+        cls.dir = Path(cls.work.name)
+        run("sh", SOURCE / "tests" / "plots" / "sweep_loop.sh", QUADSIM, SOURCE, cls.dir)
+        cls.table = cls.dir / "summary.csv"
+
+    @classmethod
+    def tearDownClass(cls):
+        cls.work.cleanup()
+
+    def test_table_has_the_sweep_columns(self):
+        header = self.table.read_text().splitlines()[0].split(",")
+        self.assertEqual(header[:5], ["run", "hash", "status", "controller.k1", "observer.alpha"])
+        self.assertIn("tracking.phi.ISE", header)
+        self.assertIn("disturbance.x.FIT", header)
+        self.assertIn("control.U1.total_variation", header)
+        self.assertEqual(len(self.table.read_text().splitlines()), 1 + 11)
+
+    def test_heat_map(self):
+        image = self.dir / "ise.png"
+        run(*script("plot_sweep.py"), self.table, "--x", "controller.k1", "--y", "observer.alpha",
+            "--metric", "tracking.phi.ISE", "--log-x", "--log-y", "--log-metric", "-o", image)
+        self.assert_image(image, SWEEP_PIXELS)
+
+    def test_missing_and_diverged_cells_are_blank(self):
+        sys.path.insert(0, str(SOURCE / "scripts"))
+        import plot_sweep
+        columns, rows = plot_sweep.read_table(self.table)
+        grid = plot_sweep.build_grid(columns, rows, "controller.k1", "observer.alpha",
+                                     "tracking.phi.ISE", {})
+        self.assertEqual(grid.x.labels, ["0.5", "1", "2", "4"])
+        self.assertEqual(grid.y.labels, ["4", "8", "16"])
+        missing = (grid.y.index("4"), grid.x.index("0.5"))
+        diverged = (grid.y.index("16"), grid.x.index("4"))
+        self.assertTrue(np.isnan(grid.values[missing]))
+        self.assertEqual(grid.status[missing[0]][missing[1]], "")
+        self.assertTrue(np.isnan(grid.values[diverged]))
+        self.assertEqual(grid.status[diverged[0]][diverged[1]], "diverged")
+        self.assertEqual(int(np.isfinite(grid.values).sum()), 10)
+
+    def test_unknown_column_names_the_parameters(self):
+        completed = run(*script("plot_sweep.py"), self.table, "--x", "controller.k2", "--y",
+                        "observer.alpha", "--metric", "tracking.phi.ISE", expect=2)
+        self.assertIn("controller.k1", completed.stderr)
+
+    def test_a_third_varying_parameter_needs_where(self):
+        # GIVEN a second run at (k1, alpha) = (1, 8) that differs in a third parameter
+        table = self.dir / "three.csv"
+        table.write_text(self.table.read_text())
+        run(*script("collect_runs.py"), table, self.dir / "run.csv", "--set", "controller.k1=1",
+            "--set", "observer.alpha=8", "--set", "controller.compensation=false")
+        axes = ("--x", "controller.k1", "--metric", "tracking.phi.ISE")
+        # THEN the heat map over k1 and alpha is ambiguous, and the message names the third
+        completed = run(*script("plot_sweep.py"), table, *axes, "--y", "observer.alpha", expect=2)
+        self.assertIn("controller.compensation", completed.stderr)
+        # AND fixing alpha gives a map over k1 and the categorical third parameter
+        image = self.dir / "where.png"
+        run(*script("plot_sweep.py"), table, *axes, "--y", "controller.compensation",
+            "--where", "observer.alpha=8.0", "-o", image)
+        self.assert_image(image, SWEEP_PIXELS)
+
+if __name__ == "__main__":
+    if len(sys.argv) < 3:
+        sys.exit(__doc__)
+    QUADSIM, SOURCE = Path(sys.argv[1]).resolve(), Path(sys.argv[2]).resolve()
+    unittest.main(argv=[sys.argv[0], *sys.argv[3:]], verbosity=2)
