@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <array>
 #include <cerrno>
+#include <cmath>
 #include <cstddef>
 #include <condition_variable>
 #include <cstring>
@@ -31,13 +32,13 @@ inline constexpr std::string_view kFormatName = "quadsim-result";
 /// Rows buffered in memory per trajectory dataset and appended in one HDF5 write;
 /// also the chunk height, so a full block fills exactly one chunk.
 inline constexpr hsize_t kBlockRows = 4096;
-/// zlib level and strategy for /trajectory chunks. Trajectories of doubles gain
-/// little from LZ77 matching (shuffle + level 1: 1.33x smaller; Huffman coding of
-/// the shuffled bytes alone: 1.16x) but matching costs 2.5x the time, and the
-/// compressor must keep pace with the simulation on the second core (issue 3).
-/// Any deflate reader (h5py, h5dump, MATLAB) reads either.
+/// The level the datasets' deflate filter records; decoders ignore it, and the
+/// chunks are compressed by BackgroundChunkWriter::deflate_shuffled.
 inline constexpr int kDeflateLevel = 1;
-inline constexpr int kDeflateStrategy = Z_HUFFMAN_ONLY;
+/// Bits per byte below which a shuffled byte plane is Huffman coded; above it the
+/// plane is stored as it is (see deflate_shuffled).
+inline constexpr double kHuffmanEntropyThreshold = 7.0;
+
 /// Width of the fixed-length name field (`channel`, `input`) of the /metrics rows.
 inline constexpr std::size_t kNameLength = 16;
 
@@ -464,11 +465,17 @@ class BackgroundChunkWriter {
  public:
   explicit BackgroundChunkWriter(std::vector<H5::DataSet> datasets)
       : datasets_(std::move(datasets)) {
+    hsize_t widest = 0;
     for (TrajectoryBlock& block : blocks_) {
       for (const TrajectoryField& field : trajectory_fields()) {
         block.rows.emplace_back().reserve(kBlockRows * field.width);
+        widest = std::max(widest, field.width);
       }
     }
+    const std::size_t chunk_bytes = kBlockRows * widest * sizeof(double);
+    shuffled_.resize(chunk_bytes);
+    // Stored blocks add 5 bytes per 16 KiB at most, Huffman blocks their headers.
+    compressed_.resize(compressBound(static_cast<uLong>(chunk_bytes)) + 4096);
     worker_ = std::thread([this] { run(); });
   }
   BackgroundChunkWriter(const BackgroundChunkWriter&) = delete;
@@ -547,11 +554,8 @@ class BackgroundChunkWriter {
     const auto& fields = trajectory_fields();
     for (std::size_t d = 0; d < datasets_.size(); ++d) {
       const hsize_t width = fields[d].width;
-      // The chunk is always whole; an edge chunk's unused rows are zero.
-      chunk_.assign(kBlockRows * width, 0.0);
-      std::copy(block.rows[d].begin(), block.rows[d].end(), chunk_.begin());
-      shuffle_bytes();
-      deflate_shuffled();
+      shuffle_bytes(block.rows[d], kBlockRows * width);
+      deflate_shuffled(kBlockRows * width * sizeof(double));
       const std::array<hsize_t, 2> extent = {block.first_row + block.count, width};
       datasets_[d].extend(extent.data());
       const std::array<hsize_t, 2> offset = {block.first_row, 0};
@@ -562,31 +566,65 @@ class BackgroundChunkWriter {
     }
   }
 
-  /// HDF5's shuffle filter: byte j of element i goes to j * n + i.
-  void shuffle_bytes() {
-    const std::size_t n = chunk_.size();
-    shuffled_.resize(n * sizeof(double));
-    const auto* in = reinterpret_cast<const unsigned char*>(chunk_.data());
-    for (std::size_t i = 0; i < n; ++i) {
-      for (std::size_t j = 0; j < sizeof(double); ++j) shuffled_[j * n + i] = in[i * sizeof(double) + j];
+  /// HDF5's shuffle filter over a whole chunk of n doubles: byte j of element i
+  /// goes to j * n + i. An edge chunk's elements past `values` are zero.
+  void shuffle_bytes(const std::vector<double>& values, std::size_t n) {
+    unsigned char* out = shuffled_.data();
+    const auto* in = reinterpret_cast<const unsigned char*>(values.data());
+    for (std::size_t i = 0; i < values.size(); ++i) {
+      for (std::size_t j = 0; j < sizeof(double); ++j) out[j * n + i] = in[i * sizeof(double) + j];
+    }
+    for (std::size_t j = 0; j < sizeof(double); ++j) {
+      std::fill(out + j * n + values.size(), out + (j + 1) * n, 0);
     }
   }
 
-  /// HDF5's deflate filter: a zlib stream of the whole chunk.
-  void deflate_shuffled() {
+  /// HDF5's deflate filter: one zlib stream of the whole shuffled chunk, which any
+  /// deflate reader (h5py, h5dump, MATLAB) decodes. After the shuffle, each of the
+  /// eight byte planes holds one byte of every double: the sign, exponent and top
+  /// mantissa planes are highly redundant, the low mantissa planes are noise. LZ77
+  /// matching finds little in either (level 1 on a trajectory: 1.33x for 2.5x the
+  /// time of Huffman coding alone), so each plane is Huffman coded when its byte
+  /// entropy says that pays, and stored otherwise (a memcpy inside the stream).
+  /// This keeps the compressor ahead of the simulation on the second core.
+  void deflate_shuffled(std::size_t size) {
     z_stream stream{};
-    if (deflateInit2(&stream, kDeflateLevel, Z_DEFLATED, 15, 8, kDeflateStrategy) != Z_OK) {
+    if (deflateInit2(&stream, 1, Z_DEFLATED, 15, 8, Z_HUFFMAN_ONLY) != Z_OK) {
       throw ResultFileError("zlib could not start a deflate stream");
     }
-    compressed_.resize(deflateBound(&stream, static_cast<uLong>(shuffled_.size())));
-    stream.next_in = shuffled_.data();
-    stream.avail_in = static_cast<uInt>(shuffled_.size());
+    const std::size_t plane_size = size / sizeof(double);
     stream.next_out = compressed_.data();
     stream.avail_out = static_cast<uInt>(compressed_.size());
-    const int status = deflate(&stream, Z_FINISH);
+    int status = Z_OK;
+    for (std::size_t plane = 0; plane < sizeof(double) && status == Z_OK; ++plane) {
+      unsigned char* bytes = shuffled_.data() + plane * plane_size;
+      const bool huffman = byte_entropy(bytes, plane_size) < kHuffmanEntropyThreshold;
+      status = deflateParams(&stream, huffman ? 1 : 0, huffman ? Z_HUFFMAN_ONLY : Z_DEFAULT_STRATEGY);
+      stream.next_in = bytes;
+      stream.avail_in = static_cast<uInt>(plane_size);
+      while (status == Z_OK && stream.avail_in > 0) status = deflate(&stream, Z_NO_FLUSH);
+    }
+    if (status == Z_OK) status = deflate(&stream, Z_FINISH);
     compressed_size_ = stream.total_out;
     deflateEnd(&stream);
     if (status != Z_STREAM_END) throw ResultFileError("zlib could not compress a chunk");
+  }
+
+  /// Shannon entropy of the byte values [bits per byte], estimated from every
+  /// kEntropyStride-th byte: a few thousand samples decide store-or-code as well
+  /// as all of them, at a fraction of the cost.
+  static double byte_entropy(const unsigned char* bytes, std::size_t size) {
+    constexpr std::size_t kEntropyStride = 8;
+    std::array<std::size_t, 256> counts{};
+    std::size_t samples = 0;
+    for (std::size_t i = 0; i < size; i += kEntropyStride, ++samples) ++counts[bytes[i]];
+    double entropy = 0.0;
+    for (std::size_t count : counts) {
+      if (count == 0) continue;
+      const double p = static_cast<double>(count) / static_cast<double>(samples);
+      entropy -= p * std::log2(p);
+    }
+    return entropy;
   }
 
   std::vector<H5::DataSet> datasets_;
@@ -600,8 +638,7 @@ class BackgroundChunkWriter {
   bool stopping_ = false;
   std::string failure_;  // the worker's first failure, reported by the caller
 
-  // The worker's scratch, reused for every chunk.
-  std::vector<double> chunk_;
+  // The worker's scratch, sized once for the widest chunk.
   std::vector<unsigned char> shuffled_, compressed_;
   std::size_t compressed_size_ = 0;
 
