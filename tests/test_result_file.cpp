@@ -15,6 +15,9 @@
 #include <string>
 #include <vector>
 
+#include <fmt/format.h>
+
+#include "quadsim/io/metrics_format.hpp"
 #include "quadsim/io/result_file.hpp"
 
 namespace quadsim::io {
@@ -480,12 +483,24 @@ assert control.dtype.names == ("input", "total_variation", "energy", "max_abs")
 assert [c.decode() for c in control["input"]] == ["U1", "U2", "U3", "U4", "ux", "uy"]
 assert f["trajectory/state"].shape == (3, 12)
 assert f["trajectory/state"].attrs["columns"].split(",")[1] == "dphi"
+# Every metric by its field name, as the long CSV form names it.
+for table, key in (("tracking", "channel"), ("disturbance", "channel"), ("control", "input")):
+    rows = f["metrics/" + table][:]
+    for row in rows:
+        for field in rows.dtype.names[1:]:
+            print(f"{table},{row[key].decode()},{field},{float(row[field]):.17g}")
 print("ok")
 )");
   const CommandResult result =
       run_command(std::string(kPython) + " " + script.string() + " " + path_.string());
   EXPECT_EQ(result.status, 0) << result.output;
-  EXPECT_EQ(result.output, "ok\n");
+  // An independent reader finds each value under the name metric_rows gives it,
+  // so a field written under the wrong name cannot pass unseen.
+  std::string expected;
+  for (const MetricRow& row : metric_rows(distinct_metrics())) {
+    expected += fmt::format("{},{},{},{}\n", row.table, row.name, row.metric, csv_number(row.value));
+  }
+  EXPECT_EQ(result.output, expected + "ok\n");
 }
 
 }  // namespace
