@@ -523,6 +523,8 @@ class BackgroundChunkWriter {
   }
 
   void run() {
+    // HDF5's error stack, and whether it prints, is per thread.
+    H5::Exception::dontPrint();
     for (;;) {
       TrajectoryBlock* block = nullptr;
       {
@@ -555,7 +557,7 @@ class BackgroundChunkWriter {
     for (std::size_t d = 0; d < datasets_.size(); ++d) {
       const hsize_t width = fields[d].width;
       shuffle_bytes(block.rows[d], kBlockRows * width);
-      deflate_shuffled(kBlockRows * width * sizeof(double));
+      deflate_shuffled(kBlockRows * width, block.rows[d].size());
       const std::array<hsize_t, 2> extent = {block.first_row + block.count, width};
       datasets_[d].extend(extent.data());
       const std::array<hsize_t, 2> offset = {block.first_row, 0};
@@ -587,22 +589,28 @@ class BackgroundChunkWriter {
   /// time of Huffman coding alone), so each plane is Huffman coded when its byte
   /// entropy says that pays, and stored otherwise (a memcpy inside the stream).
   /// This keeps the compressor ahead of the simulation on the second core.
-  void deflate_shuffled(std::size_t size) {
+  /// An edge chunk's zero padding (past `filled` of its `elements`) is coded as
+  /// runs, which costs next to nothing.
+  void deflate_shuffled(std::size_t elements, std::size_t filled) {
     z_stream stream{};
     if (deflateInit2(&stream, 1, Z_DEFLATED, 15, 8, Z_HUFFMAN_ONLY) != Z_OK) {
       throw ResultFileError("zlib could not start a deflate stream");
     }
-    const std::size_t plane_size = size / sizeof(double);
     stream.next_out = compressed_.data();
     stream.avail_out = static_cast<uInt>(compressed_.size());
     int status = Z_OK;
-    for (std::size_t plane = 0; plane < sizeof(double) && status == Z_OK; ++plane) {
-      unsigned char* bytes = shuffled_.data() + plane * plane_size;
-      const bool huffman = byte_entropy(bytes, plane_size) < kHuffmanEntropyThreshold;
-      status = deflateParams(&stream, huffman ? 1 : 0, huffman ? Z_HUFFMAN_ONLY : Z_DEFAULT_STRATEGY);
+    const auto feed = [&](unsigned char* bytes, std::size_t size, int level, int strategy) {
+      if (size == 0 || status != Z_OK) return;
+      status = deflateParams(&stream, level, strategy);
       stream.next_in = bytes;
-      stream.avail_in = static_cast<uInt>(plane_size);
+      stream.avail_in = static_cast<uInt>(size);
       while (status == Z_OK && stream.avail_in > 0) status = deflate(&stream, Z_NO_FLUSH);
+    };
+    for (std::size_t plane = 0; plane < sizeof(double); ++plane) {
+      unsigned char* bytes = shuffled_.data() + plane * elements;
+      const bool huffman = byte_entropy(bytes, filled) < kHuffmanEntropyThreshold;
+      feed(bytes, filled, huffman ? 1 : 0, huffman ? Z_HUFFMAN_ONLY : Z_DEFAULT_STRATEGY);
+      feed(bytes + filled, elements - filled, 1, Z_RLE);
     }
     if (status == Z_OK) status = deflate(&stream, Z_FINISH);
     compressed_size_ = stream.total_out;
@@ -615,6 +623,7 @@ class BackgroundChunkWriter {
   /// as all of them, at a fraction of the cost.
   static double byte_entropy(const unsigned char* bytes, std::size_t size) {
     constexpr std::size_t kEntropyStride = 8;
+    if (size == 0) return 0.0;
     std::array<std::size_t, 256> counts{};
     std::size_t samples = 0;
     for (std::size_t i = 0; i < size; i += kEntropyStride, ++samples) ++counts[bytes[i]];
@@ -666,8 +675,14 @@ struct ResultWriter::Impl {
   Impl& operator=(const Impl&) = delete;
   /// Without finish(), the partial file is closed and removed (SPEC §8).
   ~Impl() {
+    // A file whose close fails is left half-destroyed by HDF5 1.10, and closing
+    // it again (~H5File, or H5close at exit) crashes. Emptying the doomed file
+    // first gives the closing flush room on a full disk.
+    if (!temporary.empty() && file) ::truncate(temporary.c_str(), 0);
     try {
       close();
+    } catch (const H5::Exception&) {
+      // Being discarded anyway; H5::Exception is no std::exception.
     } catch (const std::exception&) {
       // Being discarded anyway.
     }
@@ -734,7 +749,15 @@ ResultWriter::ResultWriter(const fs::path& path, const Scenario& scenario,
     // Closing the file closes every object still open in it.
     H5::FileAccPropList access;
     access.setFcloseDegree(H5F_CLOSE_STRONG);
-    impl.file.emplace(temporary.string(), H5F_ACC_TRUNC, H5::FileCreatPropList::DEFAULT, access);
+    // Through the C API: the C++ constructor's unwinding clears the error stack
+    // that says why (e.g. "No space left on device") before it can be read.
+    const hid_t id = H5Fcreate(temporary.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, access.getId());
+    if (id < 0) {
+      throw ResultFileError(
+          fmt::format("cannot create results file {}: {}", quoted(path), innermost_hdf5_message()));
+    }
+    impl.file.emplace(id);
+    H5Idec_ref(id);  // the wrapper took its own reference
     H5::H5File& file = *impl.file;
     write_attribute(file, "format", kFormatName);
     write_attribute(file, "format_version", H5::PredType::STD_I32LE, H5::PredType::NATIVE_INT,
