@@ -42,3 +42,11 @@ foreach(suite PlotCompleted PlotDiverged PlotRejects Report Sweep)
   set_tests_properties(plots.${suite} PROPERTIES TIMEOUT 180
     ENVIRONMENT "MPLCONFIGDIR=${CMAKE_CURRENT_BINARY_DIR}/plots_mplconfig")
 endforeach()
+
+# Robustness (issue 6): the bad-config corpus, bad result files and the fuzzer's
+# regression inputs; divergence, signals, full disk and read-only folders.
+quadsim_unit_test(test_bad_configs test_bad_configs.cpp)
+target_include_directories(test_bad_configs PRIVATE ${PROJECT_SOURCE_DIR}/fuzz)
+add_dependencies(test_bad_configs quadsim)
+quadsim_unit_test(test_faults test_faults.cpp)
+add_dependencies(test_faults quadsim)

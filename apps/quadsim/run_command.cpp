@@ -1,10 +1,17 @@
 // `quadsim run` and `quadsim validate`.
 #include <fmt/format.h>
+#include <unistd.h>
 
+#include <algorithm>
+#include <cerrno>
+#include <climits>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <string>
 #include <system_error>
 #include <vector>
@@ -65,6 +72,74 @@ std::vector<io::Override> collect_overrides(const RunArguments& args) {
   return overrides;
 }
 
+/// /trajectory bytes per stored row before compression: every Sample field but
+/// the step number is a column (SPEC §9).
+constexpr std::size_t kTrajectoryRowBytes = sizeof(Sample) - sizeof(Sample::step);
+static_assert(kTrajectoryRowBytes == 67 * sizeof(double));
+/// A larger trajectory is refused before any file is created: 2 GiB is about 4
+/// million rows (400 s at dt = 1e-4 s stored at every step), more than any plot
+/// needs; the metrics use every step whatever is stored.
+constexpr double kMaxTrajectoryBytes = 2.0 * (1 << 30);
+
+/// Rows k = 0, every, 2 every, ..., and always N (SPEC §9).
+double projected_trajectory_bytes(const Scenario& scenario) {
+  if (!scenario.output.trajectory) return 0.0;
+  const long long steps = scenario.steps();
+  const long long every = scenario.output.every;
+  const long long rows = steps / every + 1 + (steps % every != 0 ? 1 : 0);
+  return static_cast<double>(rows) * static_cast<double>(kTrajectoryRowBytes);
+}
+
+/// Refuses an absurd trajectory with its projected size and the --every that fits.
+void require_sane_trajectory(const Scenario& scenario, const std::string& scenario_path) {
+  const double bytes = projected_trajectory_bytes(scenario);
+  if (bytes <= kMaxTrajectoryBytes) return;
+  constexpr double kRowBytes = static_cast<double>(kTrajectoryRowBytes);
+  // rows <= N / every + 2, so this every keeps the size under the limit.
+  const double fitting_every = std::ceil(static_cast<double>(scenario.steps()) * kRowBytes /
+                                         (kMaxTrajectoryBytes - 2.0 * kRowBytes));
+  throw io::ScenarioError(fmt::format(
+      "{}: the trajectory would take {:.3g} GiB ({} steps stored every {}), over the {:g} GiB "
+      "limit; store fewer rows with --every {:.0f} or more, or pass --no-trajectory",
+      scenario_path, bytes / (1 << 30), scenario.steps(), scenario.output.every,
+      kMaxTrajectoryBytes / (1 << 30), fitting_every));
+}
+
+/// Why no result can be written at `output`, found before anything is created.
+/// The writer puts a temporary file beside `output` and renames it over `output`
+/// (SPEC §8), so the folder must be writable and `output` a file if it exists.
+std::optional<std::string> output_problem(const fs::path& output, bool default_folder) {
+  std::error_code ec;
+  const fs::file_status status = fs::status(output, ec);
+  if (fs::is_directory(status)) return fmt::format("the output '{}' is a folder", output.string());
+  // Renaming over a device or a pipe would replace it (think of -o /dev/null as root).
+  if (fs::exists(status) && !fs::is_regular_file(status)) {
+    return fmt::format("the output '{}' exists and is not a regular file", output.string());
+  }
+  // The temporary name adds "." and ".tmp-<pid>" to the file name.
+  constexpr std::size_t kTemporaryNameExtra = 16;
+  const std::string name = output.filename().string();
+  if (name.size() + kTemporaryNameExtra > NAME_MAX) {
+    return fmt::format("the output file name is {} bytes long; at most {} fit", name.size(),
+                       NAME_MAX - kTemporaryNameExtra);
+  }
+  const fs::path folder = output.has_parent_path() ? output.parent_path() : fs::path(".");
+  const fs::file_status folder_status = fs::status(folder, ec);
+  if (!fs::exists(folder_status)) {
+    // The default results/ folder is created on demand; an explicit one must exist.
+    if (default_folder) return std::nullopt;
+    return fmt::format("the output folder '{}' does not exist", folder.string());
+  }
+  if (!fs::is_directory(folder_status)) {
+    return fmt::format("the output folder '{}' is not a folder", folder.string());
+  }
+  if (::access(folder.c_str(), W_OK | X_OK) != 0) {
+    return fmt::format("cannot write in the output folder '{}': {}", folder.string(),
+                       std::strerror(errno));
+  }
+  return std::nullopt;
+}
+
 void print_warnings(const Scenario& scenario) {
   for (const std::string& warning : gain_warnings(scenario)) {
     fmt::print(stderr, "quadsim: warning: {}\n", warning);
@@ -73,6 +148,7 @@ void print_warnings(const Scenario& scenario) {
 
 int run_scenario(const RunArguments& args) {
   const Scenario scenario = io::load_scenario_file(args.scenario, collect_overrides(args));
+  require_sane_trajectory(scenario, args.scenario);
   if (!args.quiet) print_warnings(scenario);
 
   const fs::path output = scenario.output_file();
@@ -81,13 +157,23 @@ int run_scenario(const RunArguments& args) {
     print_error(fmt::format("the output file '{}' is the scenario itself", output.string()));
     return kUsageError;
   }
-  // The default results/ folder is created on demand; an explicit folder must exist.
-  if (scenario.output.file.empty() && output.has_parent_path()) {
+  const bool default_folder = scenario.output.file.empty();
+  if (const std::optional<std::string> problem = output_problem(output, default_folder)) {
+    print_error(*problem);
+    return kIoError;
+  }
+  // Before the first file exists, so that an interruption always finds the writer.
+  install_stop_handlers();
+  if (default_folder && output.has_parent_path() && !fs::exists(output.parent_path(), ec)) {
     fs::create_directories(output.parent_path(), ec);
+    if (ec) {
+      print_error(fmt::format("cannot create the output folder '{}': {}",
+                              output.parent_path().string(), ec.message()));
+      return kIoError;
+    }
   }
 
   io::ResultWriter writer(output, scenario, io::to_yaml(scenario), scenario.output.trajectory);
-  install_stop_handlers();
   RunOptions options;
   options.every = scenario.output.every;
   options.record = scenario.output.trajectory;
@@ -117,7 +203,11 @@ int run_scenario(const RunArguments& args) {
 }  // namespace
 
 void print_error(const std::string& message) {
-  fmt::print(stderr, "quadsim: error: {}\n", message);
+  // One line whatever the message carries (HDF5's descriptions embed a ctime()
+  // newline), so that scripts can read one error per line.
+  std::string line = message;
+  std::replace_if(line.begin(), line.end(), [](char c) { return c == '\n' || c == '\r'; }, ' ');
+  fmt::print(stderr, "quadsim: error: {}\n", line);
 }
 
 void add_format_option(CLI::App& command, io::TableFormat& format) {
@@ -155,6 +245,7 @@ Command add_validate_command(CLI::App& app) {
   validate_cmd->add_option("--set", *sets, "Override a key, as for run")->take_all();
   return {validate_cmd, [path, sets] {
             const Scenario scenario = io::load_scenario_file(*path, parse_overrides(*sets));
+            require_sane_trajectory(scenario, *path);
             print_warnings(scenario);
             fmt::print("{}: ok ({} steps of {} s with {}, output {})\n", *path, scenario.steps(),
                        scenario.simulation.dt,

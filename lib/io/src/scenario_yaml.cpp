@@ -8,17 +8,19 @@
 #include "quadsim/io/scenario_yaml.hpp"
 
 #include <fmt/format.h>
+#include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
+#include <array>
 #include <cctype>
 #include <charconv>
 #include <deque>
 #include <fstream>
-#include <iterator>
 #include <map>
 #include <numbers>
 #include <optional>
+#include <sstream>
 #include <system_error>
 #include <type_traits>
 #include <utility>
@@ -119,8 +121,16 @@ struct KeyPath {
   }
 };
 
+/// User text as a message shows it: whole when short, else its start and length,
+/// so that a 4 KiB value does not become a 4 KiB error line.
+std::string excerpt(std::string_view text) {
+  constexpr std::size_t kShown = 40;
+  if (text.size() <= kShown) return std::string(text);
+  return fmt::format("{}... ({} bytes)", text.substr(0, kShown), text.size());
+}
+
 std::string override_text(const Override& override_arg) {
-  return fmt::format("--set {}={}", override_arg.key, override_arg.value);
+  return fmt::format("--set {}={}", excerpt(override_arg.key), excerpt(override_arg.value));
 }
 
 /// Turns a node's path and mark into the location that starts a message: the
@@ -153,9 +163,28 @@ class Locator {
   std::span<const Override> overrides_;
 };
 
+/// Every message is one line: control characters that came from the input (a
+/// quoted key or value, a file name) are shown escaped.
+[[noreturn]] void throw_one_line(std::string_view message) {
+  std::string line;
+  for (const char c : message) {
+    const auto byte = static_cast<unsigned char>(c);
+    if (c == '\n') {
+      line += "\\n";
+    } else if (c == '\t') {
+      line += "\\t";
+    } else if (byte < 0x20 || byte == 0x7f) {
+      line += fmt::format("\\x{:02x}", byte);
+    } else {
+      line += c;
+    }
+  }
+  throw ScenarioError(line);
+}
+
 [[noreturn]] void fail(std::string_view location, std::string_view path, std::string_view message) {
-  if (path.empty()) throw ScenarioError(fmt::format("{}: {}", location, message));
-  throw ScenarioError(fmt::format("{}: {}: {}", location, path, message));
+  if (path.empty()) throw_one_line(fmt::format("{}: {}", location, message));
+  throw_one_line(fmt::format("{}: {}: {}", location, path, message));
 }
 
 /// Levenshtein distance counting a swap of adjacent characters as one edit
@@ -198,8 +227,8 @@ std::string describe_node(const YAML::Node& node) {
     case YAML::NodeType::Map: return "a map";
     case YAML::NodeType::Sequence: return "a list";
     case YAML::NodeType::Scalar:
-      return node.Tag() == "!" ? fmt::format("the quoted string \"{}\"", node.Scalar())
-                               : fmt::format("'{}'", node.Scalar());
+      return node.Tag() == "!" ? fmt::format("the quoted string \"{}\"", excerpt(node.Scalar()))
+                               : fmt::format("'{}'", excerpt(node.Scalar()));
     default: return "nothing";
   }
 }
@@ -218,6 +247,40 @@ bool names_non_finite(std::string_view text) {
   if (rest.starts_with('+') || rest.starts_with('-')) rest.remove_prefix(1);
   if (rest.starts_with('.')) rest.remove_prefix(1);
   return rest == "inf" || rest == "infinity" || rest == "nan";
+}
+
+/// Well-formed UTF-8 (RFC 3629): no overlong forms, surrogates or code points
+/// beyond U+10FFFF.
+bool is_utf8(std::string_view text) {
+  std::size_t i = 0;
+  while (i < text.size()) {
+    const auto lead = static_cast<unsigned char>(text[i]);
+    std::size_t length = 0;
+    unsigned min_second = 0x80, max_second = 0xbf;  // the second byte's range
+    if (lead < 0x80) {
+      length = 1;
+    } else if (lead >= 0xc2 && lead <= 0xdf) {
+      length = 2;
+    } else if (lead >= 0xe0 && lead <= 0xef) {
+      length = 3;
+      if (lead == 0xe0) min_second = 0xa0;  // overlong
+      if (lead == 0xed) max_second = 0x9f;  // surrogates
+    } else if (lead >= 0xf0 && lead <= 0xf4) {
+      length = 4;
+      if (lead == 0xf0) min_second = 0x90;  // overlong
+      if (lead == 0xf4) max_second = 0x8f;  // beyond U+10FFFF
+    } else {
+      return false;
+    }
+    if (i + length > text.size()) return false;
+    for (std::size_t k = 1; k < length; ++k) {
+      const auto byte = static_cast<unsigned char>(text[i + k]);
+      const unsigned low = k == 1 ? min_second : 0x80, high = k == 1 ? max_second : 0xbf;
+      if (byte < low || byte > high) return false;
+    }
+    i += length;
+  }
+  return true;
 }
 
 template <class Number>
@@ -312,7 +375,7 @@ class Reader {
       std::vector<std::string_view> choices;
       for (const auto& entry : names) choices.push_back(entry.name);
       fail_at(path, member->value,
-              fmt::format("'{}' is not a valid choice (expected one of: {})", text,
+              fmt::format("'{}' is not a valid choice (expected one of: {})", excerpt(text),
                           fmt::join(choices, ", ")));
     }
     value = *parsed;
@@ -525,7 +588,8 @@ class Reader {
     MapScope& scope = scopes_.emplace_back(MapScope{path, map, {}, {}, {}});
     if (map.IsMap()) {
       for (const auto& entry : map) {
-        const KeyPath key_path = path.child(entry.first.IsScalar() ? entry.first.Scalar() : "?");
+        const KeyPath key_path =
+            path.child(entry.first.IsScalar() ? excerpt(entry.first.Scalar()) : "?");
         if (!entry.first.IsScalar()) {
           fail_wrong_type(key_path, entry.first, "a key name");
         }
@@ -545,11 +609,11 @@ class Reader {
     for (const Member& member : done.members) {
       if (std::find(done.declared.begin(), done.declared.end(), member.name) ==
           done.declared.end()) {
-        fail_at(done.path.child(member.name), member.key,
+        fail_at(done.path.child(excerpt(member.name)), member.key,
                 "unknown key" + suggestion(member.name, done.declared));
       }
     }
-    if (done.missing_key_error) throw ScenarioError(*done.missing_key_error);
+    if (done.missing_key_error) throw_one_line(*done.missing_key_error);
     scopes_.pop_back();
   }
 
@@ -559,6 +623,8 @@ class Reader {
     if constexpr (std::is_same_v<Value, std::string>) {
       if (node.IsNull()) return {};
       if (!node.IsScalar()) fail_wrong_type(path, node, "a string");
+      // Text that is not UTF-8 would not survive the resolved YAML (to_yaml).
+      if (!is_utf8(node.Scalar())) fail_at(path, node, "the text is not valid UTF-8");
       return node.Scalar();
     } else if constexpr (std::is_same_v<Value, bool>) {
       // YAML 1.2 core schema booleans only: not yes/no/on/off.
@@ -571,14 +637,14 @@ class Reader {
       if (!is_plain_scalar(node)) fail_wrong_type(path, node, kKind);
       const std::string& text = node.Scalar();
       if (names_non_finite(text)) {
-        fail_at(path, node, fmt::format("must be a finite number, got '{}'", text));
+        fail_at(path, node, fmt::format("must be a finite number, got '{}'", excerpt(text)));
       }
       const ParsedNumber<Value> parsed = parse_number_text<Value>(text);
       if (parsed.error == std::errc::result_out_of_range) {
-        fail_at(path, node, fmt::format("'{}' is out of range", text));
+        fail_at(path, node, fmt::format("'{}' is out of range", excerpt(text)));
       }
       if (parsed.error != std::errc{}) {
-        fail_at(path, node, fmt::format("expected {}, got '{}'", kKind, text));
+        fail_at(path, node, fmt::format("expected {}, got '{}'", kKind, excerpt(text)));
       }
       return parsed.value;
     }
@@ -745,6 +811,94 @@ class Writer {
 };
 
 // ---------------------------------------------------------------------------
+// Parsing, bounded. The parser's events are screened before a tree is built, so
+// that nesting, size and aliases are refused before yaml-cpp's own recursion or
+// any walk of the tree can grow with them.
+
+/// Why a YAML text was refused; `syntax_error` when the parser itself refused it.
+struct YamlRejection {
+  YAML::Mark mark;
+  std::string message;
+  bool syntax_error = false;
+};
+
+std::string too_large() {
+  return fmt::format("the file is larger than the {} MiB accepted; a scenario is a few kilobytes",
+                     kMaxScenarioBytes >> 20);
+}
+
+class Screener final : public YAML::EventHandler {
+ public:
+  void OnDocumentStart(const YAML::Mark& mark) override {
+    if (++documents_ > 1) {
+      refuse(mark, "a second YAML document starts here; a scenario file holds one");
+    }
+  }
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark& mark, YAML::anchor_t) override { count_node(mark); }
+  /// Refused rather than expanded: an alias bomb ("billion laughs") cannot grow,
+  /// and a --set below an alias cannot silently change the other places it names.
+  void OnAlias(const YAML::Mark& mark, YAML::anchor_t) override {
+    refuse(mark, "YAML aliases (*name) are not accepted in a scenario; write the value out "
+                 "(a per-channel scalar or disturbance.all covers the usual repetition)");
+  }
+  void OnScalar(const YAML::Mark& mark, const std::string&, YAML::anchor_t,
+                const std::string& value) override {
+    count_node(mark);
+    if (value.size() > kMaxScalarLength) {
+      refuse(mark, fmt::format("a key or value of {} bytes; at most {} are accepted",
+                               value.size(), kMaxScalarLength));
+    }
+  }
+  void OnSequenceStart(const YAML::Mark& mark, const std::string&, YAML::anchor_t,
+                       YAML::EmitterStyle::value) override {
+    open_collection(mark);
+  }
+  void OnSequenceEnd() override { --depth_; }
+  void OnMapStart(const YAML::Mark& mark, const std::string&, YAML::anchor_t,
+                  YAML::EmitterStyle::value) override {
+    open_collection(mark);
+  }
+  void OnMapEnd() override { --depth_; }
+
+ private:
+  [[noreturn]] static void refuse(const YAML::Mark& mark, std::string message) {
+    throw YamlRejection{mark, std::move(message)};
+  }
+  void count_node(const YAML::Mark& mark) {
+    if (++nodes_ > kMaxNodes) {
+      refuse(mark, fmt::format("more than {} YAML nodes; a scenario has a few hundred", kMaxNodes));
+    }
+  }
+  void open_collection(const YAML::Mark& mark) {
+    count_node(mark);
+    if (++depth_ > kMaxNesting) {
+      refuse(mark, fmt::format("maps and lists nested deeper than {} levels; a scenario needs 5",
+                               kMaxNesting));
+    }
+  }
+
+  int documents_ = 0;
+  int depth_ = 0;
+  std::size_t nodes_ = 0;
+};
+
+/// The one YAML document in `text` (null when there is none), or YamlRejection.
+YAML::Node parse_screened(std::string_view text) {
+  const std::string owned(text);
+  try {
+    std::istringstream events(owned);
+    YAML::Parser parser(events);
+    Screener screener;
+    while (parser.HandleNextDocument(screener)) {
+    }
+    return YAML::Load(owned);
+  } catch (const YAML::ParserException& error) {
+    throw YamlRejection{error.mark, error.msg, true};
+  }
+}
+
+// ---------------------------------------------------------------------------
 // Overrides (SPEC §10 `--set`), applied to the YAML tree before conversion.
 
 std::vector<std::string> split_key(const Override& override_arg) {
@@ -754,9 +908,14 @@ std::vector<std::string> split_key(const Override& override_arg) {
     const std::size_t dot = rest.find('.');
     segments.emplace_back(rest.substr(0, dot));
     if (segments.back().empty()) {
-      fail(override_text(override_arg), override_arg.key, "empty segment in the key path");
+      fail(override_text(override_arg), excerpt(override_arg.key), "empty segment in the key path");
     }
     if (dot == std::string_view::npos) return segments;
+    // Each segment is a level of the tree (and of set_below's recursion).
+    if (segments.size() == static_cast<std::size_t>(kMaxNesting)) {
+      fail(override_text(override_arg), "",
+           fmt::format("the key path is deeper than {} levels", kMaxNesting));
+    }
     rest.remove_prefix(dot + 1);
   }
 }
@@ -770,12 +929,12 @@ void set_below(YAML::Node node, const std::vector<std::string>& segments, std::s
   const auto parent_end = segments.begin() + static_cast<std::ptrdiff_t>(depth);
   const std::string parent_path = fmt::format("{}", fmt::join(segments.begin(), parent_end, "."));
   const auto refuse = [&](std::string_view message) {
-    fail(override_text(override_arg), parent_path, message);
+    fail(override_text(override_arg), excerpt(parent_path), message);
   };
 
   if (node.IsSequence()) {
     const std::optional<std::size_t> index = parse_index(segment);
-    if (!index) refuse(fmt::format("is a list; '{}' is not a list index", segment));
+    if (!index) refuse(fmt::format("is a list; '{}' is not a list index", excerpt(segment)));
     if (*index >= node.size()) {
       refuse(fmt::format("index {} is out of range (the list has {} items)", *index, node.size()));
     }
@@ -787,7 +946,7 @@ void set_below(YAML::Node node, const std::vector<std::string>& segments, std::s
     return;
   }
   if (!node.IsMap() && !node.IsNull()) {
-    refuse(fmt::format("is a single value; cannot set '{}' inside it", segment));
+    refuse(fmt::format("is a single value; cannot set '{}' inside it", excerpt(segment)));
   }
   if (last) {
     node[segment] = value;
@@ -796,7 +955,7 @@ void set_below(YAML::Node node, const std::vector<std::string>& segments, std::s
   const YAML::Node child = node[segment];
   if (!child.IsDefined() || child.IsNull()) {
     if (parse_index(segments[depth + 1])) {
-      fail(override_text(override_arg), join_path(parent_path, segment),
+      fail(override_text(override_arg), excerpt(join_path(parent_path, segment)),
            fmt::format("there is no list to index with '{}'", segments[depth + 1]));
     }
     node[segment] = YAML::Node(YAML::NodeType::Map);
@@ -807,10 +966,11 @@ void set_below(YAML::Node node, const std::vector<std::string>& segments, std::s
 void apply_override(YAML::Node& root, const Override& override_arg) {
   YAML::Node value;
   try {
-    value = YAML::Load(override_arg.value);
-  } catch (const YAML::ParserException& error) {
-    fail(override_text(override_arg), override_arg.key,
-         fmt::format("the value is not valid YAML: {}", error.msg));
+    value = parse_screened(override_arg.value);
+  } catch (const YamlRejection& rejection) {
+    fail(override_text(override_arg), excerpt(override_arg.key),
+         rejection.syntax_error ? fmt::format("the value is not valid YAML: {}", rejection.message)
+                                : rejection.message);
   }
   set_below(root, split_key(override_arg), 0, value, override_arg);
 }
@@ -820,11 +980,14 @@ void apply_override(YAML::Node& root, const Override& override_arg) {
 Scenario load(std::string_view yaml, std::string source_name,
               std::span<const Override> overrides) {
   const Locator locator(std::move(source_name), overrides);
+  if (yaml.size() > kMaxScenarioBytes) fail(locator.source_name(), "", too_large());
   YAML::Node root;
   try {
-    root = YAML::Load(std::string(yaml));
-  } catch (const YAML::ParserException& error) {
-    fail(locator.at_mark(error.mark), "", fmt::format("YAML syntax error: {}", error.msg));
+    root = parse_screened(yaml);
+  } catch (const YamlRejection& rejection) {
+    fail(locator.at_mark(rejection.mark), "",
+         rejection.syntax_error ? fmt::format("YAML syntax error: {}", rejection.message)
+                                : rejection.message);
   }
   if (root.IsNull()) {
     fail(locator.source_name(), "", "the scenario is empty (expected a map with at least 'name')");
@@ -839,6 +1002,11 @@ Scenario load(std::string_view yaml, std::string source_name,
   Reader reader(locator, locations);
   Scenario scenario;
   reader.read_document(root, [&] { describe_scenario(reader, scenario); });
+  if (scenario.name.size() > kMaxNameLength) {
+    fail(locations.find("name").value_or(locator.source_name()), "name",
+         fmt::format("'{}' is longer than {} bytes (it names the output file)",
+                     excerpt(scenario.name), kMaxNameLength));
+  }
 
   try {
     validate(scenario);
@@ -848,6 +1016,14 @@ Scenario load(std::string_view yaml, std::string source_name,
     // validate()'s messages normally start with the path already.
     fail(location, message.starts_with(error.path()) ? "" : error.path(), message);
   }
+  // validate() accepts any integer T/dt; beyond kMaxSteps it is no step count.
+  if (const double steps = scenario.simulation.duration / scenario.simulation.dt;
+      steps > kMaxSteps) {
+    fail(locations.find("simulation.duration").value_or(locator.source_name()), "",
+         fmt::format("simulation.duration / simulation.dt = {:g} / {:g} = {:.3g} steps, more "
+                     "than the {:g} a run can take",
+                     scenario.simulation.duration, scenario.simulation.dt, steps, kMaxSteps));
+  }
   return scenario;
 }
 
@@ -856,9 +1032,9 @@ Scenario load(std::string_view yaml, std::string source_name,
 Override parse_override(std::string_view text) {
   const std::size_t equals = text.find('=');
   if (equals == std::string_view::npos) {
-    throw ScenarioError(fmt::format("--set {}: expected KEY=VALUE", text));
+    throw_one_line(fmt::format("--set {}: expected KEY=VALUE", excerpt(text)));
   }
-  if (equals == 0) throw ScenarioError(fmt::format("--set {}: the key is empty", text));
+  if (equals == 0) throw_one_line(fmt::format("--set {}: the key is empty", excerpt(text)));
   return {std::string(text.substr(0, equals)), std::string(text.substr(equals + 1))};
 }
 
@@ -874,7 +1050,19 @@ Scenario load_scenario_file(const std::filesystem::path& path,
   }
   std::ifstream in(path, std::ios::binary);
   if (!in) throw ScenarioError(fmt::format("{}: cannot read the scenario file", name));
-  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  // One byte more than accepted is enough to refuse, even from /dev/zero.
+  // Read in pieces up to one byte past the limit: a scenario is a few KiB, and
+  // /dev/zero must stop at the limit too.
+  std::string text;
+  std::array<char, 64 * 1024> piece;
+  while (text.size() <= kMaxScenarioBytes &&
+         in.read(piece.data(), static_cast<std::streamsize>(piece.size())).gcount() > 0) {
+    text.append(piece.data(), static_cast<std::size_t>(in.gcount()));
+  }
+  if (in.bad()) throw ScenarioError(fmt::format("{}: cannot read the scenario file", name));
+  if (text.size() > kMaxScenarioBytes) {
+    throw ScenarioError(fmt::format("{}: {}", name, too_large()));
+  }
   return load(text, name, overrides);
 }
 
@@ -887,6 +1075,10 @@ std::string to_yaml(const Scenario& scenario) {
   Writer writer;
   describe_scenario(writer, scenario);
   return writer.render();
+}
+
+std::string key_suggestion(std::string_view typed, const std::vector<std::string>& valid) {
+  return suggestion(typed, valid);
 }
 
 }  // namespace quadsim::io

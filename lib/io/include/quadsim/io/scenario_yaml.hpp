@@ -1,8 +1,10 @@
 // Scenario YAML (SPEC §10) to and from quadsim::Scenario. Loading is strict: an
 // unknown key, a wrong type or an out-of-range value is a ScenarioError whose
 // message names the file, line, column and key path (and the nearest valid key).
+// YAML aliases (*name) and more than one document per file are refused.
 #pragma once
 
+#include <cstddef>
 #include <filesystem>
 #include <span>
 #include <stdexcept>
@@ -13,6 +15,20 @@
 #include "quadsim/core/scenario.hpp"
 
 namespace quadsim::io {
+
+/// What the loader accepts at most, so that a hostile or mistaken file is refused
+/// with a message instead of exhausting memory, stack or time. A real scenario is
+/// a few kilobytes, about 200 nodes and 5 levels deep.
+inline constexpr std::size_t kMaxScenarioBytes = std::size_t{1} << 20;  // 1 MiB
+inline constexpr int kMaxNesting = 32;              // maps and lists inside each other
+inline constexpr std::size_t kMaxNodes = 10'000;    // maps, lists and scalars
+inline constexpr std::size_t kMaxScalarLength = 4096;  // bytes of one key or value
+/// `name` names the output file results/<name>.h5 and its temporary sibling,
+/// which must fit a file name (255 bytes).
+inline constexpr std::size_t kMaxNameLength = 200;
+/// N = T / dt at most: 1e12 steps take weeks at ~2 us a step, and a larger count
+/// no longer fits the step counter exactly.
+inline constexpr double kMaxSteps = 1e12;
 
 /// A fully formatted, user-facing configuration error, e.g.
 ///   configs/case3.yaml:12:5: controller.k11: unknown key (did you mean 'k1'?)
@@ -42,5 +58,10 @@ Scenario load_scenario_string(std::string_view yaml, std::string_view source_nam
 /// The fully resolved scenario as YAML that load_scenario_string() reads back to
 /// an equal Scenario (every key written, numbers with round-trip precision).
 std::string to_yaml(const Scenario& scenario);
+
+/// The hint the loader appends to an unknown-key error: " (did you mean 'k1'?)"
+/// when a name in `valid` is close to `typed`, else " (expected one of: ...)".
+/// For other strict YAML readers (the sweep file) to word their errors alike.
+std::string key_suggestion(std::string_view typed, const std::vector<std::string>& valid);
 
 }  // namespace quadsim::io

@@ -1,0 +1,23 @@
+#!/usr/bin/env bash
+# Builds quadsim and every test with AddressSanitizer and UndefinedBehaviorSanitizer
+# into build-asan/ (RelWithDebInfo, the default compiler) and runs the whole ctest
+# suite there, the CLI tests running the sanitized executable. Any report fails
+# the run: UBSan halts on the first one, ASan and LeakSanitizer always do.
+#
+#   scripts/sanitize.sh
+#   ASAN_BUILD_DIR=other scripts/sanitize.sh
+set -euo pipefail
+cd "$(dirname "${BASH_SOURCE[0]}")/.."
+build_dir=${ASAN_BUILD_DIR:-build-asan}
+sanitizers="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer"
+
+# Exported before the build too: test discovery runs the test executables.
+export ASAN_OPTIONS=detect_leaks=1:detect_stack_use_after_return=1:check_initialization_order=1:strict_init_order=1
+export UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1
+export LSAN_OPTIONS=suppressions=$PWD/scripts/lsan.supp:print_suppressions=0
+
+cmake -S . -B "$build_dir" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+  -DCMAKE_C_FLAGS="$sanitizers" -DCMAKE_CXX_FLAGS="$sanitizers" \
+  -DCMAKE_EXE_LINKER_FLAGS="$sanitizers" -DCMAKE_SHARED_LINKER_FLAGS="$sanitizers" >/dev/null
+cmake --build "$build_dir" -j "$(nproc)"
+ctest --test-dir "$build_dir" --output-on-failure -j "$(nproc)"

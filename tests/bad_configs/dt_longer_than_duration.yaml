@@ -1,0 +1,2 @@
+name: bad
+simulation: {duration: 0.5, dt: 2.0}

@@ -1,0 +1,2 @@
+name: bad
+simulation: {duration: 1.0e6}

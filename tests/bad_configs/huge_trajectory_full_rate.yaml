@@ -1,0 +1,3 @@
+name: bad
+simulation: {duration: 1000}
+output: {every: 1}

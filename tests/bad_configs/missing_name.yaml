@@ -1,0 +1,1 @@
+simulation: {duration: 0.01}

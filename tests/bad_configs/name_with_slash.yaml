@@ -1,0 +1,2 @@
+name: ../escape
+simulation: {duration: 0.01}

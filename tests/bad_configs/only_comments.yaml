@@ -1,0 +1,1 @@
+# a scenario with nothing in it

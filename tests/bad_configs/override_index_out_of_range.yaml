@@ -1,0 +1,4 @@
+# Valid in itself; expected.tsv adds hostile command-line arguments.
+name: bad
+simulation: {duration: 0.01}
+disturbance: {all: {sines: [{amplitude: 1.3, omega: 0.5}]}}

@@ -1,0 +1,3 @@
+%YAML 9.9
+---
+name: bad

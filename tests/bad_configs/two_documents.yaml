@@ -1,0 +1,4 @@
+name: first
+simulation: {duration: 0.01}
+---
+name: second

@@ -1,0 +1,2 @@
+name: bad
+simulation: {durration: 0.01}

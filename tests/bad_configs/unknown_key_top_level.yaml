@@ -1,0 +1,2 @@
+name: bad
+simulaton: {duration: 0.01}

@@ -1,0 +1,2 @@
+name: {first: bad}
+simulation: {duration: 0.01}

@@ -1,0 +1,2 @@
+name: bad
+simulation: {duration: 0.01, dt: 0}
