@@ -2,5 +2,6 @@ add_executable(quadsim
   quadsim/main.cpp
   quadsim/run_command.cpp
   quadsim/result_commands.cpp
+  quadsim/sweep_command.cpp
 )
-target_link_libraries(quadsim PRIVATE quadsim::core quadsim::io CLI11::CLI11 fmt::fmt quadsim_warnings)
+target_link_libraries(quadsim PRIVATE quadsim::core quadsim::io quadsim::sweep CLI11::CLI11 fmt::fmt quadsim_warnings)

@@ -39,3 +39,32 @@ target_link_libraries(quadsim_io
   PRIVATE ${QUADSIM_YAML_CPP} ${HDF5_CXX_LIBRARIES} ${HDF5_LIBRARIES} ZLIB::ZLIB Threads::Threads
           quadsim_warnings)
 target_compile_definitions(quadsim_io PRIVATE ${HDF5_DEFINITIONS})
+
+# Sweep: parameter sweeps over scenarios (issue 4) — the sweep file, its
+# expansion into runs, the thread pool that runs them, the aggregate table
+# (CSV and HDF5), the manifest, and collecting shards.
+add_library(quadsim_sweep
+  sweep/src/sweep_file.cpp
+  sweep/src/yaml_text.cpp
+  sweep/src/plan.cpp
+  sweep/src/summary.cpp
+  sweep/src/manifest.cpp
+  sweep/src/runner.cpp
+  sweep/src/collect.cpp
+)
+add_library(quadsim::sweep ALIAS quadsim_sweep)
+target_compile_features(quadsim_sweep PUBLIC cxx_std_20)
+target_include_directories(quadsim_sweep PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/sweep/include>
+  $<INSTALL_INTERFACE:include>)
+# yaml-cpp as quadsim_io links it (the static archive with QUADSIM_STATIC_DEPENDENCIES).
+if(NOT DEFINED QUADSIM_YAML_CPP)
+  set(QUADSIM_YAML_CPP yaml-cpp)
+endif()
+target_include_directories(quadsim_sweep PRIVATE ${HDF5_INCLUDE_DIRS}
+  $<TARGET_PROPERTY:yaml-cpp,INTERFACE_INCLUDE_DIRECTORIES>)
+find_package(Threads REQUIRED)
+target_link_libraries(quadsim_sweep
+  PUBLIC quadsim::io quadsim::core
+  PRIVATE ${QUADSIM_YAML_CPP} ${HDF5_C_LIBRARIES} Threads::Threads quadsim_warnings)
+target_compile_definitions(quadsim_sweep PRIVATE ${HDF5_DEFINITIONS})

@@ -50,3 +50,14 @@ target_include_directories(test_bad_configs PRIVATE ${PROJECT_SOURCE_DIR}/fuzz)
 add_dependencies(test_bad_configs quadsim)
 quadsim_unit_test(test_faults test_faults.cpp)
 add_dependencies(test_faults quadsim)
+
+# Parameter sweeps (issue 4): the library, and `quadsim sweep` / `collect` end to end.
+quadsim_unit_test(test_sweep test_sweep.cpp)
+target_link_libraries(test_sweep PRIVATE quadsim::sweep)
+add_dependencies(test_sweep quadsim)
+# scripts/sweep_gains.sh (shell loop) and scripts/sweep_parallel.sh (GNU parallel)
+# give the same `quadsim collect` table; skipped without GNU parallel.
+add_test(NAME Sweep.shell_scripts
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweeps/check_scripts.sh $<TARGET_FILE:quadsim>
+          ${CMAKE_CURRENT_BINARY_DIR}/sweep_scripts)
+set_tests_properties(Sweep.shell_scripts PROPERTIES SKIP_RETURN_CODE 77)

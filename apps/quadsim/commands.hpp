@@ -31,6 +31,8 @@ Command add_run_command(CLI::App& app);
 Command add_validate_command(CLI::App& app);
 Command add_metrics_command(CLI::App& app);
 Command add_check_command(CLI::App& app);
+Command add_sweep_command(CLI::App& app);    // sweep_command.cpp (issue 4)
+Command add_collect_command(CLI::App& app);  // sweep_command.cpp (issue 4)
 
 /// "quadsim: error: <message>" on stderr.
 void print_error(const std::string& message);

@@ -4,6 +4,8 @@
 //   quadsim validate SCENARIO.yaml         parse and check only
 //   quadsim metrics RESULT.h5              print the stored metric tables
 //   quadsim check RESULT.h5 GOLDEN.csv     compare metrics with a golden table
+//   quadsim sweep SWEEP.yaml               run a parameter sweep into one table
+//   quadsim collect DIR...                 merge sweep shards into one table
 //
 // Exit codes (SPEC §8): 0 success, 1 check found a difference, 2 usage or
 // configuration error, 3 diverged, 4 I/O error, 130 interrupted.
@@ -29,8 +31,9 @@ int main_checked(int argc, char** argv) {
   app.set_version_flag("--version", fmt::format("quadsim {}", QUADSIM_VERSION));
   app.require_subcommand(1);
 
-  const std::vector<Command> commands = {add_run_command(app), add_validate_command(app),
-                                         add_metrics_command(app), add_check_command(app)};
+  const std::vector<Command> commands = {add_run_command(app),     add_validate_command(app),
+                                         add_metrics_command(app), add_check_command(app),
+                                         add_sweep_command(app),   add_collect_command(app)};
 
   // `quadsim SCENARIO.yaml ...` is `quadsim run SCENARIO.yaml ...`.
   std::vector<std::string> words(argv + 1, argv + argc);

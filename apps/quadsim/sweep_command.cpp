@@ -1,0 +1,224 @@
+// `quadsim sweep` and `quadsim collect` (issue 4).
+#include <fmt/format.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "commands.hpp"
+#include "quadsim/sweep/collect.hpp"
+#include "quadsim/sweep/runner.hpp"
+#include "quadsim/sweep/summary.hpp"
+
+namespace quadsim::cli {
+
+namespace {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+volatile std::sig_atomic_t g_sweep_stop = 0;
+extern "C" void on_sweep_signal(int) { g_sweep_stop = 1; }
+bool sweep_stop_requested() { return g_sweep_stop != 0; }
+
+/// SIGINT and SIGTERM ask the runs to stop; each ends within a few thousand
+/// steps and removes its temporary file. (A repeated signal changes nothing:
+/// `timeout` and some schedulers send it to the process and its group.)
+void install_sweep_stop_handlers() {
+  struct sigaction action {};
+  action.sa_handler = on_sweep_signal;
+  sigemptyset(&action.sa_mask);
+  sigaction(SIGINT, &action, nullptr);
+  sigaction(SIGTERM, &action, nullptr);
+}
+
+std::string clock_time(double seconds) {
+  const auto total = static_cast<long long>(seconds + 0.5);
+  if (total >= 3600)
+    return fmt::format("{}:{:02}:{:02}", total / 3600, total / 60 % 60, total % 60);
+  return fmt::format("{}:{:02}", total / 60, total % 60);
+}
+
+/// Runs per second over the runs actually run (kept ones cost nothing).
+double run_rate(const sweep::SweepProgress& progress) {
+  const std::size_t ran = progress.done - progress.reused;
+  return progress.elapsed_s > 0.0 ? static_cast<double>(ran) / progress.elapsed_s : 0.0;
+}
+
+std::string eta_text(const sweep::SweepProgress& progress) {
+  const double rate = run_rate(progress);
+  if (rate <= 0.0) return "ETA --:--";
+  return "ETA " + clock_time(static_cast<double>(progress.total - progress.done) / rate);
+}
+
+/// Progress on stderr: a bar redrawn in place on a terminal, else one plain line
+/// per tenth of the runs (and at least once a minute), for logs.
+class ProgressDisplay {
+ public:
+  ProgressDisplay(bool terminal, bool quiet) : terminal_(terminal), quiet_(quiet) {}
+
+  void update(const sweep::SweepProgress& progress) {
+    if (quiet_ || progress.total == 0) return;
+    const Clock::time_point now = Clock::now();
+    if (terminal_) {
+      if (now - last_drawn_ < std::chrono::milliseconds(100) && progress.done < progress.total) {
+        return;
+      }
+      constexpr std::size_t kWidth = 30;
+      const std::size_t filled = kWidth * progress.done / progress.total;
+      fmt::print(stderr, "\r\033[K[{:#<{}}{:.<{}}] {}/{} runs | {} failed | {:.2f} runs/s | {}", "",
+                 filled, "", kWidth - filled, progress.done, progress.total, progress.failed(),
+                 run_rate(progress), eta_text(progress));
+      drawn_ = true;
+    } else {
+      const std::size_t tenth = 10 * progress.done / progress.total;
+      if (tenth <= last_tenth_ && now - last_drawn_ < std::chrono::minutes(1)) return;
+      last_tenth_ = tenth;
+      fmt::print(stderr, "quadsim: sweep: {}/{} runs ({}%), {} failed, {:.2f} runs/s, {}\n",
+                 progress.done, progress.total, 100 * progress.done / progress.total,
+                 progress.failed(), run_rate(progress), eta_text(progress));
+    }
+    std::fflush(stderr);
+    last_drawn_ = now;
+  }
+
+  /// Ends the bar's line.
+  void close() {
+    if (drawn_) fmt::print(stderr, "\n");
+    drawn_ = false;
+  }
+
+ private:
+  bool terminal_;
+  bool quiet_;
+  bool drawn_ = false;
+  std::size_t last_tenth_ = 0;
+  Clock::time_point last_drawn_{};
+};
+
+struct SweepArguments {
+  std::string sweep_file;
+  std::string output;
+  unsigned jobs = 0;
+  std::string shard = "0/1";
+  bool resume = false;
+  bool metrics_only = false;
+  bool quiet = false;
+};
+
+int run_sweep_command(const SweepArguments& args) {
+  sweep::SweepOptions options;
+  options.sweep_file = args.sweep_file;
+  options.output_dir = args.output;
+  options.jobs = args.jobs;
+  options.shard = sweep::parse_shard(args.shard);
+  options.resume = args.resume;
+  options.metrics_only = args.metrics_only;
+  options.should_stop = sweep_stop_requested;
+  install_sweep_stop_handlers();
+
+  ProgressDisplay display(::isatty(STDERR_FILENO) == 1, args.quiet);
+  const sweep::SweepOutcome outcome = sweep::run_sweep(
+      options, [&display](const sweep::SweepProgress& progress) { display.update(progress); });
+  display.close();
+
+  const sweep::SweepProgress& progress = outcome.progress;
+  if (outcome.interrupted) {
+    fmt::print(stderr,
+               "quadsim: interrupted: {} of {} runs finished, no summary written; the same "
+               "command with --resume runs the rest\n",
+               progress.done, progress.total);
+    return kInterrupted;
+  }
+  for (const std::string& detail : outcome.error_details) print_error(detail);
+  if (!args.quiet || progress.errors > 0) {
+    const std::size_t completed = progress.done - progress.diverged - progress.errors;
+    fmt::print(stderr,
+               "quadsim: sweep: {} runs{} in {:.1f} s ({:.2f} runs/s, -j {}): {} completed, {} "
+               "diverged, {} errors, {} kept from before\n",
+               progress.total,
+               options.shard.count > 1
+                   ? fmt::format(" (shard {} of {} runs)", options.shard.text(), outcome.runs_total)
+                   : std::string(),
+               progress.elapsed_s, run_rate(progress), outcome.jobs, completed, progress.diverged,
+               progress.errors, progress.reused);
+    fmt::print(stderr, "quadsim: wrote {0}/summary.csv, {0}/summary.h5 and {0}/manifest.yaml\n",
+               outcome.output_dir.string());
+  }
+  return progress.errors > 0 ? kIoError : kSuccess;
+}
+
+struct CollectArguments {
+  std::vector<std::string> places;
+  std::string output;
+};
+
+int run_collect_command(const CollectArguments& args) {
+  const std::vector<fs::path> places(args.places.begin(), args.places.end());
+  const sweep::Collection collection = sweep::collect(places);
+  for (const std::string& note : collection.notes) fmt::print(stderr, "quadsim: {}\n", note);
+
+  if (args.output.empty()) {
+    fmt::print("{}", sweep::summary_csv(collection.table));
+    std::fflush(stdout);
+  } else if (fs::path(args.output).extension() == ".h5") {
+    sweep::write_summary_h5(args.output, collection.table);
+  } else {
+    sweep::write_file_atomically(args.output, sweep::summary_csv(collection.table));
+  }
+  const std::string destination = args.output.empty() ? "stdout" : args.output;
+  fmt::print(stderr, "quadsim: collect: {} of {} runs into {}\n", collection.table.rows.size(),
+             collection.runs_total, destination);
+  if (!collection.missing.empty()) {
+    fmt::print(stderr, "quadsim: missing {} of {} runs: {}\n", collection.missing.size(),
+               collection.runs_total, sweep::describe_runs(collection.missing));
+  }
+  if (!collection.failed.empty()) {
+    fmt::print(stderr, "quadsim: {} runs have status error (no result): {}\n",
+               collection.failed.size(), sweep::describe_runs(collection.failed));
+  }
+  return collection.missing.empty() && collection.failed.empty() ? kSuccess : kCheckFailed;
+}
+
+}  // namespace
+
+Command add_sweep_command(CLI::App& app) {
+  auto args = std::make_shared<SweepArguments>();
+  CLI::App* command = app.add_subcommand(
+      "sweep",
+      "Run every scenario of a sweep file (grid, zip, random) into DIR/runs/, with one "
+      "aggregate table DIR/summary.csv and DIR/summary.h5");
+  command->add_option("sweep", args->sweep_file, "Sweep YAML file")->required();
+  command->add_option("-o,--output", args->output,
+                      "Sweep folder (default: results/<sweep file name>)");
+  command->add_option("-j,--jobs", args->jobs, "Runs at once (default: the CPUs available)")
+      ->check(CLI::PositiveNumber);
+  command->add_option("--shard", args->shard,
+                      "Run only shard K of N (runs r with r mod N = K), e.g. "
+                      "--shard $SLURM_ARRAY_TASK_ID/$SLURM_ARRAY_TASK_COUNT");
+  command->add_flag("--resume", args->resume,
+                    "Keep the runs already in the folder (completed or diverged); run the rest");
+  command->add_flag("--metrics-only", args->metrics_only, "Write no /trajectory in the run files");
+  command->add_flag("-q,--quiet", args->quiet, "No progress and no summary line on success");
+  return {command, [args] { return run_sweep_command(*args); }};
+}
+
+Command add_collect_command(CLI::App& app) {
+  auto args = std::make_shared<CollectArguments>();
+  CLI::App* command = app.add_subcommand(
+      "collect",
+      "Merge sweep folders (shards) into one table sorted by run, or tabulate folders of "
+      "result files; exit 1 when runs are missing");
+  command->add_option("places", args->places, "Sweep folders, or result files and their folders")
+      ->required();
+  command->add_option("-o,--output", args->output,
+                      "Table to write: .csv (default: CSV on stdout) or .h5 (compound dataset)");
+  return {command, [args] { return run_collect_command(*args); }};
+}
+
+}  // namespace quadsim::cli

@@ -1,0 +1,446 @@
+// Running a sweep on a pool of threads (issue 4).
+#include "quadsim/sweep/runner.hpp"
+
+#include <fmt/format.h>
+#include <hdf5.h>
+#include <sched.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <deque>
+#include <fstream>
+#include <functional>
+#include <iterator>
+#include <limits>
+#include <mutex>
+#include <optional>
+#include <system_error>
+#include <thread>
+
+#include "quadsim/core/simulation.hpp"
+#include "quadsim/io/result_file.hpp"
+#include "quadsim/io/scenario_yaml.hpp"
+#include "quadsim/sweep/manifest.hpp"
+#include "quadsim/sweep/summary.hpp"
+
+namespace quadsim::sweep {
+namespace {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+constexpr auto kProgressInterval = std::chrono::milliseconds(250);
+
+std::string read_text(const fs::path& path, std::string_view what) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw io::ScenarioError(fmt::format("{}: cannot read the {}", path.string(), what));
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+bool stop_requested(const SweepOptions& options) {
+  return options.should_stop != nullptr && options.should_stop();
+}
+
+/// What the sweep needs to resolve a run: the plan and the base scenario's text,
+/// read once.
+struct Resolver {
+  const SweepPlan& plan;
+  std::string base_text;
+  std::string base_name;
+
+  /// The run's scenario through the scenario loader, so that its overrides pass
+  /// the same checks as `--set`. A failure names where the sweep file gave the
+  /// offending value, the run and its values, then the loader's message.
+  [[nodiscard]] Scenario scenario(const RunPoint& point) const {
+    const std::vector<io::Override> overrides = plan.overrides(point);
+    try {
+      return io::load_scenario_string(base_text, base_name, overrides);
+    } catch (const io::ScenarioError& error) {
+      const std::string_view message = error.what();
+      const std::size_t fixed = plan.spec().set.size();
+      std::string location = plan.spec().source_name;
+      for (std::size_t i = 0; i < overrides.size(); ++i) {
+        const std::string given = fmt::format("--set {}={}:", overrides[i].key, overrides[i].value);
+        if (!message.starts_with(given)) continue;
+        location = i < fixed ? plan.spec().set[i].values.front().location
+                             : plan.location(point, i - fixed);
+      }
+      std::vector<std::string> values;
+      for (std::size_t i = 0; i < point.values.size(); ++i) {
+        values.push_back(fmt::format("{}={}", plan.parameters()[i], point.values[i]));
+      }
+      throw io::ScenarioError(fmt::format("{}: run {} ({}): {}", location, point.run,
+                                          fmt::join(values, ", "), message));
+    }
+  }
+};
+
+/// Calls work(i) for i = 0, 1, ... count - 1 on `jobs` threads, handing out
+/// indices in increasing order while keep_going() holds.
+template <class Work, class KeepGoing>
+void parallel_for(std::size_t count, unsigned jobs, Work&& work, KeepGoing&& keep_going) {
+  std::atomic<std::size_t> next{0};
+  const auto worker = [&] {
+    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);  // per thread: errors become exceptions
+    while (keep_going()) {
+      const std::size_t i = next.fetch_add(1);
+      if (i >= count) return;
+      work(i);
+    }
+  };
+  std::vector<std::jthread> threads;
+  for (unsigned j = 1; j < jobs; ++j) threads.emplace_back(worker);
+  worker();
+}
+
+/// Hashes of every run of the shard, resolving each. On failure, throws the
+/// error of the lowest failing run whatever the number of threads: indices are
+/// handed out in order and no index past a known failure is started, so every
+/// lower one has been tried.
+std::vector<std::uint64_t> resolve_hashes(const Resolver& resolver,
+                                          const std::vector<std::size_t>& runs, unsigned jobs,
+                                          const SweepOptions& options) {
+  std::vector<std::uint64_t> hashes(runs.size());
+  std::mutex mutex;
+  std::size_t first_failure = std::numeric_limits<std::size_t>::max();
+  std::string failure;
+  std::atomic<bool> failed{false};
+  parallel_for(
+      runs.size(), jobs,
+      [&](std::size_t i) {
+        {
+          const std::scoped_lock lock(mutex);
+          if (i > first_failure) return;
+        }
+        try {
+          hashes[i] = scenario_hash(resolver.scenario(resolver.plan.point(runs[i])));
+        } catch (const std::exception& error) {
+          const std::scoped_lock lock(mutex);
+          if (i < first_failure) {
+            first_failure = i;
+            failure = error.what();
+          }
+          failed = true;
+        }
+      },
+      [&] { return !stop_requested(options); });
+  if (failed) throw io::ScenarioError(failure);
+  return hashes;
+}
+
+/// One run's outcome, as its summary row will show it.
+struct RunRecord {
+  std::string status;  // empty: not run (interrupted)
+  std::vector<double> metrics;
+  std::string detail;
+  bool reused = false;
+};
+
+/// The result already at `file`, when --resume may keep it.
+std::optional<RunRecord> reusable(const fs::path& file) {
+  std::error_code error;
+  if (!fs::exists(file, error)) return std::nullopt;
+  try {
+    const io::StoredResult stored = io::read_result(file);
+    if (stored.status != kStatusCompleted && stored.status != kStatusDiverged) return std::nullopt;
+    return RunRecord{stored.status, metric_values(stored.metrics), stored.status_detail, true};
+  } catch (const io::ResultFileError&) {
+    return std::nullopt;  // truncated or foreign: run it again
+  }
+}
+
+RunRecord finished_record(const RunResult& result) {
+  const std::string_view status =
+      result.status == RunStatus::completed ? kStatusCompleted : kStatusDiverged;
+  return {std::string(status), metric_values(result.metrics), result.status_detail, false};
+}
+
+RunRecord error_record(const std::exception& error) {
+  return {std::string(kStatusError), {}, error.what(), false};
+}
+
+/// A metrics-only run's result, on its way to its file.
+struct WriteJob {
+  std::size_t position = 0;  // in the shard's run list
+  fs::path file;
+  Scenario scenario;
+  RunResult result;
+};
+
+/// Writes the result files of metrics-only runs on a thread of its own, so that
+/// the compute threads never wait for the file system: creating, closing and
+/// renaming a file takes milliseconds on a cluster file system, and HDF5 makes
+/// its callers wait for each other anyway (one global lock). At most `capacity`
+/// results wait; push() blocks beyond that.
+class ResultFileThread {
+ public:
+  using Done = std::function<void(std::size_t position, RunRecord record)>;
+
+  ResultFileThread(std::size_t capacity, Done done)
+      : capacity_(capacity), done_(std::move(done)), thread_([this] { run(); }) {}
+  ResultFileThread(const ResultFileThread&) = delete;
+  ResultFileThread& operator=(const ResultFileThread&) = delete;
+  /// Writes every result pushed so far, then ends the thread.
+  ~ResultFileThread() {
+    {
+      const std::scoped_lock lock(mutex_);
+      closed_ = true;
+    }
+    ready_.notify_one();
+    thread_.join();
+  }
+
+  void push(WriteJob job) {
+    std::unique_lock lock(mutex_);
+    space_.wait(lock, [&] { return jobs_.size() < capacity_; });
+    jobs_.push_back(std::move(job));
+    ready_.notify_one();
+  }
+
+ private:
+  void run() {
+    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+    for (;;) {
+      WriteJob job;
+      {
+        std::unique_lock lock(mutex_);
+        ready_.wait(lock, [&] { return closed_ || !jobs_.empty(); });
+        if (jobs_.empty()) return;
+        job = std::move(jobs_.front());
+        jobs_.pop_front();
+      }
+      space_.notify_one();
+      done_(job.position, write(job));
+    }
+  }
+
+  static RunRecord write(const WriteJob& job) {
+    try {
+      io::ResultWriter writer(job.file, job.scenario, io::to_yaml(job.scenario), false);
+      writer.finish(job.result);
+      return finished_record(job.result);
+    } catch (const std::exception& error) {
+      return error_record(error);
+    }
+  }
+
+  std::size_t capacity_;
+  Done done_;
+  std::mutex mutex_;
+  std::condition_variable ready_, space_;
+  std::deque<WriteJob> jobs_;
+  bool closed_ = false;
+  std::thread thread_;  // last: started once everything above exists
+};
+
+/// Runs (or, with --resume, keeps) the run at `position`. A run with a
+/// trajectory streams into its file as it goes and ends here; a metrics-only run
+/// hands its result to `files` and ends when that writes it (nullopt here).
+std::optional<RunRecord> run_one(const Resolver& resolver, std::size_t position, std::size_t run,
+                                 const fs::path& file, const SweepOptions& options,
+                                 ResultFileThread& files) {
+  if (options.resume) {
+    if (std::optional<RunRecord> kept = reusable(file)) return kept;
+  }
+  try {
+    Scenario scenario = resolver.scenario(resolver.plan.point(run));
+    scenario.output.file = file.string();
+    if (options.metrics_only) scenario.output.trajectory = false;
+    RunOptions run_options;
+    run_options.every = scenario.output.every;
+    run_options.record = scenario.output.trajectory;
+    run_options.should_stop = options.should_stop;
+    if (!scenario.output.trajectory) {
+      RunResult result = simulate(scenario, run_options, nullptr);
+      if (result.status == RunStatus::interrupted) return RunRecord{};
+      files.push({position, file, std::move(scenario), std::move(result)});
+      return std::nullopt;
+    }
+    io::ResultWriter writer(file, scenario, io::to_yaml(scenario), true);
+    const RunResult result = simulate(scenario, run_options, &writer);
+    // Interrupted: the writer's destructor removes its temporary file.
+    if (result.status == RunStatus::interrupted) return RunRecord{};
+    writer.finish(result);
+    return finished_record(result);
+  } catch (const std::exception& error) {
+    return error_record(error);
+  }
+}
+
+/// Refuses a folder that holds another sweep or shard, so that runs of two
+/// sweeps never mix in one summary.
+void check_folder(const fs::path& dir, const Manifest& manifest) {
+  const fs::path existing_path = dir / "manifest.yaml";
+  std::error_code error;
+  if (!fs::exists(existing_path, error)) return;
+  Manifest existing;
+  try {
+    existing = read_manifest(existing_path);
+  } catch (const io::ResultFileError& unreadable) {
+    throw io::ScenarioError(fmt::format("{} (choose another -o)", unreadable.what()));
+  }
+  if (existing.plan != manifest.plan || existing.shard.text() != manifest.shard.text()) {
+    throw io::ScenarioError(fmt::format(
+        "{} holds another sweep (plan {}, shard {}; this one is plan {}, shard {} of {}): "
+        "choose another -o or remove that folder",
+        dir.string(), existing.plan, existing.shard.text(), manifest.plan, manifest.shard.text(),
+        manifest.sweep_file));
+  }
+}
+
+void create_folder(const fs::path& dir) {
+  std::error_code error;
+  fs::create_directories(dir / "runs", error);
+  if (error) {
+    throw io::ResultFileError(
+        fmt::format("cannot create the sweep folder '{}': {}", dir.string(), error.message()));
+  }
+}
+
+}  // namespace
+
+unsigned available_cpus() {
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  if (sched_getaffinity(0, sizeof set, &set) == 0 && CPU_COUNT(&set) > 0) {
+    return static_cast<unsigned>(CPU_COUNT(&set));
+  }
+  return std::max(1u, std::thread::hardware_concurrency());
+}
+
+fs::path run_file(std::size_t run, std::size_t runs_total, std::uint64_t hash) {
+  const std::size_t width =
+      std::max<std::size_t>(6, fmt::format("{}", runs_total == 0 ? 0 : runs_total - 1).size());
+  return fs::path("runs") / fmt::format("{:0{}}-{}.h5", run, width, short_hash(hash));
+}
+
+SweepOutcome run_sweep(const SweepOptions& options, const ProgressCallback& on_progress) {
+  const SweepSpec spec = load_sweep_file(options.sweep_file);
+  const SweepPlan plan(spec);
+  const Resolver resolver{plan, read_text(spec.base, "base scenario"), spec.base.string()};
+
+  SweepOutcome outcome;
+  outcome.runs_total = plan.size();
+  outcome.output_dir = options.output_dir.empty() ? fs::path("results") / options.sweep_file.stem()
+                                                  : options.output_dir;
+  std::vector<std::size_t> runs;
+  for (std::size_t run = options.shard.index; run < plan.size(); run += options.shard.count) {
+    runs.push_back(run);
+  }
+  outcome.progress.total = runs.size();
+  const std::size_t requested_jobs = options.jobs == 0 ? available_cpus() : options.jobs;
+  outcome.jobs = static_cast<unsigned>(
+      std::clamp<std::size_t>(requested_jobs, 1, std::max<std::size_t>(1, runs.size())));
+
+  const std::vector<std::uint64_t> hashes = resolve_hashes(resolver, runs, outcome.jobs, options);
+  if (stop_requested(options)) {
+    outcome.interrupted = true;
+    return outcome;
+  }
+
+  Manifest manifest;
+  manifest.quadsim_version = QUADSIM_VERSION;
+  manifest.sweep_file = options.sweep_file.string();
+  manifest.sweep_file_hash = short_hash(fnv1a64(read_text(options.sweep_file, "sweep file")));
+  manifest.base = spec.base.string();
+  manifest.plan = short_hash(plan.fingerprint());
+  manifest.runs_total = plan.size();
+  manifest.shard = options.shard;
+  manifest.metrics_only = options.metrics_only;
+  manifest.parameters = plan.parameters();
+  manifest.random_samples = spec.random.samples;
+  manifest.random_seed = spec.random.seed;
+  for (std::size_t i = 0; i < runs.size(); ++i) {
+    const RunPoint point = plan.point(runs[i]);
+    manifest.runs.push_back({runs[i], short_hash(hashes[i]),
+                             run_file(runs[i], plan.size(), hashes[i]).string(), point.values,
+                             point.sample, point.seed});
+  }
+  const fs::path& dir = outcome.output_dir;
+  check_folder(dir, manifest);
+  create_folder(dir);
+  write_file_atomically(dir / "manifest.yaml", manifest_yaml(manifest));
+  // A summary in the folder always describes a finished sweep: an earlier one
+  // goes now, and the new one is written only if no run is interrupted.
+  std::error_code ignored;
+  fs::remove(dir / "summary.csv", ignored);
+  fs::remove(dir / "summary.h5", ignored);
+
+  // The runs. A record is filled once, by the worker or the file thread that
+  // ends the run; records and counters go under the mutex.
+  std::vector<RunRecord> records(runs.size());
+  std::mutex mutex;
+  std::condition_variable changed;
+  SweepProgress& progress = outcome.progress;
+  bool workers_done = false;
+  const auto finish = [&](std::size_t i, RunRecord record) {
+    const std::scoped_lock lock(mutex);
+    if (!record.status.empty()) {
+      ++progress.done;
+      progress.reused += record.reused ? 1 : 0;
+      progress.diverged += record.status == kStatusDiverged ? 1 : 0;
+      progress.errors += record.status == kStatusError ? 1 : 0;
+    }
+    records[i] = std::move(record);
+    changed.notify_one();
+  };
+  const Clock::time_point start = Clock::now();
+  std::jthread pool([&] {
+    {
+      ResultFileThread files(2 * std::size_t{outcome.jobs}, finish);
+      parallel_for(
+          runs.size(), outcome.jobs,
+          [&](std::size_t i) {
+            const fs::path file = dir / run_file(runs[i], plan.size(), hashes[i]);
+            if (std::optional<RunRecord> record =
+                    run_one(resolver, i, runs[i], file, options, files)) {
+              finish(i, std::move(*record));
+            }
+          },
+          [&] { return !stop_requested(options); });
+    }  // every result handed to the file thread is written
+    const std::scoped_lock lock(mutex);
+    workers_done = true;
+    changed.notify_one();
+  });
+  // With a predicate: a notification that comes while on_progress runs is not
+  // lost (the end of the sweep would otherwise wait out the interval).
+  std::size_t reported = 0;
+  for (bool done = false; !done;) {
+    SweepProgress snapshot;
+    {
+      std::unique_lock lock(mutex);
+      changed.wait_for(lock, kProgressInterval,
+                       [&] { return workers_done || progress.done != reported; });
+      progress.elapsed_s = std::chrono::duration<double>(Clock::now() - start).count();
+      snapshot = progress;
+      reported = progress.done;
+      done = workers_done;
+    }
+    if (on_progress) on_progress(snapshot);
+  }
+  pool.join();
+
+  SummaryTable table;
+  table.parameters = plan.parameters();
+  for (std::size_t i = 0; i < runs.size(); ++i) {
+    RunRecord& record = records[i];
+    if (record.status.empty()) {
+      outcome.interrupted = true;
+      continue;
+    }
+    if (record.status == kStatusError) {
+      outcome.error_details.push_back(fmt::format("run {}: {}", runs[i], record.detail));
+    }
+    table.rows.push_back({runs[i], short_hash(hashes[i]), record.status, manifest.runs[i].values,
+                          std::move(record.metrics)});
+  }
+  if (outcome.interrupted) return outcome;
+  write_file_atomically(dir / "summary.csv", summary_csv(table));
+  write_summary_h5(dir / "summary.h5", table);
+  return outcome;
+}
+
+}  // namespace quadsim::sweep
