@@ -894,7 +894,14 @@ YAML::Node parse_screened(std::string_view text) {
     }
     return YAML::Load(owned);
   } catch (const YAML::ParserException& error) {
-    throw YamlRejection{error.mark, error.msg, true};
+    // yaml-cpp quotes the offending token whole ("bad YAML version: <500 bytes>").
+    constexpr std::size_t kLongestParserMessage = 120;
+    std::string message = error.msg;
+    if (message.size() > kLongestParserMessage) {
+      message = fmt::format("{}... ({} bytes)", message.substr(0, kLongestParserMessage),
+                            error.msg.size());
+    }
+    throw YamlRejection{error.mark, std::move(message), true};
   }
 }
 
