@@ -36,8 +36,9 @@ inline constexpr hsize_t kBlockRows = 4096;
 /// chunks are compressed by BackgroundChunkWriter::deflate_shuffled.
 inline constexpr int kDeflateLevel = 1;
 /// Bits per byte below which a shuffled byte plane is Huffman coded; above it the
-/// plane is stored as it is (see deflate_shuffled).
-inline constexpr double kHuffmanEntropyThreshold = 7.0;
+/// plane is stored as it is (see deflate_shuffled). On case 3, 6 rather than 7
+/// bits costs 2 % more file and saves a fifth of the writer's CPU time.
+inline constexpr double kHuffmanEntropyThreshold = 6.0;
 
 /// Width of the fixed-length name field (`channel`, `input`) of the /metrics rows.
 inline constexpr std::size_t kNameLength = 16;
