@@ -34,6 +34,12 @@ Command add_check_command(CLI::App& app);
 Command add_sweep_command(CLI::App& app);    // sweep_command.cpp (issue 4)
 Command add_collect_command(CLI::App& app);  // sweep_command.cpp (issue 4)
 
+/// SIGINT and SIGTERM only set a flag that the simulation loops poll
+/// (RunOptions::should_stop), so a run ends through its normal path and its
+/// writer removes the temporary file (exit 130).
+void install_stop_handlers();
+bool stop_requested();
+
 /// "quadsim: error: <message>" on stderr.
 void print_error(const std::string& message);
 

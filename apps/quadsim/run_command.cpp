@@ -29,17 +29,6 @@ namespace fs = std::filesystem;
 
 volatile std::sig_atomic_t g_stop_requested = 0;
 extern "C" void request_stop(int) { g_stop_requested = 1; }
-bool stop_requested() { return g_stop_requested != 0; }
-
-/// SIGINT and SIGTERM only set a flag that the loop polls, so the run ends
-/// through the normal path and the writer removes its temporary file.
-void install_stop_handlers() {
-  struct sigaction action {};
-  action.sa_handler = request_stop;
-  sigemptyset(&action.sa_mask);
-  sigaction(SIGINT, &action, nullptr);
-  sigaction(SIGTERM, &action, nullptr);
-}
 
 struct RunArguments {
   std::string scenario;
@@ -201,6 +190,16 @@ int run_scenario(const RunArguments& args) {
 }
 
 }  // namespace
+
+bool stop_requested() { return g_stop_requested != 0; }
+
+void install_stop_handlers() {
+  struct sigaction action {};
+  action.sa_handler = request_stop;
+  sigemptyset(&action.sa_mask);
+  sigaction(SIGINT, &action, nullptr);
+  sigaction(SIGTERM, &action, nullptr);
+}
 
 void print_error(const std::string& message) {
   // One line whatever the message carries (HDF5's descriptions embed a ctime()

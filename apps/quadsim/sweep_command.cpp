@@ -22,21 +22,6 @@ namespace {
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 
-volatile std::sig_atomic_t g_sweep_stop = 0;
-extern "C" void on_sweep_signal(int) { g_sweep_stop = 1; }
-bool sweep_stop_requested() { return g_sweep_stop != 0; }
-
-/// SIGINT and SIGTERM ask the runs to stop; each ends within a few thousand
-/// steps and removes its temporary file. (A repeated signal changes nothing:
-/// `timeout` and some schedulers send it to the process and its group.)
-void install_sweep_stop_handlers() {
-  struct sigaction action {};
-  action.sa_handler = on_sweep_signal;
-  sigemptyset(&action.sa_mask);
-  sigaction(SIGINT, &action, nullptr);
-  sigaction(SIGTERM, &action, nullptr);
-}
-
 std::string clock_time(double seconds) {
   const auto total = static_cast<long long>(seconds + 0.5);
   if (total >= 3600)
@@ -119,8 +104,10 @@ int run_sweep_command(const SweepArguments& args) {
   options.shard = sweep::parse_shard(args.shard);
   options.resume = args.resume;
   options.metrics_only = args.metrics_only;
-  options.should_stop = sweep_stop_requested;
-  install_sweep_stop_handlers();
+  options.should_stop = stop_requested;
+  // Each run ends within a few thousand steps and removes its temporary file; a
+  // repeated signal changes nothing (`timeout` and schedulers signal the group).
+  install_stop_handlers();
 
   ProgressDisplay display(::isatty(STDERR_FILENO) == 1, args.quiet);
   const sweep::SweepOutcome outcome = sweep::run_sweep(
