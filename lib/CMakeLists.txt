@@ -21,6 +21,7 @@ target_compile_definitions(quadsim_core PUBLIC QUADSIM_VERSION="${PROJECT_VERSIO
 add_library(quadsim_io
   io/src/scenario_yaml.cpp
   io/src/result_file.cpp
+  io/src/plane_deflate.cpp
   io/src/metrics_format.cpp
   io/src/golden.cpp
 )

@@ -18,6 +18,8 @@ quadsim_unit_test(test_closed_loop test_closed_loop.cpp)
 quadsim_unit_test(test_no_allocation test_no_allocation.cpp)
 quadsim_unit_test(test_scenario_yaml test_scenario_yaml.cpp)
 quadsim_unit_test(test_result_file test_result_file.cpp)
+quadsim_unit_test(test_plane_deflate test_plane_deflate.cpp)
+target_link_libraries(test_plane_deflate PRIVATE ZLIB::ZLIB)
 quadsim_unit_test(test_paper_cases test_paper_cases.cpp)
 
 # Golden metric tables of the paper's four cases, checked through `quadsim check`.

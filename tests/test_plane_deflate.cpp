@@ -1,0 +1,169 @@
+// The trajectory chunk encoder (plane_deflate.hpp): its zlib streams must decode
+// with zlib's own inflate to exactly the input, within the promised bound, and
+// its shuffle must be HDF5's.
+#include "quadsim/io/plane_deflate.hpp"
+
+#include <gtest/gtest.h>
+#include <zlib.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <random>
+#include <vector>
+
+namespace quadsim::io {
+namespace {
+
+using Bytes = std::vector<std::uint8_t>;
+
+Bytes compress(const Bytes& data, std::size_t plane_size) {
+  Bytes out(deflate_planes_bound(data.size(), plane_size));
+  const std::size_t size = deflate_planes(data, plane_size, out);
+  EXPECT_LE(size, out.size());
+  out.resize(size);
+  return out;
+}
+
+/// zlib's inflate of `stream`, which must be one complete zlib stream.
+Bytes inflate_all(const Bytes& stream, std::size_t expected_size) {
+  Bytes out(expected_size + 1);  // room for one byte too many, to catch it
+  uLongf size = static_cast<uLongf>(out.size());
+  const int status = uncompress(out.data(), &size, stream.data(), static_cast<uLong>(stream.size()));
+  EXPECT_EQ(status, Z_OK) << "zlib's uncompress refused the stream";
+  out.resize(size);
+  return out;
+}
+
+void expect_round_trip(const Bytes& data, std::size_t plane_size) {
+  const Bytes stream = compress(data, plane_size);
+  EXPECT_EQ(inflate_all(stream, data.size()), data);
+}
+
+Bytes random_bytes(std::size_t size, unsigned seed) {
+  std::mt19937 random(seed);
+  std::uniform_int_distribution<int> byte(0, 255);
+  Bytes data(size);
+  for (std::uint8_t& b : data) b = static_cast<std::uint8_t>(byte(random));
+  return data;
+}
+
+TEST(PlaneDeflate, EmptyInputIsAValidEmptyStream) {
+  expect_round_trip({}, 0);
+  expect_round_trip({}, 100);
+}
+
+TEST(PlaneDeflate, SingleBytes) {
+  for (int value : {0, 1, 127, 255}) expect_round_trip({static_cast<std::uint8_t>(value)}, 1);
+}
+
+TEST(PlaneDeflate, NoiseIsStoredInBlocksOfAtMost65535Bytes) {
+  // One 200000-byte plane needs four stored blocks; the output is the input plus
+  // a few bytes of headers, and no bigger than the bound.
+  const Bytes data = random_bytes(200000, 1);
+  const Bytes stream = compress(data, data.size());
+  EXPECT_EQ(inflate_all(stream, data.size()), data);
+  EXPECT_LE(stream.size(), data.size() + 4 * 6 + 18);
+}
+
+TEST(PlaneDeflate, ConstantPlanesBecomeRunsOfMaximalMatches) {
+  const Bytes zeros(300000, 0);
+  const Bytes stream = compress(zeros, 100000);
+  EXPECT_EQ(inflate_all(stream, zeros.size()), zeros);
+  // 258 bytes a match at a few bits each: well over 300:1.
+  EXPECT_LT(stream.size(), zeros.size() / 300);
+}
+
+TEST(PlaneDeflate, EveryRunLengthSplitsIntoValidMatches) {
+  // Runs of 1..700 bytes cover the 3..258 match lengths, the 259..261 splits that
+  // must not leave a remainder of 1 or 2, and several matches in a row.
+  Bytes data;
+  for (std::size_t run = 1; run <= 700; ++run) data.insert(data.end(), run, static_cast<std::uint8_t>(run % 7));
+  expect_round_trip(data, data.size());
+  expect_round_trip(data, 4099);  // planes cutting runs
+}
+
+TEST(PlaneDeflate, FewValuedPlanesAreHuffmanCoded) {
+  std::mt19937 random(2);
+  std::discrete_distribution<int> skewed({60, 20, 10, 5, 3, 2});
+  Bytes data(50000);
+  for (std::uint8_t& b : data) b = static_cast<std::uint8_t>(0x40 + skewed(random));
+  const Bytes stream = compress(data, data.size());
+  EXPECT_EQ(inflate_all(stream, data.size()), data);
+  // About 1.7 bits of entropy a byte: at least 4:1.
+  EXPECT_LT(stream.size(), data.size() / 4);
+}
+
+TEST(PlaneDeflate, CodesLongerThan15BitsAreLimited) {
+  // Fibonacci frequencies give an unlimited Huffman code 24 bits deep; deflate
+  // allows 15. Shuffled so that the plane is all literals, no runs.
+  Bytes data;
+  std::uint64_t previous = 1;
+  std::uint64_t current = 1;
+  for (int symbol = 0; symbol < 25; ++symbol) {
+    data.insert(data.end(), current, static_cast<std::uint8_t>(symbol * 10));
+    const std::uint64_t next = previous + current;
+    previous = current;
+    current = next;
+  }
+  std::shuffle(data.begin(), data.end(), std::mt19937(3));
+  expect_round_trip(data, data.size());
+}
+
+TEST(PlaneDeflate, PlanesOfEveryKindInOneStream) {
+  // Eight planes as a shuffled chunk has them: runs, few values, noise, and a
+  // last plane shorter than the others.
+  Bytes data(8 * 5000 - 123);
+  const Bytes noise = random_bytes(data.size(), 4);
+  for (std::size_t i = 0; i < data.size(); ++i) {
+    const std::size_t plane = i / 5000;
+    data[i] = plane < 2 ? static_cast<std::uint8_t>(i / 900) : plane < 4 ? noise[i] % 3 : noise[i];
+  }
+  expect_round_trip(data, 5000);
+}
+
+TEST(PlaneDeflate, ShuffledTrajectoryLikeDoublesRoundTrip) {
+  constexpr std::size_t kRows = 3751;
+  constexpr std::size_t kColumns = 12;
+  std::vector<double> values(kRows * kColumns);
+  for (std::size_t i = 0; i < values.size(); ++i) {
+    values[i] = (i % kColumns < 3) ? 0.0 : std::sin(1e-3 * static_cast<double>(i / kColumns) + static_cast<double>(i % kColumns));
+  }
+  Bytes shuffled(values.size() * sizeof(double));
+  shuffle_doubles(values.data(), values.size(), values.size(), shuffled.data());
+  const Bytes stream = compress(shuffled, values.size());
+  EXPECT_EQ(inflate_all(stream, shuffled.size()), shuffled);
+  EXPECT_LT(stream.size(), shuffled.size());
+}
+
+/// HDF5's shuffle, byte by byte: byte j of element i at j * elements + i.
+Bytes reference_shuffle(const std::vector<double>& values, std::size_t count, std::size_t elements) {
+  Bytes out(elements * sizeof(double), 0);
+  for (std::size_t i = 0; i < count; ++i) {
+    std::uint8_t bytes[sizeof(double)];
+    std::memcpy(bytes, &values[i], sizeof(double));
+    for (std::size_t j = 0; j < sizeof(double); ++j) out[j * elements + i] = bytes[j];
+  }
+  return out;
+}
+
+TEST(ShuffleDoubles, MatchesHdf5sByteShuffleWithZeroPadding) {
+  std::mt19937_64 random(5);
+  std::vector<double> values(1000);
+  for (double& v : values) {
+    const std::uint64_t bits = random();
+    std::memcpy(&v, &bits, sizeof(v));
+  }
+  // Counts below, at and past multiples of the 8-element transpose; padded edges.
+  for (const auto& [count, elements] : std::vector<std::pair<std::size_t, std::size_t>>{
+           {0, 0}, {0, 5}, {1, 1}, {7, 7}, {8, 8}, {9, 9}, {15, 40}, {16, 16}, {999, 1000}, {1000, 1000}}) {
+    SCOPED_TRACE(::testing::Message() << count << " of " << elements);
+    Bytes out(elements * sizeof(double), 0xAB);  // stale bytes must all be overwritten
+    shuffle_doubles(values.data(), count, elements, out.data());
+    EXPECT_EQ(out, reference_shuffle(values, count, elements));
+  }
+}
+
+}  // namespace
+}  // namespace quadsim::io
