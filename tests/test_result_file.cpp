@@ -143,6 +143,19 @@ std::vector<fs::path> folder_entries(const fs::path& folder) {
 
 /// Offset of the only occurrence of `bytes` in `contents`, or npos (with a test
 /// failure) when there is none or more than one.
+/// Values of `stored` (dataset number `dataset`) that differ from encoded().
+std::size_t encoding_mismatches(const StoredDataset& stored, std::size_t dataset) {
+  std::size_t mismatches = 0;
+  for (std::size_t row = 0; row < stored.rows; ++row) {
+    for (std::size_t column = 0; column < stored.columns; ++column) {
+      if (stored.values[row * stored.columns + column] != encoded(row, dataset, column)) {
+        ++mismatches;
+      }
+    }
+  }
+  return mismatches;
+}
+
 std::size_t unique_offset(const std::string& contents, const std::string& bytes) {
   const std::size_t offset = contents.find(bytes);
   const bool unique = offset != std::string::npos &&
@@ -329,7 +342,8 @@ TEST_F(ResultFile, TrajectoryDatasetsHaveSpecLayoutAndValues) {
 }
 
 TEST_F(ResultFile, RowsBeyondOneBufferBlockRoundTripExactly) {
-  // 10000 rows: two full 4096-row blocks and a partial one appended by finish().
+  // 10000 rows where the scenario plans 51: 197 chunks of 51 rows, the datasets
+  // extended as they go, and a partial last chunk written by finish().
   constexpr std::size_t kRows = 10000;
   write_result(kRows);
   for (std::size_t dataset = 0; dataset < kExpectedDatasets.size(); ++dataset) {
@@ -338,15 +352,31 @@ TEST_F(ResultFile, RowsBeyondOneBufferBlockRoundTripExactly) {
     const StoredDataset stored = read_trajectory_dataset(path_, expected.name);
     ASSERT_EQ(stored.rows, kRows);
     ASSERT_EQ(stored.columns, expected.columns);
-    std::size_t mismatches = 0;
-    for (std::size_t row = 0; row < kRows; ++row) {
-      for (std::size_t column = 0; column < expected.columns; ++column) {
-        if (stored.values[row * expected.columns + column] != encoded(row, dataset, column)) {
-          ++mismatches;
-        }
-      }
-    }
-    EXPECT_EQ(mismatches, 0U);
+    EXPECT_EQ(encoding_mismatches(stored, dataset), 0U);
+  }
+}
+
+TEST_F(ResultFile, AFullRunHasChunksOfOneHeightWithTheLastNearlyFull) {
+  // 15001 rows, as case 3 stores at every 10: 30 chunks of 501 rows, the last
+  // holding 472, rather than 29 full chunks and a last one of 153 rows.
+  Scenario scenario = small_scenario();
+  scenario.simulation.duration = 15.0;
+  scenario.output.every = 1;
+  constexpr std::size_t kRows = 15001;
+  ASSERT_EQ(scenario.trajectory_rows(), static_cast<long long>(kRows));
+  {
+    ResultWriter writer(path_, scenario, kScenarioYaml, true);
+    for (std::size_t row = 0; row < kRows; ++row) writer.record(encoded_sample(row));
+    writer.finish(diverged_result());
+  }
+  for (std::size_t dataset = 0; dataset < kExpectedDatasets.size(); ++dataset) {
+    const ExpectedDataset& expected = kExpectedDatasets[dataset];
+    SCOPED_TRACE(expected.name);
+    const StoredDataset stored = read_trajectory_dataset(path_, expected.name);
+    ASSERT_EQ(stored.rows, kRows);
+    EXPECT_EQ(stored.chunk_rows, 501U);
+    EXPECT_LE(stored.chunk_rows, kTrajectoryChunkRows);
+    EXPECT_EQ(encoding_mismatches(stored, dataset), 0U);
   }
 }
 

@@ -70,13 +70,9 @@ static_assert(kTrajectoryRowBytes == 67 * sizeof(double));
 /// needs; the metrics use every step whatever is stored.
 constexpr double kMaxTrajectoryBytes = 2.0 * (1 << 30);
 
-/// Rows k = 0, every, 2 every, ..., and always N (SPEC §9).
 double projected_trajectory_bytes(const Scenario& scenario) {
   if (!scenario.output.trajectory) return 0.0;
-  const long long steps = scenario.steps();
-  const long long every = scenario.output.every;
-  const long long rows = steps / every + 1 + (steps % every != 0 ? 1 : 0);
-  return static_cast<double>(rows) * static_cast<double>(kTrajectoryRowBytes);
+  return static_cast<double>(scenario.trajectory_rows()) * static_cast<double>(kTrajectoryRowBytes);
 }
 
 /// Refuses an absurd trajectory with its projected size and the --every that fits.

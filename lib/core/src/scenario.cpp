@@ -62,6 +62,11 @@ long long Scenario::steps() const {
   return std::llround(simulation.duration / simulation.dt);
 }
 
+long long Scenario::trajectory_rows() const {
+  const long long n = steps();
+  return n / output.every + 1 + (n % output.every != 0 ? 1 : 0);
+}
+
 std::string Scenario::output_file() const {
   return output.file.empty() ? fmt::format("results/{}.h5", name) : output.file;
 }

@@ -109,6 +109,7 @@ RunResult simulate(const Scenario& scenario, const RunOptions& options, Recorder
   PerChannel tracking_error{};
   ControlFailure stage_failure = ControlFailure::none;
   long long last_recorded = -1;
+  long long steps_to_record = 0;  // counts down to the next k that is a multiple of every
   long long last_good = -1;  // last sample whose inputs were computed
   double last_good_time = 0.0;
 
@@ -155,7 +156,11 @@ RunResult simulate(const Scenario& scenario, const RunOptions& options, Recorder
     PerChannel d_hat;
     for (std::size_t i = 0; i < kChannels; ++i) d_hat[i] = x[AugmentedLayout::disturbance_estimate + i];
     metrics.add(t, tracking_error, exo_start->disturbance, d_hat, outputs.control);
-    if (recorder != nullptr && (k % every == 0 || k == n_steps)) {
+    // A countdown rather than k % every: a division a step costs more than the
+    // recording it decides.
+    const bool on_stride = steps_to_record == 0;
+    steps_to_record = on_stride ? every - 1 : steps_to_record - 1;
+    if (recorder != nullptr && (on_stride || k == n_steps)) {
       fill_sample(k, t, x, *exo_start, outputs, sample);
       recorder->record(sample);
       last_recorded = k;

@@ -2,20 +2,25 @@
 // and renamed into place (SPEC §8).
 #include "quadsim/io/result_file.hpp"
 
+#include "quadsim/io/plane_deflate.hpp"
+
 #include <H5Cpp.h>
 #include <fcntl.h>
 #include <fmt/format.h>
+#include <sys/mman.h>
 #include <unistd.h>
-#include <zlib.h>
 
 #include <algorithm>
 #include <array>
 #include <cerrno>
 #include <cmath>
-#include <cstddef>
 #include <condition_variable>
+#include <cstddef>
+#include <cstdint>
 #include <cstring>
+#include <memory>
 #include <mutex>
+#include <new>
 #include <optional>
 #include <thread>
 #include <span>
@@ -29,16 +34,25 @@ namespace {
 namespace fs = std::filesystem;
 
 inline constexpr std::string_view kFormatName = "quadsim-result";
-/// Rows buffered in memory per trajectory dataset and appended in one HDF5 write;
-/// also the chunk height, so a full block fills exactly one chunk.
-inline constexpr hsize_t kBlockRows = 4096;
+/// kTrajectoryChunkRows is also what the writer buffers and hands to its worker
+/// at a time: small enough that the chunk still being compressed when the
+/// simulation ends costs little and that the buffers take few fresh pages, large
+/// enough that the per-chunk cost (code tables, one HDF5 write per dataset)
+/// stays small. Case 3 at --every 10 took about 85, 65, 67 and 68 ms with 256,
+/// 512, 1024 and 2048 rows (hyperfine, 20 runs, scripts/bench.sh's machine).
+inline constexpr hsize_t kMaxChunkRows = kTrajectoryChunkRows;
 /// The level the datasets' deflate filter records; decoders ignore it, and the
-/// chunks are compressed by BackgroundChunkWriter::deflate_shuffled.
+/// chunks are compressed by deflate_planes (plane_deflate.hpp).
 inline constexpr int kDeflateLevel = 1;
-/// Bits per byte below which a shuffled byte plane is Huffman coded; above it the
-/// plane is stored as it is (see deflate_shuffled). On case 3, 6 rather than 7
-/// bits costs 2 % more file and saves a fifth of the writer's CPU time.
-inline constexpr double kHuffmanEntropyThreshold = 6.0;
+
+/// Chunk height for a trajectory of `rows` rows: the fewest chunks of at most
+/// kMaxChunkRows, all of one height, so that the last chunk is nearly full (its
+/// padding costs as much to shuffle and code as data).
+hsize_t chunk_rows_for(long long rows) {
+  const auto wanted = static_cast<hsize_t>(std::max(1LL, rows));
+  const hsize_t chunks = (wanted + kMaxChunkRows - 1) / kMaxChunkRows;
+  return (wanted + chunks - 1) / chunks;
+}
 
 /// Width of the fixed-length name field (`channel`, `input`) of the /metrics rows.
 inline constexpr std::size_t kNameLength = 16;
@@ -192,6 +206,19 @@ struct TrajectoryField {
   ColumnText columns;
 };
 
+/// A trajectory row as the writer buffers it: the Sample's doubles from `time`
+/// on, which are contiguous (SPEC §9's datasets in order, 67 values).
+inline constexpr std::size_t kRowValues =
+    (sizeof(Sample) - offsetof(Sample, time)) / sizeof(double);
+static_assert(offsetof(Sample, sliding_surface) + sizeof(Sample::sliding_surface) == sizeof(Sample),
+              "Sample's doubles must run without padding to its end");
+
+/// Where `field`'s columns start in a buffered row.
+std::size_t row_offset(const TrajectoryField& field) {
+  static const Sample probe;
+  return static_cast<std::size_t>(field.values(probe).data() - &probe.time);
+}
+
 const std::vector<TrajectoryField>& trajectory_fields() {
   static const std::vector<TrajectoryField> fields = {
       {"time", 1, 1, [](const Sample& s) { return std::span<const double>(&s.time, 1); },
@@ -219,10 +246,11 @@ const std::vector<TrajectoryField>& trajectory_fields() {
   return fields;
 }
 
-H5::DataSet create_trajectory_dataset(H5::Group& group, const TrajectoryField& field) {
-  const std::array<hsize_t, 2> initial_size = {0, field.width};
+H5::DataSet create_trajectory_dataset(H5::Group& group, const TrajectoryField& field,
+                                      hsize_t rows, hsize_t chunk_rows) {
+  const std::array<hsize_t, 2> initial_size = {rows, field.width};
   const std::array<hsize_t, 2> maximum_size = {H5S_UNLIMITED, field.width};
-  const std::array<hsize_t, 2> chunk_size = {kBlockRows, field.width};
+  const std::array<hsize_t, 2> chunk_size = {chunk_rows, field.width};
   H5::DSetCreatPropList creation;
   creation.setChunk(field.rank, chunk_size.data());
   creation.setShuffle();
@@ -449,11 +477,43 @@ void require_attribute(const H5::H5Object& object, const char* name, const fs::p
   }
 }
 
-/// Rows for every /trajectory dataset, up to kBlockRows of each, row-major.
+/// Anonymous memory of its own pages, so that they can be faulted in ahead of
+/// use by another thread (MADV_POPULATE_WRITE maps pages without touching what
+/// they hold, so it may run while the owner writes them).
+class PageBuffer {
+ public:
+  PageBuffer() = default;
+  explicit PageBuffer(std::size_t bytes) : bytes_(std::max<std::size_t>(bytes, 1)) {
+    void* memory = ::mmap(nullptr, bytes_, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+    if (memory == MAP_FAILED) throw std::bad_alloc();
+    data_ = static_cast<double*>(memory);
+  }
+  PageBuffer(PageBuffer&& other) noexcept
+      : data_(std::exchange(other.data_, nullptr)), bytes_(std::exchange(other.bytes_, 0)) {}
+  PageBuffer& operator=(PageBuffer&& other) noexcept {
+    std::swap(data_, other.data_);
+    std::swap(bytes_, other.bytes_);
+    return *this;
+  }
+  ~PageBuffer() {
+    if (data_ != nullptr) ::munmap(data_, bytes_);
+  }
+
+  double* get() const { return data_; }
+
+  /// Faults every page in now; on kernels before 5.14, the pages fault on first use.
+  void populate() const { ::madvise(data_, bytes_, MADV_POPULATE_WRITE); }
+
+ private:
+  double* data_ = nullptr;
+  std::size_t bytes_ = 0;
+};
+
+/// Up to one chunk of trajectory rows, kRowValues doubles each.
 struct TrajectoryBlock {
-  std::vector<std::vector<double>> rows;  // per dataset, in trajectory_fields() order
-  hsize_t count = 0;                      // rows filled
-  hsize_t first_row = 0;                  // where its first row goes in the datasets
+  PageBuffer rows;
+  hsize_t count = 0;      // rows filled
+  hsize_t first_row = 0;  // where its first row goes in the datasets
 };
 
 /// Filters full chunks itself (the shuffle and deflate filters the datasets
@@ -462,29 +522,43 @@ struct TrajectoryBlock {
 /// blocks alternate: the caller fills one while the worker writes the other.
 /// HDF5 is only ever called by one thread at a time: the worker between
 /// construction and finish(), the caller before and after.
+/// The worker also creates the datasets, and fresh memory costs a page fault a
+/// page (some 10 us on a virtual machine), so it first faults in both blocks, the
+/// first while the caller starts filling it: the caller's simulation starts at once.
 class BackgroundChunkWriter {
  public:
-  explicit BackgroundChunkWriter(std::vector<H5::DataSet> datasets)
-      : datasets_(std::move(datasets)) {
-    hsize_t widest = 0;
+  /// Creates /trajectory in `file` with datasets `rows` long, in chunks of
+  /// `chunk_rows`; a failure to create them is reported by the first hand-over or finish().
+  BackgroundChunkWriter(H5::H5File& file, hsize_t rows, hsize_t chunk_rows)
+      : file_(file), rows_(rows), chunk_rows_(chunk_rows) {
     for (TrajectoryBlock& block : blocks_) {
-      for (const TrajectoryField& field : trajectory_fields()) {
-        block.rows.emplace_back().reserve(kBlockRows * field.width);
-        widest = std::max(widest, field.width);
-      }
+      block.rows = PageBuffer(chunk_rows_ * kRowValues * sizeof(double));
     }
-    const std::size_t chunk_bytes = kBlockRows * widest * sizeof(double);
-    shuffled_.resize(chunk_bytes);
-    // Stored blocks add 5 bytes per 16 KiB at most, Huffman blocks their headers.
-    compressed_.resize(compressBound(static_cast<uLong>(chunk_bytes)) + 4096);
     worker_ = std::thread([this] { run(); });
   }
   BackgroundChunkWriter(const BackgroundChunkWriter&) = delete;
   BackgroundChunkWriter& operator=(const BackgroundChunkWriter&) = delete;
   ~BackgroundChunkWriter() { stop(); }
 
-  TrajectoryBlock& filling() { return blocks_[filling_]; }
+  /// Appends one row; hands the block over when it holds a chunk.
+  void add(const double* row) {
+    TrajectoryBlock& block = blocks_[filling_];
+    std::memcpy(block.rows.get() + block.count * kRowValues, row, kRowValues * sizeof(double));
+    if (++block.count == chunk_rows_) submit();
+  }
 
+  /// Writes what is buffered, waits for the worker and ends it; a run that
+  /// stopped early leaves the datasets as long as what it recorded.
+  void finish() {
+    const TrajectoryBlock& last = blocks_[filling_];
+    const hsize_t rows = last.first_row + last.count;
+    if (last.count > 0) submit();
+    stop();
+    throw_failure();
+    if (rows != rows_) resize(rows);
+  }
+
+ private:
   /// Hands the filled block to the worker and starts the other one; waits while
   /// the worker is still on that one. Throws what the worker failed with.
   void submit() {
@@ -494,23 +568,22 @@ class BackgroundChunkWriter {
     const hsize_t next_row = blocks_[filling_].first_row + blocks_[filling_].count;
     pending_ = &blocks_[filling_];
     filling_ ^= 1;
-    TrajectoryBlock& next = blocks_[filling_];
-    for (std::vector<double>& rows : next.rows) rows.clear();
-    next.count = 0;
-    next.first_row = next_row;
+    blocks_[filling_].count = 0;
+    blocks_[filling_].first_row = next_row;
     work_.notify_one();
   }
 
-  /// Writes what is buffered, waits for the worker and ends it.
-  void finish() {
-    if (filling().count > 0) submit();
-    stop();
-    throw_failure();
-  }
-
- private:
   void throw_failure() const {
     if (!failure_.empty()) throw ResultFileError(failure_);
+  }
+
+  void resize(hsize_t rows) {
+    const auto& fields = trajectory_fields();
+    for (std::size_t d = 0; d < datasets_.size(); ++d) {
+      const std::array<hsize_t, 2> extent = {rows, fields[d].width};
+      datasets_[d].extend(extent.data());
+    }
+    rows_ = rows;
   }
 
   void stop() {
@@ -523,9 +596,43 @@ class BackgroundChunkWriter {
     if (worker_.joinable()) worker_.join();
   }
 
+  /// Runs `action`, returning what it failed with ("" if nothing).
+  template <class Action>
+  static std::string failure_of(Action&& action) {
+    try {
+      action();
+    } catch (const H5::Exception& error) {
+      return describe(error);
+    } catch (const std::exception& error) {
+      return error.what();
+    }
+    return {};
+  }
+
+  void prepare() {
+    for (const TrajectoryBlock& block : blocks_) block.rows.populate();
+    H5::Group group = file_.createGroup("trajectory");
+    std::size_t widest = 0;
+    for (const TrajectoryField& field : trajectory_fields()) {
+      datasets_.push_back(create_trajectory_dataset(group, field, rows_, chunk_rows_));
+      widest = std::max<std::size_t>(widest, field.width);
+    }
+    const std::size_t chunk_values = chunk_rows_ * widest;
+    gathered_.resize(chunk_values);
+    shuffled_.resize(chunk_values * sizeof(double));
+    compressed_.resize(deflate_planes_bound(shuffled_.size(), chunk_values));
+  }
+
   void run() {
     // HDF5's error stack, and whether it prints, is per thread.
     H5::Exception::dontPrint();
+    const std::string preparation_failure = failure_of([&] { prepare(); });
+    {
+      std::lock_guard lock(mutex_);
+      busy_ = false;
+      failure_ = preparation_failure;
+    }
+    idle_.notify_all();
     for (;;) {
       TrajectoryBlock* block = nullptr;
       {
@@ -536,14 +643,9 @@ class BackgroundChunkWriter {
         pending_ = nullptr;
         busy_ = true;
       }
-      std::string failure;
-      try {
-        write_block(*block);
-      } catch (const H5::Exception& error) {
-        failure = describe(error);
-      } catch (const std::exception& error) {
-        failure = error.what();
-      }
+      // After a failure the blocks are only taken, so that the caller never waits.
+      const std::string failure =
+          preparation_failure.empty() ? failure_of([&] { write_block(*block); }) : std::string();
       {
         std::lock_guard lock(mutex_);
         busy_ = false;
@@ -555,102 +657,46 @@ class BackgroundChunkWriter {
 
   void write_block(const TrajectoryBlock& block) {
     const auto& fields = trajectory_fields();
+    // More rows than the scenario said (only a caller other than simulate()).
+    if (block.first_row + block.count > rows_) resize(block.first_row + block.count);
     for (std::size_t d = 0; d < datasets_.size(); ++d) {
-      const hsize_t width = fields[d].width;
-      shuffle_bytes(block.rows[d], kBlockRows * width);
-      deflate_shuffled(kBlockRows * width, block.rows[d].size());
-      const std::array<hsize_t, 2> extent = {block.first_row + block.count, width};
-      datasets_[d].extend(extent.data());
+      const std::size_t width = fields[d].width;
+      const std::size_t first_column = row_offset(fields[d]);
+      for (std::size_t r = 0; r < block.count; ++r) {
+        std::copy_n(block.rows.get() + r * kRowValues + first_column, width,
+                    gathered_.data() + r * width);
+      }
+      // An edge chunk is still a whole chunk to the filters: padded with zeros.
+      const std::size_t elements = chunk_rows_ * width;
+      const std::size_t bytes = elements * sizeof(double);
+      shuffle_doubles(gathered_.data(), block.count * width, elements, shuffled_.data());
+      const std::size_t compressed_size =
+          deflate_planes(std::span(shuffled_.data(), bytes), elements, compressed_);
       const std::array<hsize_t, 2> offset = {block.first_row, 0};
-      if (H5Dwrite_chunk(datasets_[d].getId(), H5P_DEFAULT, 0, offset.data(), compressed_size_,
+      if (H5Dwrite_chunk(datasets_[d].getId(), H5P_DEFAULT, 0, offset.data(), compressed_size,
                          compressed_.data()) < 0) {
         throw ResultFileError(innermost_hdf5_message());
       }
     }
   }
 
-  /// HDF5's shuffle filter over a whole chunk of n doubles: byte j of element i
-  /// goes to j * n + i. An edge chunk's elements past `values` are zero.
-  void shuffle_bytes(const std::vector<double>& values, std::size_t n) {
-    unsigned char* out = shuffled_.data();
-    const auto* in = reinterpret_cast<const unsigned char*>(values.data());
-    for (std::size_t i = 0; i < values.size(); ++i) {
-      for (std::size_t j = 0; j < sizeof(double); ++j) out[j * n + i] = in[i * sizeof(double) + j];
-    }
-    for (std::size_t j = 0; j < sizeof(double); ++j) {
-      std::fill(out + j * n + values.size(), out + (j + 1) * n, 0);
-    }
-  }
-
-  /// HDF5's deflate filter: one zlib stream of the whole shuffled chunk, which any
-  /// deflate reader (h5py, h5dump, MATLAB) decodes. After the shuffle, each of the
-  /// eight byte planes holds one byte of every double: the sign, exponent and top
-  /// mantissa planes are highly redundant, the low mantissa planes are noise. LZ77
-  /// matching finds little in either (level 1 on a trajectory: 1.33x for 2.5x the
-  /// time of Huffman coding alone), so each plane is Huffman coded when its byte
-  /// entropy says that pays, and stored otherwise (a memcpy inside the stream).
-  /// This keeps the compressor ahead of the simulation on the second core.
-  /// An edge chunk's zero padding (past `filled` of its `elements`) is coded as
-  /// runs, which costs next to nothing.
-  void deflate_shuffled(std::size_t elements, std::size_t filled) {
-    z_stream stream{};
-    if (deflateInit2(&stream, 1, Z_DEFLATED, 15, 8, Z_HUFFMAN_ONLY) != Z_OK) {
-      throw ResultFileError("zlib could not start a deflate stream");
-    }
-    stream.next_out = compressed_.data();
-    stream.avail_out = static_cast<uInt>(compressed_.size());
-    int status = Z_OK;
-    const auto feed = [&](unsigned char* bytes, std::size_t size, int level, int strategy) {
-      if (size == 0 || status != Z_OK) return;
-      status = deflateParams(&stream, level, strategy);
-      stream.next_in = bytes;
-      stream.avail_in = static_cast<uInt>(size);
-      while (status == Z_OK && stream.avail_in > 0) status = deflate(&stream, Z_NO_FLUSH);
-    };
-    for (std::size_t plane = 0; plane < sizeof(double); ++plane) {
-      unsigned char* bytes = shuffled_.data() + plane * elements;
-      const bool huffman = byte_entropy(bytes, filled) < kHuffmanEntropyThreshold;
-      feed(bytes, filled, huffman ? 1 : 0, huffman ? Z_HUFFMAN_ONLY : Z_DEFAULT_STRATEGY);
-      feed(bytes + filled, elements - filled, 1, Z_RLE);
-    }
-    if (status == Z_OK) status = deflate(&stream, Z_FINISH);
-    compressed_size_ = stream.total_out;
-    deflateEnd(&stream);
-    if (status != Z_STREAM_END) throw ResultFileError("zlib could not compress a chunk");
-  }
-
-  /// Shannon entropy of the byte values [bits per byte], estimated from every
-  /// kEntropyStride-th byte: a few thousand samples decide store-or-code as well
-  /// as all of them, at a fraction of the cost.
-  static double byte_entropy(const unsigned char* bytes, std::size_t size) {
-    constexpr std::size_t kEntropyStride = 8;
-    if (size == 0) return 0.0;
-    std::array<std::size_t, 256> counts{};
-    std::size_t samples = 0;
-    for (std::size_t i = 0; i < size; i += kEntropyStride, ++samples) ++counts[bytes[i]];
-    double entropy = 0.0;
-    for (std::size_t count : counts) {
-      if (count == 0) continue;
-      const double p = static_cast<double>(count) / static_cast<double>(samples);
-      entropy -= p * std::log2(p);
-    }
-    return entropy;
-  }
-
-  std::vector<H5::DataSet> datasets_;
+  H5::H5File& file_;
+  std::vector<H5::DataSet> datasets_;  // the worker's, from prepare() until it ends
+  hsize_t rows_;                       // the datasets' extent
+  hsize_t chunk_rows_;
   std::array<TrajectoryBlock, 2> blocks_;
   int filling_ = 0;
 
   std::mutex mutex_;
   std::condition_variable work_, idle_;
   TrajectoryBlock* pending_ = nullptr;
-  bool busy_ = false;
+  bool busy_ = true;  // until the worker has its datasets and memory
   bool stopping_ = false;
   std::string failure_;  // the worker's first failure, reported by the caller
 
   // The worker's scratch, sized once for the widest chunk.
-  std::vector<unsigned char> shuffled_, compressed_;
-  std::size_t compressed_size_ = 0;
+  std::vector<double> gathered_;  // one dataset's rows of a block, row-major
+  std::vector<std::uint8_t> shuffled_, compressed_;
 
   std::thread worker_;  // last: started once everything above exists
 };
@@ -691,16 +737,13 @@ struct ResultWriter::Impl {
     if (!temporary.empty()) fs::remove(temporary, ignored);
   }
 
-  void create_trajectory() {
-    H5::Group group = file->createGroup("trajectory");
-    std::vector<H5::DataSet> datasets;
-    for (const TrajectoryField& field : trajectory_fields()) {
-      datasets.push_back(create_trajectory_dataset(group, field));
-    }
-    trajectory.emplace(std::move(datasets));
+  /// The datasets are created as long as a full run makes them, so that chunks
+  /// are written without extending them each time.
+  void create_trajectory(long long expected_rows) {
+    trajectory.emplace(*file, static_cast<hsize_t>(expected_rows), chunk_rows_for(expected_rows));
   }
 
-  /// Runs a trajectory hand-over; a failure of the worker (HDF5 or zlib) names
+  /// Runs a trajectory hand-over; a failure of the worker (HDF5) names
   /// the destination like every other write error.
   template <class Action>
   void writing_trajectory(Action&& action) {
@@ -773,7 +816,7 @@ ResultWriter::ResultWriter(const fs::path& path, const Scenario& scenario,
     write_attribute(file, "integrator", name_of(kIntegratorNames, scenario.simulation.integrator));
     write_attribute(file, "steps", H5::PredType::STD_I64LE, H5::PredType::NATIVE_LLONG,
                     scenario.steps());
-    if (trajectory) impl.create_trajectory();
+    if (trajectory) impl.create_trajectory(scenario.trajectory_rows());
   });
 }
 
@@ -784,15 +827,7 @@ void ResultWriter::record(const Sample& sample) {
   if (!impl.trajectory) {
     throw std::logic_error("ResultWriter::record: the writer was created without a trajectory");
   }
-  TrajectoryBlock& block = impl.trajectory->filling();
-  const auto& fields = trajectory_fields();
-  for (std::size_t d = 0; d < fields.size(); ++d) {
-    const std::span<const double> values = fields[d].values(sample);
-    block.rows[d].insert(block.rows[d].end(), values.begin(), values.end());
-  }
-  if (++block.count == kBlockRows) {
-    impl.writing_trajectory([](BackgroundChunkWriter& writer) { writer.submit(); });
-  }
+  impl.writing_trajectory([&](BackgroundChunkWriter& writer) { writer.add(&sample.time); });
 }
 
 void ResultWriter::finish(const RunResult& result) {

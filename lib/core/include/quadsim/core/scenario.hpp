@@ -124,6 +124,9 @@ struct Scenario {
 
   /// N = round(T / dt) (SPEC §6).
   [[nodiscard]] long long steps() const;
+  /// Rows /trajectory holds after a full run: k = 0, every, 2 every, ..., and
+  /// always N (SPEC §9).
+  [[nodiscard]] long long trajectory_rows() const;
   /// The output file: `output.file`, or results/<name>.h5 when empty.
   [[nodiscard]] std::string output_file() const;
 };

@@ -1,6 +1,7 @@
 // HDF5 result files, layout version 1 (SPEC §9).
 #pragma once
 
+#include <cstddef>
 #include <filesystem>
 #include <memory>
 #include <stdexcept>
@@ -13,6 +14,10 @@
 namespace quadsim::io {
 
 inline constexpr int kResultFormatVersion = 1;
+
+/// Most rows of one /trajectory chunk. A run's datasets have chunks of one
+/// height, the fewest of at most this many rows, so the last one is nearly full.
+inline constexpr std::size_t kTrajectoryChunkRows = 512;
 
 /// A file could not be written or read (exit code 4), or is not a quadsim result.
 class ResultFileError : public std::runtime_error {
