@@ -3,6 +3,9 @@
 // Whole-process timings are scripts/bench.sh's job.
 #include <benchmark/benchmark.h>
 
+#include <array>
+#include <cstring>
+
 #include <filesystem>
 #include <string>
 
@@ -86,6 +89,24 @@ void BM_FullRun(benchmark::State& state) {
       static_cast<double>(scenario.steps()), benchmark::Counter::kIsIterationInvariantRate);
 }
 BENCHMARK(BM_FullRun)->Arg(3)->Arg(4)->Unit(benchmark::kMillisecond);
+
+/// Case 3 stored every 10th step into a recorder that only copies the row: the
+/// simulation's own cost of producing a trajectory, without the HDF5 writer.
+void BM_FullRunRecording(benchmark::State& state) {
+  struct CopyingRecorder final : Recorder {
+    std::array<double, 67> row{};
+    void record(const Sample& sample) override { std::memcpy(row.data(), &sample.time, sizeof(row)); }
+  };
+  const Scenario scenario = load_case(3);
+  RunOptions options;
+  options.every = 10;
+  CopyingRecorder recorder;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(simulate(scenario, options, &recorder).metrics.tracking[0].ISE);
+    benchmark::DoNotOptimize(recorder.row[0]);
+  }
+}
+BENCHMARK(BM_FullRunRecording)->Unit(benchmark::kMillisecond);
 
 void BM_MetricsAccumulate(benchmark::State& state) {
   MetricsAccumulator metrics(1e-4);

@@ -1,66 +1,75 @@
 #!/usr/bin/env bash
-# Whole-process timings of quadsim (issue 3): for each run, one warm-up and then
-# RUNS timed runs (default 7); prints the median, min and max wall time, the time
-# per step and the peak RSS (from /usr/bin/time -v) as a Markdown table, and
-# writes the same table to results/bench.md.
+# Whole-process timings of quadsim (issue 3): for each run, hyperfine times one
+# warm-up and then RUNS runs (default 11) of the process itself, started without
+# a shell, and reports their median, min and max; one more run under
+# /usr/bin/time -v gives the peak RSS. Prints a Markdown table and writes it to
+# results/bench.md.
 #
 #   scripts/bench.sh                 uses build/quadsim
-#   RUNS=11 QUADSIM=other/quadsim scripts/bench.sh
+#   RUNS=21 QUADSIM=other/quadsim scripts/bench.sh
 #
 # Run it on an otherwise idle machine: the trajectory writer compresses on a
 # second thread, so other load on the second core shows up in the --every rows.
+# Each timed run writes a new result file, as the runs of a sweep do (the old
+# one is removed before the run, untimed); one extra row replaces the previous
+# run's result instead, as re-running a scenario does, which adds the kernel's
+# freeing of the old file.
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 
 quadsim=${QUADSIM:-build/quadsim}
-runs=${RUNS:-7}
+runs=${RUNS:-11}
 out_dir=$(mktemp -d)
 trap 'rm -rf "$out_dir"' EXIT
 [[ -x $quadsim ]] || { echo "bench: $quadsim not found; run scripts/setup.sh" >&2; exit 2; }
 [[ -x /usr/bin/time ]] || { echo "bench: /usr/bin/time is missing (Debian package 'time')" >&2; exit 2; }
+command -v hyperfine >/dev/null || { echo "bench: hyperfine is missing (Debian package 'hyperfine')" >&2; exit 2; }
 
-# label | steps | arguments
+# label | steps | arguments [| replace]
 cases=(
   "case 3 (sign), --no-trajectory|150000|configs/case3.yaml --no-trajectory"
   "case 4 (tanh), --no-trajectory|150000|configs/case4.yaml --no-trajectory"
   "case 3, --every 10 (default)|150000|configs/case3.yaml --every 10"
+  "case 3, --every 10, replacing the last result|150000|configs/case3.yaml --every 10|replace"
   "case 3, --every 1|150000|configs/case3.yaml --every 1"
   "case 3, 150 s, --no-trajectory|1500000|configs/case3.yaml --no-trajectory --set simulation.duration=150"
   "case 3, 1500 s, --no-trajectory|15000000|configs/case3.yaml --no-trajectory --set simulation.duration=1500"
   "case 3, 150 s, --every 10|1500000|configs/case3.yaml --every 10 --set simulation.duration=150"
 )
 
-# Prints "wall_ns peak_rss_kib" for one run.
-time_once() {
-  local start end
-  start=$(date +%s%N)
-  # shellcheck disable=SC2086 # the arguments are word lists on purpose
-  /usr/bin/time -v -o "$out_dir/time.txt" "$quadsim" $1 -q -o "$out_dir/result.h5"
-  end=$(date +%s%N)
-  echo "$((end - start)) $(awk -F': ' '/Maximum resident set size/ {print $2}' "$out_dir/time.txt")"
-}
-
+load_before=$(cut -d' ' -f1-3 /proc/loadavg)
+declare -A median_ms
 table="| run | median [ms] | min [ms] | max [ms] | per RK4 step [ns] | steps/s | peak RSS [MiB] |
 |---|---|---|---|---|---|---|"
 for entry in "${cases[@]}"; do
-  IFS='|' read -r label steps args <<<"$entry"
-  time_once "$args" >/dev/null  # warm-up: page cache, CPU frequency
-  : >"$out_dir/samples"
-  for ((i = 0; i < runs; i++)); do time_once "$args" >>"$out_dir/samples"; done
-  row=$(sort -n "$out_dir/samples" | awk -v steps="$steps" -v label="$label" '
-    { wall[NR] = $1; if ($2 > rss) rss = $2 }
-    END {
-      median = (NR % 2) ? wall[(NR + 1) / 2] : (wall[NR / 2] + wall[NR / 2 + 1]) / 2
-      printf "| %s | %.1f | %.1f | %.1f | %.0f | %.3g | %.1f |", label, median / 1e6,
-             wall[1] / 1e6, wall[NR] / 1e6, median / steps, steps / (median / 1e9), rss / 1024
-    }')
+  IFS='|' read -r label steps args replace <<<"$entry"
+  command_line="$quadsim $args -q -o $out_dir/result.h5"
+  fresh_file=(--prepare "rm -f $out_dir/result.h5")
+  [[ $replace == replace ]] && fresh_file=()
+  hyperfine --shell=none --style=none --warmup 1 --runs "$runs" "${fresh_file[@]}" \
+    --export-csv "$out_dir/times.csv" "$command_line" >/dev/null
+  # shellcheck disable=SC2086 # the arguments are word lists on purpose
+  /usr/bin/time -v -o "$out_dir/time.txt" $command_line
+  rss_kib=$(awk -F': ' '/Maximum resident set size/ {print $2}' "$out_dir/time.txt")
+  # times.csv: command,mean,stddev,median,user,system,min,max (seconds)
+  row=$(awk -F, -v steps="$steps" -v label="$label" -v rss="$rss_kib" 'NR == 2 {
+      printf "| %s | %.1f | %.1f | %.1f | %.0f | %.3g | %.1f |", label, $4 * 1e3, $7 * 1e3,
+             $8 * 1e3, $4 * 1e9 / steps, steps / $4, rss / 1024
+    }' "$out_dir/times.csv")
   table+=$'\n'"$row"
   echo "$row" >&2
+  median_ms[$label]=$(awk -F, 'NR == 2 {printf "%.3f", $4 * 1e3}' "$out_dir/times.csv")
 done
 
-machine="$(nproc) cores, $(awk -F': ' '/model name/ {print $2; exit}' /proc/cpuinfo), $(free -g | awk '/Mem:/ {print $2}') GiB"
-report="Measured $(date -u +%Y-%m-%d) on $machine, $runs runs after one warm-up, whole process (\`scripts/bench.sh\`).
+# Issue 3's trajectory target: --every 10 within 1.25x of --no-trajectory.
+ratio() { awk -v a="${median_ms[$1]}" -v b="${median_ms[$2]}" 'BEGIN {printf "%.2f", a / b}'; }
+ratios="--every 10 / --no-trajectory: $(ratio "case 3, --every 10 (default)" "case 3 (sign), --no-trajectory")x at 15 s, $(ratio "case 3, 150 s, --every 10" "case 3, 150 s, --no-trajectory")x at 150 s."
 
-$table"
+machine="$(nproc) cores, $(awk -F': ' '/model name/ {print $2; exit}' /proc/cpuinfo), $(free -g | awk '/Mem:/ {print $2}') GiB"
+report="Measured $(date -u +%Y-%m-%d) on $machine (load average $load_before before), median of $runs runs after one warm-up, whole process (\`scripts/bench.sh\`).
+
+$table
+
+$ratios"
 mkdir -p results
 echo "$report" | tee results/bench.md

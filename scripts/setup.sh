@@ -14,7 +14,7 @@ packages=(
   g++ cmake make pkg-config
   libeigen3-dev libyaml-cpp-dev libcli11-dev libfmt-dev libhdf5-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  python3-numpy python3-h5py python3-matplotlib time
+  python3-numpy python3-h5py python3-matplotlib time hyperfine
   parallel clang libclang-rt-dev
 )
 
