@@ -1,5 +1,7 @@
 #include "quadsim/io/metrics_format.hpp"
 
+#include "quadsim/io/metric_fields.hpp"
+
 #include <fmt/format.h>
 
 #include <cmath>
@@ -8,24 +10,6 @@
 namespace quadsim::io {
 
 namespace {
-
-// Field tables: one place names every metric and where it lives in the structs.
-template <class Row>
-struct Field {
-  std::string_view name;
-  double Row::*member;
-};
-
-constexpr Field<TrackingMetrics> kTrackingFields[] = {
-    {"ISE", &TrackingMetrics::ISE},         {"IAE", &TrackingMetrics::IAE},
-    {"ITAE", &TrackingMetrics::ITAE},       {"RMSE", &TrackingMetrics::RMSE},
-    {"max_abs", &TrackingMetrics::max_abs}, {"final_abs", &TrackingMetrics::final_abs}};
-constexpr Field<DisturbanceMetrics> kDisturbanceFields[] = {{"FIT", &DisturbanceMetrics::FIT},
-                                                            {"RMSE", &DisturbanceMetrics::RMSE}};
-constexpr Field<ControlMetrics> kControlFields[] = {
-    {"total_variation", &ControlMetrics::total_variation},
-    {"energy", &ControlMetrics::energy},
-    {"max_abs", &ControlMetrics::max_abs}};
 
 /// Calls visit(table, row names, rows, fields) for the three tables.
 template <class Tables, class Visit>

@@ -2,6 +2,7 @@
 // and renamed into place (SPEC §8).
 #include "quadsim/io/result_file.hpp"
 
+#include "quadsim/io/metric_fields.hpp"
 #include "quadsim/io/plane_deflate.hpp"
 
 #include <H5Cpp.h>
@@ -265,26 +266,17 @@ H5::DataSet create_trajectory_dataset(H5::Group& group, const TrajectoryField& f
 }
 
 // ---------------------------------------------------------------------------
-// /metrics compound tables (SPEC §9). The rows have no padding (names are 16
-// bytes, then doubles), so the memory layout is also the file layout.
+// /metrics compound tables (SPEC §9): a row is its name (16 bytes), then the
+// table's fields (metric_fields.hpp) as doubles in order. There is no padding,
+// so the memory layout is also the file layout.
 
 using Name = std::array<char, kNameLength>;
 
-struct TrackingRow {
-  Name channel;
-  double ISE, IAE, ITAE, RMSE, max_abs, final_abs;
+template <std::size_t Fields>
+struct MetricRecord {
+  Name name;
+  std::array<double, Fields> values;
 };
-struct DisturbanceRow {
-  Name channel;
-  double FIT, RMSE;
-};
-struct ControlRow {
-  Name input;
-  double total_variation, energy, max_abs;
-};
-static_assert(sizeof(TrackingRow) == kNameLength + 6 * sizeof(double));
-static_assert(sizeof(DisturbanceRow) == kNameLength + 2 * sizeof(double));
-static_assert(sizeof(ControlRow) == kNameLength + 3 * sizeof(double));
 
 Name to_name(std::string_view text) {
   Name name{};
@@ -297,91 +289,75 @@ std::string_view from_name(const Name& name) {
   return {name.data(), static_cast<std::size_t>(end - name.begin())};
 }
 
-H5::CompType tracking_row_type() {
-  H5::CompType type(sizeof(TrackingRow));
-  type.insertMember("channel", offsetof(TrackingRow, channel), utf8_string_type(kNameLength));
-  type.insertMember("ISE", offsetof(TrackingRow, ISE), H5::PredType::NATIVE_DOUBLE);
-  type.insertMember("IAE", offsetof(TrackingRow, IAE), H5::PredType::NATIVE_DOUBLE);
-  type.insertMember("ITAE", offsetof(TrackingRow, ITAE), H5::PredType::NATIVE_DOUBLE);
-  type.insertMember("RMSE", offsetof(TrackingRow, RMSE), H5::PredType::NATIVE_DOUBLE);
-  type.insertMember("max_abs", offsetof(TrackingRow, max_abs), H5::PredType::NATIVE_DOUBLE);
-  type.insertMember("final_abs", offsetof(TrackingRow, final_abs), H5::PredType::NATIVE_DOUBLE);
+/// The compound type of a table with `fields`, its row names in `name_field`.
+template <class Metrics, std::size_t Fields>
+H5::CompType metric_record_type(const char* name_field,
+                                const std::array<MetricField<Metrics>, Fields>& fields) {
+  using Record = MetricRecord<Fields>;
+  static_assert(sizeof(Record) == kNameLength + Fields * sizeof(double));
+  H5::CompType type(sizeof(Record));
+  type.insertMember(name_field, offsetof(Record, name), utf8_string_type(kNameLength));
+  for (std::size_t k = 0; k < Fields; ++k) {
+    type.insertMember(std::string(fields[k].name), offsetof(Record, values) + k * sizeof(double),
+                      H5::PredType::NATIVE_DOUBLE);
+  }
   return type;
 }
 
-H5::CompType disturbance_row_type() {
-  H5::CompType type(sizeof(DisturbanceRow));
-  type.insertMember("channel", offsetof(DisturbanceRow, channel), utf8_string_type(kNameLength));
-  type.insertMember("FIT", offsetof(DisturbanceRow, FIT), H5::PredType::NATIVE_DOUBLE);
-  type.insertMember("RMSE", offsetof(DisturbanceRow, RMSE), H5::PredType::NATIVE_DOUBLE);
-  return type;
-}
-
-H5::CompType control_row_type() {
-  H5::CompType type(sizeof(ControlRow));
-  type.insertMember("input", offsetof(ControlRow, input), utf8_string_type(kNameLength));
-  type.insertMember("total_variation", offsetof(ControlRow, total_variation),
-                    H5::PredType::NATIVE_DOUBLE);
-  type.insertMember("energy", offsetof(ControlRow, energy), H5::PredType::NATIVE_DOUBLE);
-  type.insertMember("max_abs", offsetof(ControlRow, max_abs), H5::PredType::NATIVE_DOUBLE);
-  return type;
-}
-
-template <class Row, std::size_t N>
-void write_table(H5::Group& group, const char* name, const H5::CompType& type,
-                 const std::array<Row, N>& rows) {
-  const hsize_t count = N;
-  group.createDataSet(name, type, H5::DataSpace(1, &count)).write(rows.data(), type);
+/// One /metrics table: row i is named `names[i]` and holds `metrics[i]`.
+template <class Metrics, std::size_t Fields, std::size_t Rows>
+void write_table(H5::Group& group, const char* table, const char* name_field,
+                 const std::array<MetricField<Metrics>, Fields>& fields,
+                 const std::array<std::string_view, Rows>& names,
+                 const std::array<Metrics, Rows>& metrics) {
+  std::array<MetricRecord<Fields>, Rows> records{};
+  for (std::size_t i = 0; i < Rows; ++i) {
+    records[i].name = to_name(names[i]);
+    for (std::size_t k = 0; k < Fields; ++k) records[i].values[k] = metrics[i].*fields[k].member;
+  }
+  const H5::CompType type = metric_record_type(name_field, fields);
+  const hsize_t count = Rows;
+  group.createDataSet(table, type, H5::DataSpace(1, &count)).write(records.data(), type);
 }
 
 void write_metrics(H5::H5File& file, const MetricTables& metrics) {
-  std::array<TrackingRow, kChannels> tracking{};
-  std::array<DisturbanceRow, kChannels> disturbance{};
-  for (std::size_t i = 0; i < kChannels; ++i) {
-    const TrackingMetrics& t = metrics.tracking[i];
-    tracking[i] = {to_name(kChannelNames[i]), t.ISE, t.IAE, t.ITAE, t.RMSE, t.max_abs,
-                   t.final_abs};
-    const DisturbanceMetrics& d = metrics.disturbance[i];
-    disturbance[i] = {to_name(kChannelNames[i]), d.FIT, d.RMSE};
-  }
-  std::array<ControlRow, kInputs> control{};
-  for (std::size_t i = 0; i < kInputs; ++i) {
-    const ControlMetrics& c = metrics.control[i];
-    control[i] = {to_name(kInputNames[i]), c.total_variation, c.energy, c.max_abs};
-  }
   H5::Group group = file.createGroup("metrics");
-  write_table(group, "tracking", tracking_row_type(), tracking);
-  write_table(group, "disturbance", disturbance_row_type(), disturbance);
-  write_table(group, "control", control_row_type(), control);
+  write_table(group, "tracking", "channel", kTrackingFields, kChannelNames, metrics.tracking);
+  write_table(group, "disturbance", "channel", kDisturbanceFields, kChannelNames,
+              metrics.disturbance);
+  write_table(group, "control", "input", kControlFields, kInputNames, metrics.control);
 }
 
 /// Reads a table written by write_table, checking its length and that row i is
-/// named `expected_names[i]` (SPEC §9: rows in channel or input order).
-template <class Row, std::size_t N>
-std::array<Row, N> read_table(const H5::Group& group, const char* name, const H5::CompType& type,
-                              Name Row::*name_field,
-                              const std::array<std::string_view, N>& expected_names,
-                              const fs::path& path) {
-  if (!group.nameExists(name)) {
+/// named `names[i]` (SPEC §9: rows in channel or input order).
+template <class Metrics, std::size_t Fields, std::size_t Rows>
+std::array<Metrics, Rows> read_table(const H5::Group& group, const char* table,
+                                     const char* name_field,
+                                     const std::array<MetricField<Metrics>, Fields>& fields,
+                                     const std::array<std::string_view, Rows>& names,
+                                     const fs::path& path) {
+  if (!group.nameExists(table)) {
     throw ResultFileError(fmt::format("{} has no /metrics/{} (truncated or corrupt file)",
-                                      quoted(path), name));
+                                      quoted(path), table));
   }
-  const H5::DataSet dataset = group.openDataSet(name);
-  if (dataset.getSpace().getSimpleExtentNpoints() != static_cast<hssize_t>(N)) {
+  const H5::DataSet dataset = group.openDataSet(table);
+  if (dataset.getSpace().getSimpleExtentNpoints() != static_cast<hssize_t>(Rows)) {
     throw ResultFileError(fmt::format("{} is corrupt: /metrics/{} has {} rows, expected {}",
-                                      quoted(path), name,
-                                      dataset.getSpace().getSimpleExtentNpoints(), N));
+                                      quoted(path), table,
+                                      dataset.getSpace().getSimpleExtentNpoints(), Rows));
   }
-  std::array<Row, N> rows{};
-  dataset.read(rows.data(), type);
-  for (std::size_t i = 0; i < N; ++i) {
-    const std::string_view row_name = from_name(rows[i].*name_field);
-    if (row_name != expected_names[i]) {
+  std::array<MetricRecord<Fields>, Rows> records{};
+  dataset.read(records.data(), metric_record_type(name_field, fields));
+  std::array<Metrics, Rows> metrics{};
+  for (std::size_t i = 0; i < Rows; ++i) {
+    const std::string_view row_name = from_name(records[i].name);
+    if (row_name != names[i]) {
       throw ResultFileError(fmt::format("{} is corrupt: /metrics/{} row {} is '{}', expected '{}'",
-                                        quoted(path), name, i, row_name, expected_names[i]));
+                                        quoted(path), table, i, row_name, names[i]));
     }
+    for (std::size_t k = 0; k < Fields; ++k) metrics[i].*fields[k].member = records[i].values[k];
   }
-  return rows;
+  return metrics;
 }
 
 MetricTables read_metrics(const H5::H5File& file, const fs::path& path) {
@@ -390,22 +366,12 @@ MetricTables read_metrics(const H5::H5File& file, const fs::path& path) {
         fmt::format("{} has no /metrics (truncated or corrupt file)", quoted(path)));
   }
   const H5::Group group = file.openGroup("metrics");
-  const auto tracking = read_table(group, "tracking", tracking_row_type(), &TrackingRow::channel,
-                                   kChannelNames, path);
-  const auto disturbance = read_table(group, "disturbance", disturbance_row_type(),
-                                      &DisturbanceRow::channel, kChannelNames, path);
-  const auto control =
-      read_table(group, "control", control_row_type(), &ControlRow::input, kInputNames, path);
   MetricTables metrics;
-  for (std::size_t i = 0; i < kChannels; ++i) {
-    const TrackingRow& t = tracking[i];
-    metrics.tracking[i] = {t.ISE, t.IAE, t.ITAE, t.RMSE, t.max_abs, t.final_abs};
-    metrics.disturbance[i] = {disturbance[i].FIT, disturbance[i].RMSE};
-  }
-  for (std::size_t i = 0; i < kInputs; ++i) {
-    const ControlRow& c = control[i];
-    metrics.control[i] = {c.total_variation, c.energy, c.max_abs};
-  }
+  metrics.tracking =
+      read_table(group, "tracking", "channel", kTrackingFields, kChannelNames, path);
+  metrics.disturbance =
+      read_table(group, "disturbance", "channel", kDisturbanceFields, kChannelNames, path);
+  metrics.control = read_table(group, "control", "input", kControlFields, kInputNames, path);
   return metrics;
 }
 

@@ -1,0 +1,37 @@
+// The metric tables' field names (SPEC §9) and where each value lives in the
+// core's structs: the one list that the text formats (metrics_format) and the
+// HDF5 compound tables (result_file) both read.
+#pragma once
+
+#include <array>
+#include <string_view>
+
+#include "quadsim/core/metrics.hpp"
+
+namespace quadsim::io {
+
+template <class Metrics>
+struct MetricField {
+  std::string_view name;
+  double Metrics::*member;
+};
+
+inline constexpr std::array<MetricField<TrackingMetrics>, 6> kTrackingFields = {{
+    {"ISE", &TrackingMetrics::ISE},
+    {"IAE", &TrackingMetrics::IAE},
+    {"ITAE", &TrackingMetrics::ITAE},
+    {"RMSE", &TrackingMetrics::RMSE},
+    {"max_abs", &TrackingMetrics::max_abs},
+    {"final_abs", &TrackingMetrics::final_abs},
+}};
+inline constexpr std::array<MetricField<DisturbanceMetrics>, 2> kDisturbanceFields = {{
+    {"FIT", &DisturbanceMetrics::FIT},
+    {"RMSE", &DisturbanceMetrics::RMSE},
+}};
+inline constexpr std::array<MetricField<ControlMetrics>, 3> kControlFields = {{
+    {"total_variation", &ControlMetrics::total_variation},
+    {"energy", &ControlMetrics::energy},
+    {"max_abs", &ControlMetrics::max_abs},
+}};
+
+}  // namespace quadsim::io
