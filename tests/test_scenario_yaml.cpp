@@ -429,6 +429,24 @@ TEST(ScenarioYamlOverrides, TypeErrorPointsAtTheSet) {
                     "valid choice");
 }
 
+TEST(ScenarioYamlOverrides, AnAllThatEveryChannelOverridesIsRefusedWhereItWasSet) {
+  const std::string every_channel =
+      "name: t\n"
+      "disturbance:\n"
+      "  phi: {offset: 1}\n  theta: {offset: 1}\n  psi: {offset: 1}\n"
+      "  x: {offset: 1}\n  y: {offset: 1}\n  z: {offset: 1}\n";
+  EXPECT_EQ(load_error(every_channel, {{"disturbance.all.offset", "2"}}),
+            "--set disturbance.all.offset=2: disturbance.all: applies to no channel: every "
+            "channel is given by name; remove it or a channel");
+  // One channel left to it, and `all` is fine.
+  const std::string five_channels =
+      "name: t\n"
+      "disturbance:\n"
+      "  phi: {offset: 1}\n  theta: {offset: 1}\n  psi: {offset: 1}\n"
+      "  x: {offset: 1}\n  y: {offset: 1}\n  all: {offset: 2}\n";
+  EXPECT_EQ(load_error(five_channels), "");
+}
+
 TEST(ScenarioYamlOverrides, ListIndexOutOfRange) {
   EXPECT_EQ(load_error(kWithDisturbance, {{"disturbance.all.sines.1.amplitude", "10"}}),
             "--set disturbance.all.sines.1.amplitude=10: disturbance.all.sines: index 1 is out "

@@ -465,9 +465,9 @@ class Reader {
     section(key, [&] {
       const KeyPath path = current_path();
       std::optional<Signal> for_all;
-      if (all_key && find_member(*all_key, Presence::optional)) {
-        signal(*all_key, for_all.emplace());
-      }
+      const Member* all_member = all_key ? find_member(*all_key, Presence::optional) : nullptr;
+      if (all_member) signal(*all_key, for_all.emplace());
+      bool all_used = false;
       for (std::size_t i = 0; i < kChannels; ++i) {
         const std::string_view channel = kChannelNames[i];
         if (find_member(channel, Presence::optional)) {
@@ -475,7 +475,14 @@ class Reader {
         } else if (for_all) {
           signals[i] = *for_all;
           locations_.alias(path.child(*all_key).canonical, path.child(channel).canonical);
+          all_used = true;
         }
+      }
+      // An `all` that every channel overrides would be ignored without a word
+      // (a sweep over it would change nothing).
+      if (all_member && !all_used) {
+        fail_at(path.child(*all_key), all_member->key,
+                "applies to no channel: every channel is given by name; remove it or a channel");
       }
     });
   }
