@@ -38,7 +38,8 @@ struct LengthCode {
   std::uint16_t extra_value = 0;
 };
 
-/// The length symbol, extra bits and their value of every match length 3..258.
+/// The length symbol, extra bits and their value of every match length 3..258
+/// (RFC 1951 §3.2.5; 258 has a symbol of its own, 285, with no extra bits).
 constexpr std::array<LengthCode, kMaxRun + 1> make_length_codes() {
   constexpr std::array<std::uint16_t, 29> base = {3,  4,  5,  6,  7,  8,  9,  10,  11,  13,
                                                   15, 17, 19, 23, 27, 31, 35, 43,  51,  59,
@@ -53,8 +54,6 @@ constexpr std::array<LengthCode, kMaxRun + 1> make_length_codes() {
                        static_cast<std::uint16_t>(length - base[code])};
     }
   }
-  // 258 has its own symbol (285) with no extra bits, not 284 with 31 extra.
-  codes[kMaxRun] = {285, 0, 0};
   return codes;
 }
 constexpr std::array<LengthCode, kMaxRun + 1> kLengthCodes = make_length_codes();
@@ -545,6 +544,7 @@ void shuffle_doubles(const double* values, std::size_t count, std::size_t elemen
   constexpr std::array<std::size_t, 4> kRowsOf4x4Swap = {0, 1, 2, 3};
   constexpr std::array<std::size_t, 4> kRowsOf2x2Swap = {0, 1, 4, 5};
   constexpr std::array<std::size_t, 4> kRowsOf1x1Swap = {0, 2, 4, 6};
+  if (elements == 0) return;
   const auto* in = reinterpret_cast<const std::uint8_t*>(values);
   std::size_t i = 0;
   for (; i + kBytes <= count; i += kBytes) {
