@@ -375,8 +375,22 @@ TEST_F(ResultFile, AFullRunHasChunksOfOneHeightWithTheLastNearlyFull) {
     const StoredDataset stored = read_trajectory_dataset(path_, expected.name);
     ASSERT_EQ(stored.rows, kRows);
     EXPECT_EQ(stored.chunk_rows, 501U);
-    EXPECT_LE(stored.chunk_rows, kTrajectoryChunkRows);
     EXPECT_EQ(encoding_mismatches(stored, dataset), 0U);
+  }
+}
+
+TEST(TrajectoryChunkRows, AboutThirtyTwoChunksOf512To2048RowsAllOfOneHeight) {
+  EXPECT_EQ(trajectory_chunk_rows(1), 1U);
+  EXPECT_EQ(trajectory_chunk_rows(51), 51U);       // one chunk
+  EXPECT_EQ(trajectory_chunk_rows(600), 300U);     // two, not 512 + 88
+  EXPECT_EQ(trajectory_chunk_rows(15001), 501U);   // 30
+  EXPECT_EQ(trajectory_chunk_rows(150001), 2028U); // 74, the last holding 1957
+  for (long long rows : {1LL, 7LL, 512LL, 513LL, 15001LL, 65537LL, 150001LL, 15000001LL}) {
+    SCOPED_TRACE(rows);
+    const auto height = static_cast<long long>(trajectory_chunk_rows(rows));
+    const long long chunks = (rows + height - 1) / height;
+    EXPECT_LE(height, 2048);
+    EXPECT_LT(chunks * height - rows, chunks);  // padding under a row a chunk
   }
 }
 

@@ -35,25 +35,22 @@ namespace {
 namespace fs = std::filesystem;
 
 inline constexpr std::string_view kFormatName = "quadsim-result";
-/// kTrajectoryChunkRows is also what the writer buffers and hands to its worker
-/// at a time: small enough that the chunk still being compressed when the
-/// simulation ends costs little and that the buffers take few fresh pages, large
-/// enough that the per-chunk cost (code tables, one HDF5 write per dataset)
-/// stays small. Case 3 at --every 10 took about 85, 65, 67 and 68 ms with 256,
-/// 512, 1024 and 2048 rows (hyperfine, 20 runs, scripts/bench.sh's machine).
-inline constexpr hsize_t kMaxChunkRows = kTrajectoryChunkRows;
+// Chunk heights (trajectory_chunk_rows). A chunk is also what the writer
+// buffers and hands to its worker at a time, and what is left to compress when
+// the simulation ends. Short runs want small chunks, so that this tail is small
+// and the buffers take few fresh pages: case 3 at --every 10 (15001 rows) took
+// about 85, 65, 67 and 68 ms with 256, 512, 1024 and 2048 rows. Long runs want
+// larger ones, whose code tables and HDF5 writes cost less a row: --every 1
+// (150001 rows) took 266, 180 and 170 ms with 512, 2048 and 4096 rows (hyperfine,
+// scripts/bench.sh's machine). 2048 keeps a 150 s run's peak RSS within 5 MiB of
+// a 15 s run's (issue 3).
+inline constexpr hsize_t kMinChunkRows = 512;
+inline constexpr hsize_t kMaxChunkRows = 2048;
+inline constexpr hsize_t kTargetChunks = 32;
+
 /// The level the datasets' deflate filter records; decoders ignore it, and the
 /// chunks are compressed by deflate_planes (plane_deflate.hpp).
 inline constexpr int kDeflateLevel = 1;
-
-/// Chunk height for a trajectory of `rows` rows: the fewest chunks of at most
-/// kMaxChunkRows, all of one height, so that the last chunk is nearly full (its
-/// padding costs as much to shuffle and code as data).
-hsize_t chunk_rows_for(long long rows) {
-  const auto wanted = static_cast<hsize_t>(std::max(1LL, rows));
-  const hsize_t chunks = (wanted + kMaxChunkRows - 1) / kMaxChunkRows;
-  return (wanted + chunks - 1) / chunks;
-}
 
 /// Width of the fixed-length name field (`channel`, `input`) of the /metrics rows.
 inline constexpr std::size_t kNameLength = 16;
@@ -677,6 +674,14 @@ fs::path temporary_path_for(const fs::path& destination) {
 // ---------------------------------------------------------------------------
 // ResultWriter
 
+std::size_t trajectory_chunk_rows(long long rows) {
+  const auto wanted = static_cast<hsize_t>(std::max(1LL, rows));
+  const hsize_t height =
+      std::clamp((wanted + kTargetChunks - 1) / kTargetChunks, kMinChunkRows, kMaxChunkRows);
+  const hsize_t chunks = (wanted + height - 1) / height;
+  return static_cast<std::size_t>((wanted + chunks - 1) / chunks);
+}
+
 struct ResultWriter::Impl {
   fs::path destination;
   fs::path temporary;  // empty until created, and again once renamed or removed
@@ -706,7 +711,8 @@ struct ResultWriter::Impl {
   /// The datasets are created as long as a full run makes them, so that chunks
   /// are written without extending them each time.
   void create_trajectory(long long expected_rows) {
-    trajectory.emplace(*file, static_cast<hsize_t>(expected_rows), chunk_rows_for(expected_rows));
+    trajectory.emplace(*file, static_cast<hsize_t>(expected_rows),
+                       static_cast<hsize_t>(trajectory_chunk_rows(expected_rows)));
   }
 
   /// Runs a trajectory hand-over; a failure of the worker (HDF5) names

@@ -15,9 +15,10 @@ namespace quadsim::io {
 
 inline constexpr int kResultFormatVersion = 1;
 
-/// Most rows of one /trajectory chunk. A run's datasets have chunks of one
-/// height, the fewest of at most this many rows, so the last one is nearly full.
-inline constexpr std::size_t kTrajectoryChunkRows = 512;
+/// Rows of each /trajectory chunk for a run that stores `rows` rows: about 32
+/// chunks of 512 to 2048 rows, all of one height so that the last one is nearly
+/// full (15001 rows: 30 chunks of 501; 150001 rows: 74 of 2028).
+std::size_t trajectory_chunk_rows(long long rows);
 
 /// A file could not be written or read (exit code 4), or is not a quadsim result.
 class ResultFileError : public std::runtime_error {
