@@ -194,16 +194,6 @@ ColumnText control_columns() {
   return {joined(names), joined(units)};
 }
 
-/// One /trajectory dataset: where its row comes from in a Sample, and how it is
-/// labelled. `time` is 1-D (rank 1, no `columns`); the others are [n x width].
-struct TrajectoryField {
-  std::string name;
-  int rank;
-  hsize_t width;
-  std::span<const double> (*values)(const Sample&);
-  ColumnText columns;
-};
-
 /// A trajectory row as the writer buffers it: the Sample's doubles from `time`
 /// on, which are contiguous (SPEC §9's datasets in order, 67 values).
 inline constexpr std::size_t kRowValues =
@@ -211,34 +201,34 @@ inline constexpr std::size_t kRowValues =
 static_assert(offsetof(Sample, sliding_surface) + sizeof(Sample::sliding_surface) == sizeof(Sample),
               "Sample's doubles must run without padding to its end");
 
-/// Where `field`'s columns start in a buffered row.
-std::size_t row_offset(const TrajectoryField& field) {
-  static const Sample probe;
-  return static_cast<std::size_t>(field.values(probe).data() - &probe.time);
+/// Index in a buffered row of the Sample member at byte offset `member_offset`.
+constexpr std::size_t row_index(std::size_t member_offset) {
+  return (member_offset - offsetof(Sample, time)) / sizeof(double);
 }
+
+/// One /trajectory dataset: where its columns are in a buffered row, and how it
+/// is labelled. `time` is 1-D (rank 1, no `columns`); the others are [n x width].
+struct TrajectoryField {
+  std::string name;
+  int rank;
+  hsize_t width;
+  std::size_t first_value;  // row_index of its first column
+  ColumnText columns;
+};
 
 const std::vector<TrajectoryField>& trajectory_fields() {
   static const std::vector<TrajectoryField> fields = {
-      {"time", 1, 1, [](const Sample& s) { return std::span<const double>(&s.time, 1); },
-       {"", "s"}},
-      {"state", 2, kPlantStates,
-       [](const Sample& s) { return std::span<const double>(s.state); }, derivative_columns(1)},
-      {"reference", 2, 3 * kChannels,
-       [](const Sample& s) { return std::span<const double>(s.reference); },
+      {"time", 1, 1, row_index(offsetof(Sample, time)), {"", "s"}},
+      {"state", 2, kPlantStates, row_index(offsetof(Sample, state)), derivative_columns(1)},
+      {"reference", 2, 3 * kChannels, row_index(offsetof(Sample, reference)),
        derivative_columns(2)},
-      {"estimate", 2, kPlantStates,
-       [](const Sample& s) { return std::span<const double>(s.estimate); },
-       derivative_columns(1)},
-      {"disturbance", 2, kChannels,
-       [](const Sample& s) { return std::span<const double>(s.disturbance); },
+      {"estimate", 2, kPlantStates, row_index(offsetof(Sample, estimate)), derivative_columns(1)},
+      {"disturbance", 2, kChannels, row_index(offsetof(Sample, disturbance)),
        channel_columns(2)},
-      {"disturbance_estimate", 2, kChannels,
-       [](const Sample& s) { return std::span<const double>(s.disturbance_estimate); },
+      {"disturbance_estimate", 2, kChannels, row_index(offsetof(Sample, disturbance_estimate)),
        channel_columns(2)},
-      {"control", 2, kInputs, [](const Sample& s) { return std::span<const double>(s.control); },
-       control_columns()},
-      {"sliding_surface", 2, kChannels,
-       [](const Sample& s) { return std::span<const double>(s.sliding_surface); },
+      {"control", 2, kInputs, row_index(offsetof(Sample, control)), control_columns()},
+      {"sliding_surface", 2, kChannels, row_index(offsetof(Sample, sliding_surface)),
        channel_columns(1)},
   };
   return fields;
@@ -624,9 +614,8 @@ class BackgroundChunkWriter {
     if (block.first_row + block.count > rows_) resize(block.first_row + block.count);
     for (std::size_t d = 0; d < datasets_.size(); ++d) {
       const std::size_t width = fields[d].width;
-      const std::size_t first_column = row_offset(fields[d]);
       for (std::size_t r = 0; r < block.count; ++r) {
-        std::copy_n(block.rows.get() + r * kRowValues + first_column, width,
+        std::copy_n(block.rows.get() + r * kRowValues + fields[d].first_value, width,
                     gathered_.data() + r * width);
       }
       // An edge chunk is still a whole chunk to the filters: padded with zeros.
