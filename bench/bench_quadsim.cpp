@@ -94,7 +94,7 @@ BENCHMARK(BM_FullRun)->Arg(3)->Arg(4)->Unit(benchmark::kMillisecond);
 /// simulation's own cost of producing a trajectory, without the HDF5 writer.
 void BM_FullRunRecording(benchmark::State& state) {
   struct CopyingRecorder final : Recorder {
-    std::array<double, 67> row{};
+    std::array<double, io::kTrajectoryRowValues> row{};
     void record(const Sample& sample) override { std::memcpy(row.data(), &sample.time, sizeof(row)); }
   };
   const Scenario scenario = load_case(3);

@@ -63,8 +63,7 @@ std::vector<io::Override> collect_overrides(const RunArguments& args) {
 
 /// /trajectory bytes per stored row before compression: every Sample field but
 /// the step number is a column (SPEC §9).
-constexpr std::size_t kTrajectoryRowBytes = sizeof(Sample) - sizeof(Sample::step);
-static_assert(kTrajectoryRowBytes == 67 * sizeof(double));
+constexpr std::size_t kTrajectoryRowBytes = io::kTrajectoryRowValues * sizeof(double);
 /// A larger trajectory is refused before any file is created: 2 GiB is about 4
 /// million rows (400 s at dt = 1e-4 s stored at every step), more than any plot
 /// needs; the metrics use every step whatever is stored.

@@ -194,10 +194,8 @@ ColumnText control_columns() {
   return {joined(names), joined(units)};
 }
 
-/// A trajectory row as the writer buffers it: the Sample's doubles from `time`
-/// on, which are contiguous (SPEC §9's datasets in order, 67 values).
-inline constexpr std::size_t kRowValues =
-    (sizeof(Sample) - offsetof(Sample, time)) / sizeof(double);
+// The writer buffers a trajectory row as the Sample's kTrajectoryRowValues
+// doubles from `time` on, which must be contiguous, the datasets in order.
 static_assert(offsetof(Sample, sliding_surface) + sizeof(Sample::sliding_surface) == sizeof(Sample),
               "Sample's doubles must run without padding to its end");
 
@@ -462,7 +460,7 @@ class PageBuffer {
   std::size_t bytes_ = 0;
 };
 
-/// Up to one chunk of trajectory rows, kRowValues doubles each.
+/// Up to one chunk of trajectory rows, kTrajectoryRowValues doubles each.
 struct TrajectoryBlock {
   PageBuffer rows;
   hsize_t count = 0;      // rows filled
@@ -485,7 +483,7 @@ class BackgroundChunkWriter {
   BackgroundChunkWriter(H5::H5File& file, hsize_t rows, hsize_t chunk_rows)
       : file_(file), rows_(rows), chunk_rows_(chunk_rows) {
     for (TrajectoryBlock& block : blocks_) {
-      block.rows = PageBuffer(chunk_rows_ * kRowValues * sizeof(double));
+      block.rows = PageBuffer(chunk_rows_ * kTrajectoryRowValues * sizeof(double));
     }
     worker_ = std::thread([this] { run(); });
   }
@@ -496,7 +494,8 @@ class BackgroundChunkWriter {
   /// Appends one row; hands the block over when it holds a chunk.
   void add(const double* row) {
     TrajectoryBlock& block = blocks_[filling_];
-    std::memcpy(block.rows.get() + block.count * kRowValues, row, kRowValues * sizeof(double));
+    std::memcpy(block.rows.get() + block.count * kTrajectoryRowValues, row,
+                kTrajectoryRowValues * sizeof(double));
     if (++block.count == chunk_rows_) submit();
   }
 
@@ -615,7 +614,7 @@ class BackgroundChunkWriter {
     for (std::size_t d = 0; d < datasets_.size(); ++d) {
       const std::size_t width = fields[d].width;
       for (std::size_t r = 0; r < block.count; ++r) {
-        std::copy_n(block.rows.get() + r * kRowValues + fields[d].first_value, width,
+        std::copy_n(block.rows.get() + r * kTrajectoryRowValues + fields[d].first_value, width,
                     gathered_.data() + r * width);
       }
       // An edge chunk is still a whole chunk to the filters: padded with zeros.

@@ -15,6 +15,12 @@ namespace quadsim::io {
 
 inline constexpr int kResultFormatVersion = 1;
 
+/// Values in one /trajectory row: every Sample field but the step number, as
+/// doubles (SPEC §9: time, state, reference, ..., sliding_surface; 67 in all).
+inline constexpr std::size_t kTrajectoryRowValues =
+    (sizeof(Sample) - offsetof(Sample, time)) / sizeof(double);
+static_assert(kTrajectoryRowValues == 67);
+
 /// Rows of each /trajectory chunk for a run that stores `rows` rows: about 32
 /// chunks of 512 to 2048 rows, all of one height so that the last one is nearly
 /// full (15001 rows: 30 chunks of 501; 150001 rows: 74 of 2028).
