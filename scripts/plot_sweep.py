@@ -116,6 +116,15 @@ def _number(text: str) -> float | None:
         return None
 
 
+def _tick_label(text: str) -> str:
+    """A swept value as a tick: numbers to 4 significant digits (a logspace's
+    0.013572088082974531 reads 0.01357), a run without the key as "(not set)"."""
+    if not text:
+        return "(not set)"
+    number = _number(text)
+    return f"{number:.4g}" if number is not None else text
+
+
 def _matches(cell: str, wanted: str) -> bool:
     a, b = _number(cell), _number(wanted)
     return a == b if a is not None and b is not None else cell == wanted
@@ -258,7 +267,7 @@ def plot_grid(grid: Grid, metric: str, title: str, log_metric: bool) -> plt.Figu
         if axis.log:
             set_scale("log")
         set_ticks(axis.centres())
-        set_labels([label or "(not set)" for label in axis.labels])  # runs without the key
+        set_labels([_tick_label(label) for label in axis.labels])
         minor.set_minor_locator(NullLocator())  # ticks only at the swept values
     ax.set_xlabel(grid.x.key)
     ax.set_ylabel(grid.y.key)
@@ -369,7 +378,7 @@ def plot_bands(plot: StatisticsPlot, metric: str, title: str, log_metric: bool) 
     if log_metric:
         ax.set_yscale("log", nonpositive="clip")
     ax.set_xticks(centres)
-    ax.set_xticklabels([label or "(not set)" for label in plot.x.labels])
+    ax.set_xticklabels([_tick_label(label) for label in plot.x.labels])
     ax.xaxis.set_minor_locator(NullLocator())
     ax.set_xlabel(plot.x.key)
     ax.set_ylabel(f"Δ {metric}" if plot.compared else metric)

@@ -628,6 +628,22 @@ class SweepStatisticsTest(ImageChecks):
         self.assertTrue(np.isfinite(plot.bands[0].mean[0]))
         self.assertTrue(np.isnan(plot.bands[0].mean[1]))
 
+    def test_ticks_show_swept_numbers_to_four_digits(self):
+        # A logspace value is written to the table with all 17 digits.
+        table = self.dir / "logspace_statistics.csv"
+        table.write_text("observer.filter_tau,metric,runs,n,excluded,mean,sd,min,max,ci_low,ci_high\n"
+                         "0.005,tracking.phi.ISE,2,2,0,1.0,0.1,0.9,1.1,0.5,1.5\n"
+                         "0.013572088082974531,tracking.phi.ISE,2,2,0,2.0,0.1,1.9,2.1,1.5,2.5\n")
+        columns, rows = self.plot_sweep.read_table(table)
+        plot = self.plot_sweep.build_bands(columns, rows, "observer.filter_tau",
+                                           "tracking.phi.ISE", None, {}, log_x=True)
+        figure = self.plot_sweep.plot_bands(plot, "tracking.phi.ISE", "t", False)
+        try:
+            labels = [label.get_text() for label in figure.axes[0].get_xticklabels()]
+            self.assertEqual(labels, ["0.005", "0.01357"])
+        finally:
+            self.plot_sweep.plt.close(figure)
+
     def test_band_is_the_confidence_interval(self):
         table = self.dir / "constructed_statistics.csv"
         table.write_text("observer.filter_tau,sensors.noise,metric,runs,n,excluded,mean,sd,min,max,"
