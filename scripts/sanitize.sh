@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Builds quadsim and every test with AddressSanitizer and UndefinedBehaviorSanitizer
-# into build-asan/ (RelWithDebInfo, the default compiler) and runs the whole ctest
-# suite there, the CLI tests running the sanitized executable. Any report fails
+# into build-asan/ (RelWithDebInfo, the default compiler) and runs the ctest suite
+# there but the figure tests, the CLI tests running the sanitized executable. Any report fails
 # the run: UBSan halts on the first one, ASan and LeakSanitizer always do.
 #
 #   scripts/sanitize.sh
@@ -20,4 +20,9 @@ cmake -S . -B "$build_dir" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DCMAKE_C_FLAGS="$sanitizers" -DCMAKE_CXX_FLAGS="$sanitizers" \
   -DCMAKE_EXE_LINKER_FLAGS="$sanitizers" -DCMAKE_SHARED_LINKER_FLAGS="$sanitizers" >/dev/null
 cmake --build "$build_dir" -j "$(nproc)"
-ctest --test-dir "$build_dir" --output-on-failure -j "$(nproc)"
+# The tests labelled "figures" (plots.*, report.chromium) spend their time in
+# matplotlib and Chromium drawing the figures of 15 s runs, about 7 of the suite's
+# CPU minutes in Release and several times that with quadsim sanitized; the C++ they
+# run (the paper's cases, metrics, sweeps, corrupt results) is covered by the CLI,
+# golden, sweep and mutation tests that do run here.
+ctest --test-dir "$build_dir" --output-on-failure -j "$(nproc)" -LE figures

@@ -48,7 +48,8 @@ foreach(suite PlotCompleted PlotDiverged PlotRejects PlotBeyond Report ReportExt
     COMMAND ${QUADSIM_PLOT_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/plots/test_plots.py
             $<TARGET_FILE:quadsim> ${PROJECT_SOURCE_DIR} -k ${suite}Test)
   # A private matplotlib cache: HOME may be read-only on CI.
-  set_tests_properties(plots.${suite} PROPERTIES TIMEOUT 180
+  # Label "figures": matplotlib's time, not quadsim's; scripts/sanitize.sh skips them.
+  set_tests_properties(plots.${suite} PROPERTIES TIMEOUT 180 LABELS figures
     ENVIRONMENT "MPLCONFIGDIR=${CMAKE_CURRENT_BINARY_DIR}/plots_mplconfig")
 endforeach()
 
@@ -96,7 +97,7 @@ add_dependencies(test_verify_step quadsim)
 add_test(NAME report.chromium
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/report/check_report_chromium.sh --no-install
           $<TARGET_FILE:quadsim> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/report_chromium)
-set_tests_properties(report.chromium PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
+set_tests_properties(report.chromium PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600 LABELS figures)
 # plots.ReportExtras builds a whole report (the four cases' 24 figures, 12 more
 # runs, a beyond section): 90 s on a machine at load 14, so more than the 180 s above allows for.
 set_tests_properties(plots.ReportExtras PROPERTIES TIMEOUT 600)
