@@ -41,7 +41,6 @@ ClosedLoop::ClosedLoop(const Scenario& scenario)
       rotors_(scenario.actuators),
       feedback_observer_(scenario.controller.feedback == Feedback::observer),
       eso_(scenario.observer.kind == ObserverKind::eso),
-      attitude_(scenario.attitude_mode()),
       rotors_on_(scenario.rotors()),
       sample_steps_(scenario.sample_steps()),
       sample_time_(scenario.controller.sample_time),
@@ -60,8 +59,8 @@ inline ControlFailure ClosedLoop::evaluate_law(const Exogenous& exo, const Senso
                                                LoopOutputs& outputs) const {
   // The law sees y where SPEC §5 writes q (SPEC §12.3); `measurement` is only
   // written with a sensor (the paper's loop saves the copy).
-  if (sensor.active()) outputs.measurement = sensor.measure(blocks.q);
-  const PerChannel& y = sensor.active() ? outputs.measurement : blocks.q;
+  if (sensor_on<Layout>(sensor)) outputs.measurement = sensor.measure(blocks.q);
+  const PerChannel& y = sensor_on<Layout>(sensor) ? outputs.measurement : blocks.q;
   outputs.cos_phi_cos_theta = cos_phi_cos_theta_of(y);
   const PerChannel& v_bar = feedback_observer_ ? blocks.v_hat : blocks.v;
 
@@ -84,7 +83,7 @@ inline ControlFailure ClosedLoop::evaluate_law(const Exogenous& exo, const Senso
     failure = controller_.compute(y, v_bar, blocks.d_hat, exo, outputs.cos_phi_cos_theta,
                                   outputs.control, outputs.sliding_surface);
   }
-  if (failure == ControlFailure::none && rotors_on_) {
+  if (failure == ControlFailure::none && rotors_on<Layout>()) {
     outputs.rotor_command = rotors_.command(mixed_part(outputs.control));
   }
   return failure;
@@ -104,19 +103,20 @@ RotorValues ClosedLoop::rotor_speeds(const StateOf<Layout>& x, const LoopOutputs
 template <class Layout>
 inline MixedInputs ClosedLoop::applied_inputs(const StateOf<Layout>& x,
                                               const LoopOutputs& law) const {
-  if (!rotors_on_) return mixed_part(law.control);
+  if (!rotors_on<Layout>()) return mixed_part(law.control);
   return rotors_.applied(rotor_speeds<Layout>(x, law));
 }
 
+template <class Layout>
 inline PerChannel ClosedLoop::plant_acceleration(const PerChannel& q, const PerChannel& v,
                                                  double cos_phi_cos_theta,
                                                  const MixedInputs& applied,
                                                  const Inputs& law) const {
-  if (!rotors_on_ && !attitude_) {
+  if (!rotors_on<Layout>() && !Layout::has_command_filter) {
     return plant_model_.nominal_acceleration(v, law, cos_phi_cos_theta);
   }
   Inputs u = {applied[0], applied[1], applied[2], applied[3], law[kUx], law[kUy]};
-  if (attitude_) {
+  if constexpr (Layout::has_command_filter) {
     const ThrustDirection direction = thrust_direction(q[0], q[1], q[2]);
     u[kUx] = direction.x;
     u[kUy] = direction.y;
@@ -124,15 +124,20 @@ inline PerChannel ClosedLoop::plant_acceleration(const PerChannel& q, const PerC
   return plant_model_.nominal_acceleration(v, u, cos_phi_cos_theta);
 }
 
+template <class Layout>
 inline PerChannel ClosedLoop::model_acceleration(const PerChannel& q, const PerChannel& v,
                                                  const Inputs& u,
                                                  double cos_phi_cos_theta) const {
-  if (!attitude_) return control_model_.nominal_acceleration(v, u, cos_phi_cos_theta);
-  Inputs with_direction = u;
-  const ThrustDirection direction = thrust_direction(q[0], q[1], q[2]);
-  with_direction[kUx] = direction.x;
-  with_direction[kUy] = direction.y;
-  return control_model_.nominal_acceleration(v, with_direction, cos_phi_cos_theta);
+  const VehicleModel& model = observer_model<Layout>();
+  if constexpr (!Layout::has_command_filter) {
+    return model.nominal_acceleration(v, u, cos_phi_cos_theta);
+  } else {
+    Inputs with_direction = u;
+    const ThrustDirection direction = thrust_direction(q[0], q[1], q[2]);
+    with_direction[kUx] = direction.x;
+    with_direction[kUy] = direction.y;
+    return model.nominal_acceleration(v, with_direction, cos_phi_cos_theta);
+  }
 }
 
 template <class Layout>
@@ -142,7 +147,7 @@ StateOf<Layout> ClosedLoop::initial_state(const Exogenous& exo, const SensorMode
   // q_hat(0) = y_0 or 0; v_hat(0) = 0; d_hat(0) = 0 (SPEC §3, §12.3).
   if (scenario_.observer.initial == ObserverInitial::measured) {
     const PerChannel q0 = read_channels<Layout>(x).q;
-    const PerChannel y0 = sensor.active() ? sensor.measure(q0) : q0;
+    const PerChannel y0 = sensor_on<Layout>(sensor) ? sensor.measure(q0) : q0;
     for (std::size_t i = 0; i < kChannels; ++i) x[Layout::position_estimate + i] = y0[i];
   }
   LoopOutputs outputs;
@@ -172,33 +177,26 @@ ControlFailure ClosedLoop::derivative(const Exogenous& exo, const SensorModel& s
   if (failure != ControlFailure::none) return failure;
 
   // Plant (SPEC §2): dq = v, dv = f(q, v, U) + d, on the true attitude.
-  const double plant_cos = sensor.active() ? cos_phi_cos_theta_of(c.q) : outputs.cos_phi_cos_theta;
-  const PerChannel f_true =
-      plant_acceleration(c.q, c.v, plant_cos, applied_inputs<Layout>(x, outputs), outputs.control);
+  const bool measured = sensor_on<Layout>(sensor);
+  const double plant_cos = measured ? cos_phi_cos_theta_of(c.q) : outputs.cos_phi_cos_theta;
+  const PerChannel f_true = plant_acceleration<Layout>(
+      c.q, c.v, plant_cos, applied_inputs<Layout>(x, outputs), outputs.control);
   // Observer (SPEC §3, §13.5) on y, with the model's f(y, v_hat, u_c).
-  const PerChannel& y = sensor.active() ? outputs.measurement : c.q;
+  const PerChannel& y = measured ? outputs.measurement : c.q;
   const PerChannel f_observer =
-      model_acceleration(y, c.v_hat, outputs.control, outputs.cos_phi_cos_theta);
+      model_acceleration<Layout>(y, c.v_hat, outputs.control, outputs.cos_phi_cos_theta);
   for (std::size_t i = 0; i < kChannels; ++i) {
     dx[L::plant + position_index(i)] = c.v[i];
     dx[L::plant + velocity_index(i)] = f_true[i] + exo.disturbance[i];
-  }
-  if (eso_) {
-    for (std::size_t i = 0; i < kChannels; ++i) {
-      const ObserverRates rates = extended_state_rates(eso_gains_[i], y[i], c.q_hat[i], c.v_hat[i],
-                                                       c.d_hat[i], f_observer[i]);
-      dx[L::position_estimate + i] = rates.position_estimate;
-      dx[L::velocity_estimate + i] = rates.velocity_estimate;
-      dx[L::disturbance_estimate + i] = rates.disturbance_estimate;
-    }
-  } else {
-    for (std::size_t i = 0; i < kChannels; ++i) {
-      const ObserverRates rates = super_twisting_rates(observer_gains_[i], y[i], c.q_hat[i],
-                                                       c.v_hat[i], c.d_hat[i], f_observer[i]);
-      dx[L::position_estimate + i] = rates.position_estimate;
-      dx[L::velocity_estimate + i] = rates.velocity_estimate;
-      dx[L::disturbance_estimate + i] = rates.disturbance_estimate;
-    }
+    const ObserverRates rates =
+        eso_on<Layout>()
+            ? extended_state_rates(eso_gains_[i], y[i], c.q_hat[i], c.v_hat[i], c.d_hat[i],
+                                   f_observer[i])
+            : super_twisting_rates(observer_gains_[i], y[i], c.q_hat[i], c.v_hat[i], c.d_hat[i],
+                                   f_observer[i]);
+    dx[L::position_estimate + i] = rates.position_estimate;
+    dx[L::velocity_estimate + i] = rates.velocity_estimate;
+    dx[L::disturbance_estimate + i] = rates.disturbance_estimate;
   }
   if constexpr (L::has_command_filter) {  // SPEC §13.1
     dx[L::command_filter] = x[L::command_filter + 1];
@@ -227,13 +225,13 @@ ControlFailure ClosedLoop::sample(const Exogenous& exo, const SensorModel& senso
 
   // Forward Euler over Ts with u_j (SPEC §13.3).
   LoopOutputs& law = held.outputs;
-  if (!sensor.active()) law.measurement = c.q;
+  if (!sensor_on<Layout>(sensor)) law.measurement = c.q;
   const PerChannel f_observer =
-      model_acceleration(law.measurement, c.v_hat, law.control, law.cos_phi_cos_theta);
+      model_acceleration<Layout>(law.measurement, c.v_hat, law.control, law.cos_phi_cos_theta);
   for (std::size_t i = 0; i < kChannels; ++i) {
     const ChannelEstimate now{c.q_hat[i], c.v_hat[i], c.d_hat[i]};
     const ChannelEstimate next =
-        eso_ ? extended_state_sample_step(eso_gains_[i], sample_time_, law.measurement[i], now,
+        eso_on<Layout>() ? extended_state_sample_step(eso_gains_[i], sample_time_, law.measurement[i], now,
                                           f_observer[i])
              : super_twisting_sample_step(observer_gains_[i], step_over_tau_, sample_time_,
                                           law.measurement[i], now, f_observer[i]);
@@ -259,8 +257,8 @@ void ClosedLoop::held_derivative(const Exogenous& exo, const LoopOutputs& held,
                                  const StateOf<Layout>& x, StateOf<Layout>& dx) const {
   using L = Layout;
   const ChannelBlocks c = read_channels<Layout>(x);
-  const PerChannel f_true = plant_acceleration(c.q, c.v, cos_phi_cos_theta_of(c.q),
-                                               applied_inputs<Layout>(x, held), held.control);
+  const PerChannel f_true = plant_acceleration<Layout>(
+      c.q, c.v, cos_phi_cos_theta_of(c.q), applied_inputs<Layout>(x, held), held.control);
   dx.setZero();  // the observer and the filter are stepped at the samples
   for (std::size_t i = 0; i < kChannels; ++i) {
     dx[L::plant + position_index(i)] = c.v[i];
@@ -277,37 +275,39 @@ PlantView ClosedLoop::plant_view(const Exogenous& exo, const StateOf<Layout>& x,
                                  const LoopOutputs& law) const {
   PlantView view;
   view.applied = applied_inputs<Layout>(x, law);
-  if (rotors_on_) view.rotor_speed = rotor_speeds<Layout>(x, law);
+  if (rotors_on<Layout>()) view.rotor_speed = rotor_speeds<Layout>(x, law);
   // delta = d + (f - f_hat) at the true state (SPEC §13.7): f the plant's with the
   // applied inputs, f_hat the model's with the commanded ones.
   const ChannelBlocks c = read_channels<Layout>(x);
   const double cos_true = cos_phi_cos_theta_of(c.q);
-  const PerChannel f_plant = plant_acceleration(c.q, c.v, cos_true, view.applied, law.control);
-  const PerChannel f_model = model_acceleration(c.q, c.v, law.control, cos_true);
+  const PerChannel f_plant =
+      plant_acceleration<Layout>(c.q, c.v, cos_true, view.applied, law.control);
+  const PerChannel f_model = model_acceleration<Layout>(c.q, c.v, law.control, cos_true);
   for (std::size_t i = 0; i < kChannels; ++i) {
     view.lumped_disturbance[i] = exo.disturbance[i] + (f_plant[i] - f_model[i]);
   }
   return view;
 }
 
-#define QUADSIM_INSTANTIATE_LOOP(FILTER, LAG)                                                    \
-  template StateOf<LayoutOf<FILTER, LAG>> ClosedLoop::initial_state<LayoutOf<FILTER, LAG>>(      \
-      const Exogenous&, const SensorModel&) const;                                               \
-  template ControlFailure ClosedLoop::derivative<LayoutOf<FILTER, LAG>>(                         \
-      const Exogenous&, const SensorModel&, const StateOf<LayoutOf<FILTER, LAG>>&,               \
-      StateOf<LayoutOf<FILTER, LAG>>&, LoopOutputs&) const;                                      \
-  template ControlFailure ClosedLoop::sample<LayoutOf<FILTER, LAG>>(                             \
-      const Exogenous&, const SensorModel&, StateOf<LayoutOf<FILTER, LAG>>&, HeldSample&) const; \
-  template void ClosedLoop::held_derivative<LayoutOf<FILTER, LAG>>(                              \
-      const Exogenous&, const LoopOutputs&, const StateOf<LayoutOf<FILTER, LAG>>&,               \
-      StateOf<LayoutOf<FILTER, LAG>>&) const;                                                    \
-  template PlantView ClosedLoop::plant_view<LayoutOf<FILTER, LAG>>(                              \
-      const Exogenous&, const StateOf<LayoutOf<FILTER, LAG>>&, const LoopOutputs&) const;
+#define QUADSIM_INSTANTIATE_LOOP(...)                                                             \
+  template StateOf<__VA_ARGS__> ClosedLoop::initial_state<__VA_ARGS__>(                           \
+      const Exogenous&, const SensorModel&) const;                                                \
+  template ControlFailure ClosedLoop::derivative<__VA_ARGS__>(                                    \
+      const Exogenous&, const SensorModel&, const StateOf<__VA_ARGS__>&,                          \
+      StateOf<__VA_ARGS__>&, LoopOutputs&) const;                                                 \
+  template ControlFailure ClosedLoop::sample<__VA_ARGS__>(                                        \
+      const Exogenous&, const SensorModel&, StateOf<__VA_ARGS__>&, HeldSample&) const;            \
+  template void ClosedLoop::held_derivative<__VA_ARGS__>(                                         \
+      const Exogenous&, const LoopOutputs&, const StateOf<__VA_ARGS__>&,                          \
+      StateOf<__VA_ARGS__>&) const;                                                               \
+  template PlantView ClosedLoop::plant_view<__VA_ARGS__>(                                         \
+      const Exogenous&, const StateOf<__VA_ARGS__>&, const LoopOutputs&) const;
 
-QUADSIM_INSTANTIATE_LOOP(false, false)
-QUADSIM_INSTANTIATE_LOOP(true, false)
-QUADSIM_INSTANTIATE_LOOP(false, true)
-QUADSIM_INSTANTIATE_LOOP(true, true)
+QUADSIM_INSTANTIATE_LOOP(AugmentedLayout)
+QUADSIM_INSTANTIATE_LOOP(LayoutOf<false, false>)
+QUADSIM_INSTANTIATE_LOOP(LayoutOf<true, false>)
+QUADSIM_INSTANTIATE_LOOP(LayoutOf<false, true>)
+QUADSIM_INSTANTIATE_LOOP(LayoutOf<true, true>)
 #undef QUADSIM_INSTANTIATE_LOOP
 
 }  // namespace quadsim

@@ -143,9 +143,10 @@ RunResult run(const Scenario& scenario, const RunOptions& options, Recorder* rec
   const bool rk4 = scenario.simulation.integrator == IntegratorKind::rk4;
   const long long every = options.every < 1 ? 1 : options.every;
   const long long sample_steps = loop.sample_steps();
-  const bool sampled = sample_steps > 0;
-  const bool attitude = scenario.attitude_mode();
-  const bool rotors = scenario.rotors();
+  // The paper's pieces (Layout::paper_pieces) fix these at compile time.
+  const bool sampled = !Layout::paper_pieces && sample_steps > 0;
+  constexpr bool attitude = Layout::has_command_filter;
+  const bool rotors = !Layout::paper_pieces && scenario.rotors();
   // Without mismatch or rotors f - f_hat is exactly 0 and delta = d (SPEC §13.7).
   const bool lumped_is_disturbance = !rotors && scenario.controller.model.empty();
   if (!options.record) recorder = nullptr;
@@ -179,7 +180,7 @@ RunResult run(const Scenario& scenario, const RunOptions& options, Recorder* rec
   // filter's phi, theta in attitude mode), the applied inputs and delta.
   Exogenous tilted;
   const auto scored_signals = [&](const Exogenous& exo, const LoopOutputs& law) -> const Exogenous& {
-    if (!attitude) return exo;
+    if constexpr (!attitude) return exo;
     tilted = exo;
     apply_tilt_references(law.tilt, tilted);
     return tilted;
@@ -260,19 +261,25 @@ RunResult run(const Scenario& scenario, const RunOptions& options, Recorder* rec
 
     // Record: metrics at full rate, trajectory every Nth sample and the last.
     const Exogenous& scored = scored_signals(*exo_start, *law);
-    plant_view(x, *exo_start, *law, view);
     for (std::size_t i = 0; i < kChannels; ++i) {
       tracking_error[i] = scored.reference[i] - x[Layout::plant + position_index(i)];
       d_hat[i] = sampled ? held.disturbance_estimate[i] : x[Layout::disturbance_estimate + i];
     }
-    metrics.add(t, tracking_error, exo_start->disturbance, d_hat, law->control,
-                view.lumped_disturbance);
+    // With delta = d the metrics need no plant view, only the records do.
+    if (lumped_is_disturbance) {
+      metrics.add(t, tracking_error, exo_start->disturbance, d_hat, law->control);
+    } else {
+      plant_view(x, *exo_start, *law, view);
+      metrics.add(t, tracking_error, exo_start->disturbance, d_hat, law->control,
+                  view.lumped_disturbance);
+    }
     if (rotors) actuator_metrics.add(law->rotor_command.clamped, view.rotor_speed);
     // A countdown rather than k % every: a division a step costs more than the
     // recording it decides.
     const bool on_stride = steps_to_record == 0;
     steps_to_record = on_stride ? every - 1 : steps_to_record - 1;
     if (recorder != nullptr && (on_stride || k == n_steps)) {
+      if (lumped_is_disturbance) plant_view(x, *exo_start, *law, view);
       const Estimates estimates =
           sampled ? Estimates{held.position_estimate, held.velocity_estimate,
                               held.disturbance_estimate}
@@ -339,7 +346,11 @@ RunResult simulate(const Scenario& scenario, const RunOptions& options, Recorder
   if (filter && lag) return run<LayoutOf<true, true>>(scenario, options, recorder);
   if (filter) return run<LayoutOf<true, false>>(scenario, options, recorder);
   if (lag) return run<LayoutOf<false, true>>(scenario, options, recorder);
-  return run<AugmentedLayout>(scenario, options, recorder);
+  const bool paper_pieces = !scenario.rotors() && !scenario.sensors.active() &&
+                            scenario.observer.kind == ObserverKind::sto &&
+                            scenario.controller.model.empty() && scenario.sample_steps() == 0;
+  if (paper_pieces) return run<AugmentedLayout>(scenario, options, recorder);
+  return run<LayoutOf<false, false>>(scenario, options, recorder);
 }
 
 }  // namespace quadsim

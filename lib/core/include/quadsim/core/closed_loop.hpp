@@ -22,10 +22,16 @@ namespace quadsim {
 /// v_hat (6) | d_hat (6) | command filter phi_f, dphi_f, theta_f, dtheta_f (4, in
 /// attitude mode) | rotor speeds w1..w4 (4, rotors with a lag). The blocks a
 /// scenario does not use are not there: the paper's loop keeps its 30 states.
-template <bool kCommandFilter, bool kRotorLag>
+/// kPaperPieces: no sensor, the STO, ideal actuators, the vehicle's own model and a
+/// continuous controller, known when the scenario is built, so that the paper's
+/// right-hand side and loop carry no branch on those pieces; without it they are
+/// chosen at run time.
+template <bool kCommandFilter, bool kRotorLag, bool kPaperPieces = false>
 struct LayoutOf {
+  static_assert(!kPaperPieces || (!kCommandFilter && !kRotorLag));
   static constexpr bool has_command_filter = kCommandFilter;
   static constexpr bool has_rotor_lag = kRotorLag;
+  static constexpr bool paper_pieces = kPaperPieces;
   static constexpr std::size_t plant = 0;
   static constexpr std::size_t position_estimate = kPlantStates;
   static constexpr std::size_t velocity_estimate = position_estimate + kChannels;
@@ -34,8 +40,8 @@ struct LayoutOf {
   static constexpr std::size_t rotor_speed = command_filter + (kCommandFilter ? 4 : 0);
   static constexpr std::size_t size = rotor_speed + (kRotorLag ? kRotors : 0);
 };
-/// The paper's loop: plant, q_hat, v_hat, d_hat (30 states).
-using AugmentedLayout = LayoutOf<false, false>;
+/// The paper's loop: plant, q_hat, v_hat, d_hat (30 states), its pieces only.
+using AugmentedLayout = LayoutOf<false, false, true>;
 template <class Layout>
 using StateOf = Eigen::Matrix<double, static_cast<int>(Layout::size), 1>;
 using AugmentedState = StateOf<AugmentedLayout>;
@@ -124,14 +130,53 @@ class ClosedLoop {
   [[nodiscard]] RotorValues rotor_speeds(const StateOf<Layout>& x, const LoopOutputs& law) const;
   /// f(q, v, U) of the plant (SPEC §2, §13.1): applied U1..U4 and the law's ux, uy
   /// (or the thrust direction of the true angles in attitude mode).
+  template <class Layout>
   [[nodiscard, gnu::always_inline]] PerChannel plant_acceleration(
       const PerChannel& q, const PerChannel& v, double cos_phi_cos_theta,
       const MixedInputs& applied, const Inputs& law) const;
   /// f_hat(q, v, u_c) of the controller's model (SPEC §3, §13.1, §13.4).
+  template <class Layout>
   [[nodiscard, gnu::always_inline]] PerChannel model_acceleration(const PerChannel& q,
                                                                  const PerChannel& v,
                                                                  const Inputs& u,
                                                                  double cos_phi_cos_theta) const;
+
+  // The pieces a layout composes: fixed by it where it can be, else chosen at run time.
+  template <class Layout>
+  [[nodiscard]] static bool sensor_on(const SensorModel& sensor) {
+    if constexpr (Layout::paper_pieces) {
+      return false;
+    } else {
+      return sensor.active();
+    }
+  }
+  template <class Layout>
+  [[nodiscard]] bool rotors_on() const {
+    if constexpr (Layout::has_rotor_lag || Layout::paper_pieces) {
+      return Layout::has_rotor_lag;
+    } else {
+      return rotors_on_;
+    }
+  }
+  template <class Layout>
+  [[nodiscard]] bool eso_on() const {
+    if constexpr (Layout::paper_pieces) {
+      return false;
+    } else {
+      return eso_;
+    }
+  }
+  /// The observer's model: the vehicle's own on the paper's path (the controller's
+  /// is then equal to it bit for bit), where one object lets f and f_hat share
+  /// their input terms.
+  template <class Layout>
+  [[nodiscard]] const VehicleModel& observer_model() const {
+    if constexpr (Layout::paper_pieces) {
+      return plant_model_;
+    } else {
+      return control_model_;
+    }
+  }
 
   Scenario scenario_;
   VehicleModel plant_model_;    // the vehicle
@@ -143,7 +188,6 @@ class ClosedLoop {
   RotorSet rotors_;
   bool feedback_observer_;
   bool eso_;
-  bool attitude_;
   bool rotors_on_;
   long long sample_steps_;
   double sample_time_;
