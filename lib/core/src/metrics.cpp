@@ -5,11 +5,8 @@
 
 namespace quadsim {
 
-inline MetricsAccumulator::Integrands MetricsAccumulator::integrands(double t, const PerChannel& e,
-                                                              const PerChannel& d,
-                                                              const PerChannel& d_hat,
-                                                              const Inputs& u,
-                                                              const PerChannel& lumped) const {
+void MetricsAccumulator::add_sample(double t, const PerChannel& e, const PerChannel& d,
+                                    const PerChannel& d_hat, const Inputs& u) {
   Integrands f;
   for (std::size_t i = 0; i < kChannels; ++i) {
     const double abs_e = std::abs(e[i]);
@@ -19,22 +16,7 @@ inline MetricsAccumulator::Integrands MetricsAccumulator::integrands(double t, c
     f.time_weighted_absolute_error[i] = t * abs_e;
     f.squared_estimate_error[i] = estimate_error * estimate_error;
   }
-  if (!lumped_is_disturbance_) {
-    for (std::size_t i = 0; i < kChannels; ++i) {
-      const double lumped_estimate_error = lumped[i] - d_hat[i];
-      f.squared_lumped_estimate_error[i] = lumped_estimate_error * lumped_estimate_error;
-    }
-  }
   for (std::size_t j = 0; j < kInputs; ++j) f.squared_control[j] = u[j] * u[j];
-  return f;
-}
-
-void MetricsAccumulator::add(double t, const PerChannel& tracking_error,
-                             const PerChannel& disturbance,
-                             const PerChannel& disturbance_estimate, const Inputs& control,
-                             const PerChannel& lumped_disturbance) {
-  const Integrands f = integrands(t, tracking_error, disturbance, disturbance_estimate, control,
-                                  lumped_disturbance);
   if (count_ == 0) first_ = f;
   last_ = f;
   for (std::size_t i = 0; i < kChannels; ++i) {
@@ -50,28 +32,34 @@ void MetricsAccumulator::add(double t, const PerChannel& tracking_error,
   ++count_;
   const double inverse_count = 1.0 / static_cast<double>(count_);
   for (std::size_t i = 0; i < kChannels; ++i) {
-    const double delta = disturbance[i] - disturbance_mean_[i];
+    const double delta = d[i] - disturbance_mean_[i];
     disturbance_mean_[i] += delta * inverse_count;
-    disturbance_m2_[i] += delta * (disturbance[i] - disturbance_mean_[i]);
-  }
-  if (!lumped_is_disturbance_) {
-    for (std::size_t i = 0; i < kChannels; ++i) {
-      sums_.squared_lumped_estimate_error[i] += f.squared_lumped_estimate_error[i];
-      const double delta = lumped_disturbance[i] - lumped_mean_[i];
-      lumped_mean_[i] += delta * inverse_count;
-      lumped_m2_[i] += delta * (lumped_disturbance[i] - lumped_mean_[i]);
-    }
+    disturbance_m2_[i] += delta * (d[i] - disturbance_mean_[i]);
   }
 
   for (std::size_t j = 0; j < kInputs; ++j) {
     sums_.squared_control[j] += f.squared_control[j];
     // TV sums |u_k - u_{k-1}| from k = 1; at k = 0 previous_control_ is u_0 itself.
-    const double previous = count_ == 1 ? control[j] : previous_control_[j];
-    total_variation_[j] += std::abs(control[j] - previous);
-    max_abs_control_[j] = std::max(max_abs_control_[j], std::abs(control[j]));
-    previous_control_[j] = control[j];
+    const double previous = count_ == 1 ? u[j] : previous_control_[j];
+    total_variation_[j] += std::abs(u[j] - previous);
+    max_abs_control_[j] = std::max(max_abs_control_[j], std::abs(u[j]));
+    previous_control_[j] = u[j];
   }
   last_time_ = t;
+}
+
+void MetricsAccumulator::add_lumped(const PerChannel& lumped, const PerChannel& d_hat) {
+  const double inverse_count = 1.0 / static_cast<double>(count_);  // count_ includes this sample
+  for (std::size_t i = 0; i < kChannels; ++i) {
+    const double lumped_estimate_error = lumped[i] - d_hat[i];
+    const double squared = lumped_estimate_error * lumped_estimate_error;
+    if (count_ == 1) lumped_error_first_[i] = squared;
+    lumped_error_last_[i] = squared;
+    lumped_error_sum_[i] += squared;
+    const double delta = lumped[i] - lumped_mean_[i];
+    lumped_mean_[i] += delta * inverse_count;
+    lumped_m2_[i] += delta * (lumped[i] - lumped_mean_[i]);
+  }
 }
 
 MetricTables MetricsAccumulator::finish() const {
@@ -110,10 +98,8 @@ MetricTables MetricsAccumulator::finish() const {
       di.FIT_lumped = di.FIT;
       di.RMSE_lumped = di.RMSE;
     } else {
-      di.FIT_lumped = fit(lumped_m2_[i], sums_.squared_lumped_estimate_error[i]);
-      di.RMSE_lumped = rms(sums_.squared_lumped_estimate_error,
-                           first_.squared_lumped_estimate_error,
-                           last_.squared_lumped_estimate_error);
+      di.FIT_lumped = fit(lumped_m2_[i], lumped_error_sum_[i]);
+      di.RMSE_lumped = rms(lumped_error_sum_, lumped_error_first_, lumped_error_last_);
     }
   }
   for (std::size_t j = 0; j < kInputs; ++j) {

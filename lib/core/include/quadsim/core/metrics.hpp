@@ -61,10 +61,13 @@ class MetricsAccumulator {
       : dt_(dt), lumped_is_disturbance_(lumped_is_disturbance) {}
 
   /// Sample k at t = k dt: tracking error e = r - q, disturbance d and its
-  /// estimate, and the inputs u_k.
+  /// estimate, the inputs u_k and the lumped disturbance delta.
   void add(double t, const PerChannel& tracking_error, const PerChannel& disturbance,
            const PerChannel& disturbance_estimate, const Inputs& control,
-           const PerChannel& lumped_disturbance);
+           const PerChannel& lumped_disturbance) {
+    add_sample(t, tracking_error, disturbance, disturbance_estimate, control);
+    if (!lumped_is_disturbance_) add_lumped(lumped_disturbance, disturbance_estimate);
+  }
   /// The same with delta = d (no model mismatch, ideal actuators).
   void add(double t, const PerChannel& tracking_error, const PerChannel& disturbance,
            const PerChannel& disturbance_estimate, const Inputs& control) {
@@ -75,21 +78,25 @@ class MetricsAccumulator {
   [[nodiscard]] MetricTables finish() const;
 
  private:
-  /// The integrands of every trapezoid integral, per channel or input.
+  /// The integrands of every trapezoid integral but delta's, per channel or input.
   struct Integrands {
     PerChannel squared_error{}, absolute_error{}, time_weighted_absolute_error{};
-    PerChannel squared_estimate_error{}, squared_lumped_estimate_error{};
+    PerChannel squared_estimate_error{};
     Inputs squared_control{};
   };
-  [[nodiscard, gnu::always_inline]] Integrands integrands(double t, const PerChannel& e, const PerChannel& d,
-                                      const PerChannel& d_hat, const Inputs& u,
-                                      const PerChannel& lumped) const;
+  /// Everything but delta's sums (which add_lumped keeps, after it).
+  void add_sample(double t, const PerChannel& e, const PerChannel& d, const PerChannel& d_hat,
+                  const Inputs& u);
+  void add_lumped(const PerChannel& lumped, const PerChannel& d_hat);
 
   double dt_;
   bool lumped_is_disturbance_;
   long long count_ = 0;
   double last_time_ = 0.0;
   Integrands sums_{}, first_{}, last_{};
+  // (delta - d_hat)^2: its sum, first and last sample (kept apart from Integrands,
+  // whose copy a sample costs, as most runs have delta = d).
+  PerChannel lumped_error_sum_{}, lumped_error_first_{}, lumped_error_last_{};
   PerChannel max_abs_error_{}, last_abs_error_{};
   PerChannel disturbance_mean_{}, disturbance_m2_{};  // Welford, per channel
   PerChannel lumped_mean_{}, lumped_m2_{};            // the same for delta
