@@ -90,6 +90,7 @@ ExogenousSource::ExogenousSource(const Scenario& scenario) : dt_(scenario.simula
   }
   phasors_.resize(terms_.size());
   midpoint_phasors_.resize(terms_.size());
+  beyond_sines_ = !spectrum_.segments.empty() || !steps_.empty() || !gusts_.empty();
   seek(0);
 }
 
@@ -249,8 +250,11 @@ void ExogenousSource::advance() {
 }
 
 void ExogenousSource::at_step(Exogenous& out) const {
-  spectrum_at(false, spectrum_sums_);
-  evaluate(phasors_, spectrum_sums_, time(), out);
+  evaluate(phasors_, time(), out);
+  if (beyond_sines_) {
+    spectrum_at(false, spectrum_sums_);
+    add_terms_beyond_sines(spectrum_sums_, time(), out);
+  }
 }
 
 void ExogenousSource::at_midpoint(Exogenous& out) const {
@@ -260,12 +264,16 @@ void ExogenousSource::at_midpoint(Exogenous& out) const {
     midpoint_phasors_[j] = {p.sin * term.cos_half + p.cos * term.sin_half,
                             p.cos * term.cos_half - p.sin * term.sin_half};
   }
-  spectrum_at(true, spectrum_sums_);
-  evaluate(midpoint_phasors_, spectrum_sums_, time() + 0.5 * dt_, out);
+  const double t = time() + 0.5 * dt_;
+  evaluate(midpoint_phasors_, t, out);
+  if (beyond_sines_) {
+    spectrum_at(true, spectrum_sums_);
+    add_terms_beyond_sines(spectrum_sums_, t, out);
+  }
 }
 
-void ExogenousSource::evaluate(const std::vector<Phasor>& phasors, const SignalSums& spectra,
-                               double t, Exogenous& out) const {
+void ExogenousSource::evaluate(const std::vector<Phasor>& phasors, double t,
+                               Exogenous& out) const {
   // s = offset + slope t + sum a sin; ds = slope + sum a w cos; dds = -sum a w^2 sin
   for (std::size_t i = 0; i < kChannels; ++i) {
     out.reference[i] = offset_[i] + slope_[i] * t;
@@ -284,7 +292,11 @@ void ExogenousSource::evaluate(const std::vector<Phasor>& phasors, const SignalS
       out.disturbance[term.signal - kChannels] += term.amplitude * p.sin;
     }
   }
-  // The terms of SPEC §12.2, in the order Signal::evaluate adds them.
+}
+
+void ExogenousSource::add_terms_beyond_sines(const SignalSums& spectra, double t,
+                                             Exogenous& out) const {
+  // The terms of SPEC §12.2, after the sines, in the order Signal::evaluate adds them.
   const auto add = [&out](std::size_t signal, const SignalValue& value) {
     if (signal < kChannels) {
       out.reference[signal] += value.value;

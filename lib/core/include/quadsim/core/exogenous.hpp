@@ -106,8 +106,10 @@ class ExogenousSource {
 
   void add_signal(std::size_t index, const Signal& signal, std::uint64_t seed,
                   std::string_view path);
-  void evaluate(const std::vector<Phasor>& phasors, const SignalSums& spectra, double t,
-                Exogenous& out) const;
+  /// Offsets, slopes and sines: all the paper's signals have.
+  void evaluate(const std::vector<Phasor>& phasors, double t, Exogenous& out) const;
+  /// Adds the spectrum sums, steps and gusts at t (SPEC §12.2).
+  void add_terms_beyond_sines(const SignalSums& spectra, double t, Exogenous& out) const;
   void resync();
   /// The phasors directly at t_step_, and the cache's first entry from them.
   void resync_spectra();
@@ -130,6 +132,7 @@ class ExogenousSource {
   mutable SignalSums spectrum_sums_{};  // scratch
   std::vector<OnSignal<StepTerm>> steps_;
   std::vector<OnSignal<GustTerm>> gusts_;
+  bool beyond_sines_ = false;  // any spectrum, step or gust term
 };
 
 }  // namespace quadsim
