@@ -22,8 +22,6 @@ ChannelBlocks read_channels(const StateOf<Layout>& x) {
 
 MixedInputs mixed_part(const Inputs& u) { return {u[kU1], u[kU2], u[kU3], u[kU4]}; }
 
-double cos_phi_cos_theta_of(const PerChannel& q) { return std::cos(q[0]) * std::cos(q[1]); }
-
 template <class Layout>
 FilterState filter_state(const StateOf<Layout>& x, std::size_t angle) {
   return {x[Layout::command_filter + 2 * angle], x[Layout::command_filter + 2 * angle + 1]};
@@ -61,7 +59,11 @@ inline ControlFailure ClosedLoop::evaluate_law(const Exogenous& exo, const Senso
   // written with a sensor (the paper's loop saves the copy).
   if (sensor_on<Layout>(sensor)) outputs.measurement = sensor.measure(blocks.q);
   const PerChannel& y = sensor_on<Layout>(sensor) ? outputs.measurement : blocks.q;
-  outputs.cos_phi_cos_theta = cos_phi_cos_theta_of(y);
+  if constexpr (Layout::has_command_filter) {
+    outputs.attitude = attitude_terms<true>(y);
+  } else {  // the direction is not used: one store, not three, on the paper's path
+    outputs.attitude.cos_phi_cos_theta = attitude_terms<false>(y).cos_phi_cos_theta;
+  }
   const PerChannel& v_bar = feedback_observer_ ? blocks.v_hat : blocks.v;
 
   ControlFailure failure = ControlFailure::none;
@@ -77,10 +79,10 @@ inline ControlFailure ClosedLoop::evaluate_law(const Exogenous& exo, const Senso
                           command_filter_.acceleration(theta, outputs.tilt_command.theta)};
       outputs.tilt = references;
     };
-    failure = controller_.compute(y, v_bar, blocks.d_hat, exo, outputs.cos_phi_cos_theta,
+    failure = controller_.compute(y, v_bar, blocks.d_hat, exo, outputs.attitude.cos_phi_cos_theta,
                                   outputs.control, outputs.sliding_surface, tilt);
   } else {
-    failure = controller_.compute(y, v_bar, blocks.d_hat, exo, outputs.cos_phi_cos_theta,
+    failure = controller_.compute(y, v_bar, blocks.d_hat, exo, outputs.attitude.cos_phi_cos_theta,
                                   outputs.control, outputs.sliding_surface);
   }
   if (failure == ControlFailure::none && rotors_on<Layout>()) {
@@ -108,35 +110,32 @@ inline MixedInputs ClosedLoop::applied_inputs(const StateOf<Layout>& x,
 }
 
 template <class Layout>
-inline PerChannel ClosedLoop::plant_acceleration(const PerChannel& q, const PerChannel& v,
-                                                 double cos_phi_cos_theta,
+inline PerChannel ClosedLoop::plant_acceleration(const PerChannel& v,
+                                                 const AttitudeTerms& attitude,
                                                  const MixedInputs& applied,
                                                  const Inputs& law) const {
   if (!rotors_on<Layout>() && !Layout::has_command_filter) {
-    return plant_model_.nominal_acceleration(v, law, cos_phi_cos_theta);
+    return plant_model_.nominal_acceleration(v, law, attitude.cos_phi_cos_theta);
   }
   Inputs u = {applied[0], applied[1], applied[2], applied[3], law[kUx], law[kUy]};
   if constexpr (Layout::has_command_filter) {
-    const ThrustDirection direction = thrust_direction(q[0], q[1], q[2]);
-    u[kUx] = direction.x;
-    u[kUy] = direction.y;
+    u[kUx] = attitude.direction.x;
+    u[kUy] = attitude.direction.y;
   }
-  return plant_model_.nominal_acceleration(v, u, cos_phi_cos_theta);
+  return plant_model_.nominal_acceleration(v, u, attitude.cos_phi_cos_theta);
 }
 
 template <class Layout>
-inline PerChannel ClosedLoop::model_acceleration(const PerChannel& q, const PerChannel& v,
-                                                 const Inputs& u,
-                                                 double cos_phi_cos_theta) const {
+inline PerChannel ClosedLoop::model_acceleration(const PerChannel& v, const Inputs& u,
+                                                 const AttitudeTerms& attitude) const {
   const VehicleModel& model = observer_model<Layout>();
   if constexpr (!Layout::has_command_filter) {
-    return model.nominal_acceleration(v, u, cos_phi_cos_theta);
+    return model.nominal_acceleration(v, u, attitude.cos_phi_cos_theta);
   } else {
     Inputs with_direction = u;
-    const ThrustDirection direction = thrust_direction(q[0], q[1], q[2]);
-    with_direction[kUx] = direction.x;
-    with_direction[kUy] = direction.y;
-    return model.nominal_acceleration(v, with_direction, cos_phi_cos_theta);
+    with_direction[kUx] = attitude.direction.x;
+    with_direction[kUy] = attitude.direction.y;
+    return model.nominal_acceleration(v, with_direction, attitude.cos_phi_cos_theta);
   }
 }
 
@@ -177,26 +176,37 @@ ControlFailure ClosedLoop::derivative(const Exogenous& exo, const SensorModel& s
   if (failure != ControlFailure::none) return failure;
 
   // Plant (SPEC §2): dq = v, dv = f(q, v, U) + d, on the true attitude.
+  // Without a sensor y = q: the law's attitude terms are the plant's.
   const bool measured = sensor_on<Layout>(sensor);
-  const double plant_cos = measured ? cos_phi_cos_theta_of(c.q) : outputs.cos_phi_cos_theta;
+  const AttitudeTerms plant_attitude =
+      measured ? attitude_terms<L::has_command_filter>(c.q) : outputs.attitude;
   const PerChannel f_true = plant_acceleration<Layout>(
-      c.q, c.v, plant_cos, applied_inputs<Layout>(x, outputs), outputs.control);
+      c.v, plant_attitude, applied_inputs<Layout>(x, outputs), outputs.control);
   // Observer (SPEC §3, §13.5) on y, with the model's f(y, v_hat, u_c).
   const PerChannel& y = measured ? outputs.measurement : c.q;
   const PerChannel f_observer =
-      model_acceleration<Layout>(y, c.v_hat, outputs.control, outputs.cos_phi_cos_theta);
-  for (std::size_t i = 0; i < kChannels; ++i) {
-    dx[L::plant + position_index(i)] = c.v[i];
-    dx[L::plant + velocity_index(i)] = f_true[i] + exo.disturbance[i];
-    const ObserverRates rates =
-        eso_on<Layout>()
-            ? extended_state_rates(eso_gains_[i], y[i], c.q_hat[i], c.v_hat[i], c.d_hat[i],
-                                   f_observer[i])
-            : super_twisting_rates(observer_gains_[i], y[i], c.q_hat[i], c.v_hat[i], c.d_hat[i],
-                                   f_observer[i]);
-    dx[L::position_estimate + i] = rates.position_estimate;
-    dx[L::velocity_estimate + i] = rates.velocity_estimate;
-    dx[L::disturbance_estimate + i] = rates.disturbance_estimate;
+      model_acceleration<Layout>(c.v_hat, outputs.control, outputs.attitude);
+  // One loop per observer kind, so that the channels' loop has no branch.
+  const auto rows = [&](auto observer_rates) {
+    for (std::size_t i = 0; i < kChannels; ++i) {
+      dx[L::plant + position_index(i)] = c.v[i];
+      dx[L::plant + velocity_index(i)] = f_true[i] + exo.disturbance[i];
+      const ObserverRates rates = observer_rates(i);
+      dx[L::position_estimate + i] = rates.position_estimate;
+      dx[L::velocity_estimate + i] = rates.velocity_estimate;
+      dx[L::disturbance_estimate + i] = rates.disturbance_estimate;
+    }
+  };
+  if (eso_on<Layout>()) {
+    rows([&](std::size_t i) {
+      return extended_state_rates(eso_gains_[i], y[i], c.q_hat[i], c.v_hat[i], c.d_hat[i],
+                                  f_observer[i]);
+    });
+  } else {
+    rows([&](std::size_t i) {
+      return super_twisting_rates(observer_gains_[i], y[i], c.q_hat[i], c.v_hat[i], c.d_hat[i],
+                                  f_observer[i]);
+    });
   }
   if constexpr (L::has_command_filter) {  // SPEC §13.1
     dx[L::command_filter] = x[L::command_filter + 1];
@@ -226,8 +236,7 @@ ControlFailure ClosedLoop::sample(const Exogenous& exo, const SensorModel& senso
   // Forward Euler over Ts with u_j (SPEC §13.3).
   LoopOutputs& law = held.outputs;
   if (!sensor_on<Layout>(sensor)) law.measurement = c.q;
-  const PerChannel f_observer =
-      model_acceleration<Layout>(law.measurement, c.v_hat, law.control, law.cos_phi_cos_theta);
+  const PerChannel f_observer = model_acceleration<Layout>(c.v_hat, law.control, law.attitude);
   for (std::size_t i = 0; i < kChannels; ++i) {
     const ChannelEstimate now{c.q_hat[i], c.v_hat[i], c.d_hat[i]};
     const ChannelEstimate next =
@@ -257,8 +266,9 @@ void ClosedLoop::held_derivative(const Exogenous& exo, const LoopOutputs& held,
                                  const StateOf<Layout>& x, StateOf<Layout>& dx) const {
   using L = Layout;
   const ChannelBlocks c = read_channels<Layout>(x);
-  const PerChannel f_true = plant_acceleration<Layout>(
-      c.q, c.v, cos_phi_cos_theta_of(c.q), applied_inputs<Layout>(x, held), held.control);
+  const PerChannel f_true =
+      plant_acceleration<Layout>(c.v, attitude_terms<L::has_command_filter>(c.q),
+                                 applied_inputs<Layout>(x, held), held.control);
   dx.setZero();  // the observer and the filter are stepped at the samples
   for (std::size_t i = 0; i < kChannels; ++i) {
     dx[L::plant + position_index(i)] = c.v[i];
@@ -279,10 +289,10 @@ PlantView ClosedLoop::plant_view(const Exogenous& exo, const StateOf<Layout>& x,
   // delta = d + (f - f_hat) at the true state (SPEC §13.7): f the plant's with the
   // applied inputs, f_hat the model's with the commanded ones.
   const ChannelBlocks c = read_channels<Layout>(x);
-  const double cos_true = cos_phi_cos_theta_of(c.q);
+  const AttitudeTerms true_attitude = attitude_terms<Layout::has_command_filter>(c.q);
   const PerChannel f_plant =
-      plant_acceleration<Layout>(c.q, c.v, cos_true, view.applied, law.control);
-  const PerChannel f_model = model_acceleration<Layout>(c.q, c.v, law.control, cos_true);
+      plant_acceleration<Layout>(c.v, true_attitude, view.applied, law.control);
+  const PerChannel f_model = model_acceleration<Layout>(c.v, law.control, true_attitude);
   for (std::size_t i = 0; i < kChannels; ++i) {
     view.lumped_disturbance[i] = exo.disturbance[i] + (f_plant[i] - f_model[i]);
   }

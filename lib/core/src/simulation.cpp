@@ -46,7 +46,7 @@ std::string describe(ControlFailure failure, const LoopOutputs& outputs) {
     case ControlFailure::singular_attitude:
       return fmt::format("cos(phi) cos(theta) = {:.6g} <= {:g}: the attitude is singular, thrust "
                          "cannot be inverted",
-                         outputs.cos_phi_cos_theta, kMinCosPhiCosTheta);
+                         outputs.attitude.cos_phi_cos_theta, kMinCosPhiCosTheta);
     case ControlFailure::zero_thrust:
       return fmt::format("|U1| = {:.6g} < {:g}: the thrust vanished, ux and uy cannot be inverted",
                          std::abs(outputs.control[kU1]), kMinThrust);

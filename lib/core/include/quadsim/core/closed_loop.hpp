@@ -55,7 +55,9 @@ struct ChannelBlocks {
 struct LoopOutputs {
   Inputs control{};               // commanded u_c (attitude mode: the desired ux, uy)
   PerChannel sliding_surface{};   // s_i
-  double cos_phi_cos_theta = 1.0;  // of the measured attitude (the law's and §5.3's)
+  // Of the measured attitude: the law's and §5.3's cos(phi) cos(theta), and in
+  // attitude mode the thrust direction of the observer's f_x, f_y.
+  AttitudeTerms attitude{};
   PerChannel measurement{};       // y; written only with a sensor (else y = q)
   TiltReferences tilt{};          // attitude mode: the phi, theta references the law used
   TiltCommand tilt_command{};     // attitude mode: phi_c, theta_c
@@ -129,17 +131,17 @@ class ClosedLoop {
   template <class Layout>
   [[nodiscard]] RotorValues rotor_speeds(const StateOf<Layout>& x, const LoopOutputs& law) const;
   /// f(q, v, U) of the plant (SPEC §2, §13.1): applied U1..U4 and the law's ux, uy
-  /// (or the thrust direction of the true angles in attitude mode).
+  /// (or the thrust direction of the true angles in attitude mode), with the
+  /// attitude terms of the true q.
   template <class Layout>
   [[nodiscard, gnu::always_inline]] PerChannel plant_acceleration(
-      const PerChannel& q, const PerChannel& v, double cos_phi_cos_theta,
-      const MixedInputs& applied, const Inputs& law) const;
-  /// f_hat(q, v, u_c) of the controller's model (SPEC §3, §13.1, §13.4).
+      const PerChannel& v, const AttitudeTerms& attitude, const MixedInputs& applied,
+      const Inputs& law) const;
+  /// f_hat(q, v, u_c) of the controller's model (SPEC §3, §13.1, §13.4), with the
+  /// attitude terms of q.
   template <class Layout>
-  [[nodiscard, gnu::always_inline]] PerChannel model_acceleration(const PerChannel& q,
-                                                                 const PerChannel& v,
-                                                                 const Inputs& u,
-                                                                 double cos_phi_cos_theta) const;
+  [[nodiscard, gnu::always_inline]] PerChannel model_acceleration(
+      const PerChannel& v, const Inputs& u, const AttitudeTerms& attitude) const;
 
   // The pieces a layout composes: fixed by it where it can be, else chosen at run time.
   template <class Layout>

@@ -59,11 +59,25 @@ struct ThrustDirection {
   double x = 0.0;
   double y = 0.0;
 };
-inline ThrustDirection thrust_direction(double phi, double theta, double psi) {
-  const double c_phi = std::cos(phi), s_phi = std::sin(phi);
-  const double s_theta = std::sin(theta);
-  const double c_psi = std::cos(psi), s_psi = std::sin(psi);
-  return {c_phi * s_theta * c_psi + s_phi * s_psi, c_phi * s_theta * s_psi - s_phi * c_psi};
+
+/// What the rows of f take from one attitude: cos(phi) cos(theta) (SPEC §2) and,
+/// with kThrustDirection, the thrust direction (SPEC §13.1), from one set of sines
+/// and cosines (the plant, the observer and delta share it where y = q).
+struct AttitudeTerms {
+  double cos_phi_cos_theta = 1.0;
+  ThrustDirection direction{};
+};
+template <bool kThrustDirection>
+inline AttitudeTerms attitude_terms(const PerChannel& q) {
+  const double c_phi = std::cos(q[0]), c_theta = std::cos(q[1]);
+  if constexpr (!kThrustDirection) {
+    return {c_phi * c_theta, {}};
+  } else {
+    const double s_phi = std::sin(q[0]), s_theta = std::sin(q[1]);
+    const double c_psi = std::cos(q[2]), s_psi = std::sin(q[2]);
+    return {c_phi * c_theta,
+            {c_phi * s_theta * c_psi + s_phi * s_psi, c_phi * s_theta * s_psi - s_phi * c_psi}};
+  }
 }
 
 }  // namespace quadsim
