@@ -2,7 +2,6 @@
 
 #include <Eigen/Dense>
 
-#include <algorithm>
 #include <cmath>
 
 namespace quadsim {
@@ -32,28 +31,6 @@ RotorSet::RotorSet(const ActuatorConfig& config)
           inverse(static_cast<Eigen::Index>(r), static_cast<Eigen::Index>(col));
     }
   }
-}
-
-RotorCommand RotorSet::command(const MixedInputs& commanded) const {
-  RotorCommand out;
-  for (std::size_t i = 0; i < kRotors; ++i) {
-    double thrust = 0.0;
-    for (std::size_t j = 0; j < kRotors; ++j) thrust += inverse_mixer_[i][j] * commanded[j];
-    const double speed_sq = thrust / thrust_coefficient_;
-    out.clamped[i] = speed_sq < min_speed_sq_ || speed_sq > max_speed_sq_;
-    out.speed[i] = std::sqrt(std::clamp(speed_sq, min_speed_sq_, max_speed_sq_));
-  }
-  return out;
-}
-
-MixedInputs RotorSet::applied(const RotorValues& speed) const {
-  RotorValues thrust;
-  for (std::size_t i = 0; i < kRotors; ++i) thrust[i] = thrust_coefficient_ * speed[i] * speed[i];
-  MixedInputs u{};
-  for (std::size_t r = 0; r < kRotors; ++r) {
-    for (std::size_t j = 0; j < kRotors; ++j) u[r] += mixer_[r][j] * thrust[j];
-  }
-  return u;
 }
 
 }  // namespace quadsim

@@ -3,7 +3,9 @@
 // Kept apart from the law that asks for the inputs, as PX4's control allocation is.
 #pragma once
 
+#include <algorithm>
 #include <array>
+#include <cmath>
 
 #include "quadsim/core/scenario.hpp"
 
@@ -24,11 +26,32 @@ class RotorSet {
  public:
   explicit RotorSet(const ActuatorConfig& config);
 
+  // command() and applied() run at every right-hand-side evaluation: inline, so
+  // that the caller keeps its values in registers across them.
+
   /// f_c = M^-1 U_c, omega_c,i = sqrt(clamp(f_c,i / k_f, min^2, max^2)).
-  [[nodiscard]] RotorCommand command(const MixedInputs& commanded) const;
+  [[nodiscard]] RotorCommand command(const MixedInputs& commanded) const {
+    RotorCommand out;
+    for (std::size_t i = 0; i < kRotors; ++i) {
+      double thrust = 0.0;
+      for (std::size_t j = 0; j < kRotors; ++j) thrust += inverse_mixer_[i][j] * commanded[j];
+      const double speed_sq = thrust / thrust_coefficient_;
+      out.clamped[i] = speed_sq < min_speed_sq_ || speed_sq > max_speed_sq_;
+      out.speed[i] = std::sqrt(std::clamp(speed_sq, min_speed_sq_, max_speed_sq_));
+    }
+    return out;
+  }
 
   /// U = M f(omega) with f_i = k_f omega_i^2: what the plant gets.
-  [[nodiscard]] MixedInputs applied(const RotorValues& speed) const;
+  [[nodiscard]] MixedInputs applied(const RotorValues& speed) const {
+    RotorValues thrust;
+    for (std::size_t i = 0; i < kRotors; ++i) thrust[i] = thrust_coefficient_ * speed[i] * speed[i];
+    MixedInputs u{};
+    for (std::size_t r = 0; r < kRotors; ++r) {
+      for (std::size_t j = 0; j < kRotors; ++j) u[r] += mixer_[r][j] * thrust[j];
+    }
+    return u;
+  }
 
   /// domega_i = (omega_c,i - omega_i) / tau_m (tau_m > 0).
   [[nodiscard]] RotorValues lag_rate(const RotorValues& commanded, const RotorValues& speed) const {
