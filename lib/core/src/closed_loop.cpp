@@ -180,6 +180,7 @@ ControlFailure ClosedLoop::derivative(const Exogenous& exo, const SensorModel& s
   const bool measured = sensor_on<Layout>(sensor);
   const AttitudeTerms plant_attitude =
       measured ? attitude_terms<L::has_command_filter>(c.q) : outputs.attitude;
+  if constexpr (!L::paper_pieces) outputs.true_attitude = plant_attitude;  // for plant_view
   const PerChannel f_true = plant_acceleration<Layout>(
       c.v, plant_attitude, applied_inputs<Layout>(x, outputs), outputs.control);
   // Observer (SPEC §3, §13.5) on y, with the model's f(y, v_hat, u_c).
@@ -282,14 +283,16 @@ void ClosedLoop::held_derivative(const Exogenous& exo, const LoopOutputs& held,
 
 template <class Layout>
 PlantView ClosedLoop::plant_view(const Exogenous& exo, const StateOf<Layout>& x,
-                                 const LoopOutputs& law) const {
+                                 const LoopOutputs& law, bool law_at_x) const {
   PlantView view;
   view.applied = applied_inputs<Layout>(x, law);
   if (rotors_on<Layout>()) view.rotor_speed = rotor_speeds<Layout>(x, law);
   // delta = d + (f - f_hat) at the true state (SPEC §13.7): f the plant's with the
   // applied inputs, f_hat the model's with the commanded ones.
   const ChannelBlocks c = read_channels<Layout>(x);
-  const AttitudeTerms true_attitude = attitude_terms<Layout::has_command_filter>(c.q);
+  const AttitudeTerms true_attitude =
+      law_at_x && !Layout::paper_pieces ? law.true_attitude
+                                        : attitude_terms<Layout::has_command_filter>(c.q);
   const PerChannel f_plant =
       plant_acceleration<Layout>(c.v, true_attitude, view.applied, law.control);
   const PerChannel f_model = model_acceleration<Layout>(c.v, law.control, true_attitude);
@@ -311,7 +314,7 @@ PlantView ClosedLoop::plant_view(const Exogenous& exo, const StateOf<Layout>& x,
       const Exogenous&, const LoopOutputs&, const StateOf<__VA_ARGS__>&,                          \
       StateOf<__VA_ARGS__>&) const;                                                               \
   template PlantView ClosedLoop::plant_view<__VA_ARGS__>(                                         \
-      const Exogenous&, const StateOf<__VA_ARGS__>&, const LoopOutputs&) const;
+      const Exogenous&, const StateOf<__VA_ARGS__>&, const LoopOutputs&, bool) const;
 
 QUADSIM_INSTANTIATE_LOOP(AugmentedLayout)
 QUADSIM_INSTANTIATE_LOOP(LayoutOf<false, false>)

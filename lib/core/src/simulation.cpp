@@ -191,7 +191,8 @@ RunResult run(const Scenario& scenario, const RunOptions& options, Recorder* rec
       view.applied = {law.control[kU1], law.control[kU2], law.control[kU3], law.control[kU4]};
       view.lumped_disturbance = exo.disturbance;
     } else {
-      view = loop.plant_view<Layout>(exo, state, law);
+      // A continuous law was evaluated at this very state; a sampled one is held.
+      view = loop.plant_view<Layout>(exo, state, law, !sampled);
     }
   };
 

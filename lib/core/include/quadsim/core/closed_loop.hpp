@@ -58,6 +58,8 @@ struct LoopOutputs {
   // Of the measured attitude: the law's and §5.3's cos(phi) cos(theta), and in
   // attitude mode the thrust direction of the observer's f_x, f_y.
   AttitudeTerms attitude{};
+  // Of the true attitude q, the plant's (continuous control; not on the paper's path).
+  AttitudeTerms true_attitude{};
   PerChannel measurement{};       // y; written only with a sensor (else y = q)
   TiltReferences tilt{};          // attitude mode: the phi, theta references the law used
   TiltCommand tilt_command{};     // attitude mode: phi_c, theta_c
@@ -107,10 +109,11 @@ class ClosedLoop {
                        StateOf<Layout>& dx) const;
 
   /// Applied inputs, rotor speeds and the lumped disturbance at the state x of
-  /// t_k, with the commanded inputs `law` computed there (or held).
+  /// t_k, with the commanded inputs `law` computed there (`law_at_x`: derivative()
+  /// at x itself, whose true attitude terms are x's) or held.
   template <class Layout>
   [[nodiscard]] PlantView plant_view(const Exogenous& exo, const StateOf<Layout>& x,
-                                     const LoopOutputs& law) const;
+                                     const LoopOutputs& law, bool law_at_x) const;
 
   [[nodiscard]] const Scenario& scenario() const { return scenario_; }
   /// Ts / dt, 0 for a continuous controller.
