@@ -1,7 +1,5 @@
 #include "quadsim/core/closed_loop.hpp"
 
-#include <cmath>
-
 namespace quadsim {
 
 namespace {
@@ -79,11 +77,13 @@ inline ControlFailure ClosedLoop::evaluate_law(const Exogenous& exo, const Senso
                           command_filter_.acceleration(theta, outputs.tilt_command.theta)};
       outputs.tilt = references;
     };
-    failure = controller_.compute(y, v_bar, blocks.d_hat, exo, outputs.attitude.cos_phi_cos_theta,
-                                  outputs.control, outputs.sliding_surface, tilt);
+    failure = controller_.compute(y, v_bar, blocks.d_hat, exo,
+                                  outputs.attitude.cos_phi_cos_theta, outputs.control,
+                                  outputs.sliding_surface, tilt);
   } else {
-    failure = controller_.compute(y, v_bar, blocks.d_hat, exo, outputs.attitude.cos_phi_cos_theta,
-                                  outputs.control, outputs.sliding_surface);
+    failure = controller_.compute(y, v_bar, blocks.d_hat, exo,
+                                  outputs.attitude.cos_phi_cos_theta, outputs.control,
+                                  outputs.sliding_surface);
   }
   if (failure == ControlFailure::none && rotors_on<Layout>()) {
     outputs.rotor_command = rotors_.command(mixed_part(outputs.control));
@@ -241,10 +241,11 @@ ControlFailure ClosedLoop::sample(const Exogenous& exo, const SensorModel& senso
   for (std::size_t i = 0; i < kChannels; ++i) {
     const ChannelEstimate now{c.q_hat[i], c.v_hat[i], c.d_hat[i]};
     const ChannelEstimate next =
-        eso_on<Layout>() ? extended_state_sample_step(eso_gains_[i], sample_time_, law.measurement[i], now,
-                                          f_observer[i])
-             : super_twisting_sample_step(observer_gains_[i], step_over_tau_, sample_time_,
-                                          law.measurement[i], now, f_observer[i]);
+        eso_on<Layout>()
+            ? extended_state_sample_step(eso_gains_[i], sample_time_, law.measurement[i], now,
+                                         f_observer[i])
+            : super_twisting_sample_step(observer_gains_[i], step_over_tau_, sample_time_,
+                                         law.measurement[i], now, f_observer[i]);
     x[L::position_estimate + i] = next.position;
     x[L::velocity_estimate + i] = next.velocity;
     x[L::disturbance_estimate + i] = next.disturbance;

@@ -347,6 +347,7 @@ RunResult simulate(const Scenario& scenario, const RunOptions& options, Recorder
   if (filter && lag) return run<LayoutOf<true, true>>(scenario, options, recorder);
   if (filter) return run<LayoutOf<true, false>>(scenario, options, recorder);
   if (lag) return run<LayoutOf<false, true>>(scenario, options, recorder);
+  // The paper's pieces: every piece LayoutOf's kPaperPieces fixes at its default.
   const bool paper_pieces = !scenario.rotors() && !scenario.sensors.active() &&
                             scenario.observer.kind == ObserverKind::sto &&
                             scenario.controller.model.empty() && scenario.sample_steps() == 0;
