@@ -318,6 +318,7 @@ PlantView ClosedLoop::plant_view(const Exogenous& exo, const StateOf<Layout>& x,
       const Exogenous&, const StateOf<__VA_ARGS__>&, const LoopOutputs&, bool) const;
 
 QUADSIM_INSTANTIATE_LOOP(AugmentedLayout)
+QUADSIM_INSTANTIATE_LOOP(MeasuredLayout)
 QUADSIM_INSTANTIATE_LOOP(LayoutOf<false, false>)
 QUADSIM_INSTANTIATE_LOOP(LayoutOf<true, false>)
 QUADSIM_INSTANTIATE_LOOP(LayoutOf<false, true>)

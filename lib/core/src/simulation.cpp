@@ -348,9 +348,11 @@ RunResult simulate(const Scenario& scenario, const RunOptions& options, Recorder
   if (filter) return run<LayoutOf<true, false>>(scenario, options, recorder);
   if (lag) return run<LayoutOf<false, true>>(scenario, options, recorder);
   // The paper's pieces: every piece LayoutOf's kPaperPieces fixes at its default.
-  const bool paper_pieces = !scenario.rotors() && !scenario.sensors.active() &&
-                            scenario.observer.kind == ObserverKind::sto &&
+  const bool paper_pieces = !scenario.rotors() && scenario.observer.kind == ObserverKind::sto &&
                             scenario.controller.model.empty() && scenario.sample_steps() == 0;
+  if (paper_pieces && scenario.sensors.active()) {
+    return run<MeasuredLayout>(scenario, options, recorder);
+  }
   if (paper_pieces) return run<AugmentedLayout>(scenario, options, recorder);
   return run<LayoutOf<false, false>>(scenario, options, recorder);
 }

@@ -22,16 +22,18 @@ namespace quadsim {
 /// v_hat (6) | d_hat (6) | command filter phi_f, dphi_f, theta_f, dtheta_f (4, in
 /// attitude mode) | rotor speeds w1..w4 (4, rotors with a lag). The blocks a
 /// scenario does not use are not there: the paper's loop keeps its 30 states.
-/// kPaperPieces: no sensor, the STO, ideal actuators, the vehicle's own model and a
-/// continuous controller, known when the scenario is built, so that the paper's
-/// right-hand side and loop carry no branch on those pieces; without it they are
-/// chosen at run time.
-template <bool kCommandFilter, bool kRotorLag, bool kPaperPieces = false>
+/// kPaperPieces: the STO, ideal actuators, the vehicle's own model, a continuous
+/// controller and a sensor only if kSensor, known when the scenario is built, so
+/// that the paper's right-hand side and loop carry no branch on those pieces;
+/// without it they are chosen at run time.
+template <bool kCommandFilter, bool kRotorLag, bool kPaperPieces = false, bool kSensor = false>
 struct LayoutOf {
   static_assert(!kPaperPieces || (!kCommandFilter && !kRotorLag));
+  static_assert(!kSensor || kPaperPieces);
   static constexpr bool has_command_filter = kCommandFilter;
   static constexpr bool has_rotor_lag = kRotorLag;
   static constexpr bool paper_pieces = kPaperPieces;
+  static constexpr bool has_sensor = kSensor;
   static constexpr std::size_t plant = 0;
   static constexpr std::size_t position_estimate = kPlantStates;
   static constexpr std::size_t velocity_estimate = position_estimate + kChannels;
@@ -42,6 +44,8 @@ struct LayoutOf {
 };
 /// The paper's loop: plant, q_hat, v_hat, d_hat (30 states), its pieces only.
 using AugmentedLayout = LayoutOf<false, false, true>;
+/// The paper's loop measured by a sensor (SPEC §12.3).
+using MeasuredLayout = LayoutOf<false, false, true, true>;
 template <class Layout>
 using StateOf = Eigen::Matrix<double, static_cast<int>(Layout::size), 1>;
 using AugmentedState = StateOf<AugmentedLayout>;
@@ -150,7 +154,7 @@ class ClosedLoop {
   template <class Layout>
   [[nodiscard]] static bool sensor_on(const SensorModel& sensor) {
     if constexpr (Layout::paper_pieces) {
-      return false;
+      return Layout::has_sensor;
     } else {
       return sensor.active();
     }
