@@ -3,6 +3,7 @@
 // worker thread while the simulation runs.
 #include <H5Cpp.h>
 #include <fcntl.h>
+#include <stdio.h>
 #include <fmt/format.h>
 #include <sys/mman.h>
 #include <unistd.h>
@@ -382,7 +383,11 @@ ResultWriter::ResultWriter(const fs::path& path, const Scenario& scenario,
     throw ResultFileError(
         fmt::format("cannot create results file {}: {}", quoted(path), std::strerror(EISDIR)));
   }
-  // Created with open(2) first so a missing or read-only folder gets errno's words.
+  // Created with open(2) first so a missing or read-only folder gets errno's
+  // words, and removed again so that HDF5 creates a new file rather than
+  // truncating this one: ext4 gives a truncated file its blocks at close
+  // (auto_da_alloc), and a result with blocks then costs 0.5-5 ms to remove when
+  // the next run replaces it (issue 11).
   const fs::path temporary = temporary_path_for(path);
   const int descriptor = ::open(temporary.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
   if (descriptor < 0) {
@@ -390,6 +395,7 @@ ResultWriter::ResultWriter(const fs::path& path, const Scenario& scenario,
         fmt::format("cannot create results file {}: {}", quoted(path), std::strerror(errno)));
   }
   ::close(descriptor);
+  ::unlink(temporary.c_str());
   impl.temporary = temporary;
 
   translating_hdf5_errors(path, "create", [&] {
@@ -452,13 +458,27 @@ void ResultWriter::finish(const RunResult& result) {
     impl.close();
   });
   std::error_code error;
-  fs::rename(impl.temporary, impl.destination, error);
+  replace_file(impl.temporary, impl.destination, error);
   if (error) {
     throw ResultFileError(fmt::format("cannot move {} onto results file {}: {}",
                                       quoted(impl.temporary), quoted(impl.destination),
                                       error.message()));
   }
   impl.temporary.clear();
+}
+
+void replace_file(const fs::path& from, const fs::path& to, std::error_code& error) {
+  error.clear();
+  // Only a regular file is swapped: a folder swapped out would then be removed.
+  if (fs::is_regular_file(fs::symlink_status(to, error)) &&
+      ::renameat2(AT_FDCWD, from.c_str(), AT_FDCWD, to.c_str(), RENAME_EXCHANGE) == 0) {
+    // `from` now names the old result; the new one is in place whatever follows.
+    std::error_code ignored;
+    fs::remove(from, ignored);
+    return;
+  }
+  // Nothing to replace, or a file system without RENAME_EXCHANGE.
+  fs::rename(from, to, error);
 }
 
 const fs::path& ResultWriter::temporary_path() const { return impl_->temporary; }

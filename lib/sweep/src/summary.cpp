@@ -226,7 +226,7 @@ void write_h5(const fs::path& path, std::string_view format, std::string_view da
 
 void rename_into_place(const fs::path& temporary, const fs::path& path) {
   std::error_code error;
-  fs::rename(temporary, path, error);
+  io::replace_file(temporary, path, error);
   if (error) {
     fs::remove(temporary, error);
     throw ResultFileError(fmt::format("cannot move '{}' onto '{}': {}", temporary.string(),

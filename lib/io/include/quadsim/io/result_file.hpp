@@ -7,6 +7,7 @@
 #include <stdexcept>
 #include <string>
 #include <string_view>
+#include <system_error>
 #include <vector>
 
 #include "quadsim/core/simulation.hpp"
@@ -32,6 +33,15 @@ class ResultFileError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
 };
+
+/// Moves the finished file `from` onto `to` in one atomic step, as rename(2)
+/// does. An existing `to` is swapped out (renameat2 RENAME_EXCHANGE) and then
+/// removed, because ext4 makes a rename over an existing file first start
+/// writing the new file's data out (auto_da_alloc): 0.7-5 ms on this project's
+/// machine, for every run that replaces an earlier result (issue 11). The data
+/// reaches the disk later, like that of a new file.
+void replace_file(const std::filesystem::path& from, const std::filesystem::path& to,
+                  std::error_code& error);
 
 /// Streams decimated samples into /trajectory in chunks (memory does not grow with
 /// the run), then writes /metrics and the root attributes. Everything goes to a
