@@ -54,16 +54,24 @@ if(QUADSIM_STATIC_DEPENDENCIES)
   # HDF5's C++ wrappers build their constants in static initialisers, which start
   # the HDF5 library in every process (issue 11). This copy of their archive has
   # those initialisers in a section of their own, which io::detail::start_hdf5()
-  # (lib/io/src/hdf5_start.cpp) runs before the first HDF5 object is made.
+  # (lib/io/src/hdf5_start.cpp) runs before the first HDF5 object is made, and
+  # H5PredType.o's (~190 type copies) in another, which only the reader runs.
   set(hdf5_cpp_archive ${HDF5_CXX_LIBRARIES})
   list(FILTER hdf5_cpp_archive INCLUDE REGEX "/libhdf5(_serial)?_cpp[.]a$")
   if(NOT hdf5_cpp_archive)
     message(FATAL_ERROR "no static HDF5 C++ archive in HDF5_CXX_LIBRARIES: ${HDF5_CXX_LIBRARIES}")
   endif()
   set(QUADSIM_HDF5_CPP_DEFERRED ${CMAKE_BINARY_DIR}/libhdf5_cpp_deferred.a)
+  set(hdf5_cpp_types_dir ${CMAKE_BINARY_DIR}/hdf5_cpp_types)
+  file(MAKE_DIRECTORY ${hdf5_cpp_types_dir})
   add_custom_command(OUTPUT ${QUADSIM_HDF5_CPP_DEFERRED}
     COMMAND ${CMAKE_OBJCOPY} --rename-section .init_array=quadsim_hdf5_cpp_init
             ${hdf5_cpp_archive} ${QUADSIM_HDF5_CPP_DEFERRED}
+    COMMAND ${CMAKE_AR} x ${QUADSIM_HDF5_CPP_DEFERRED} H5PredType.o
+    COMMAND ${CMAKE_OBJCOPY} --rename-section quadsim_hdf5_cpp_init=quadsim_hdf5_cpp_types_init
+            H5PredType.o
+    COMMAND ${CMAKE_AR} r ${QUADSIM_HDF5_CPP_DEFERRED} H5PredType.o
+    WORKING_DIRECTORY ${hdf5_cpp_types_dir}
     DEPENDS ${hdf5_cpp_archive}
     COMMENT "Deferring the static initialisers of ${hdf5_cpp_archive}")
   add_custom_target(quadsim_hdf5_cpp_deferred DEPENDS ${QUADSIM_HDF5_CPP_DEFERRED})

@@ -49,7 +49,24 @@ inline constexpr std::string_view kFormatName = "quadsim-result";
 inline std::string quoted(const fs::path& path) { return fmt::format("'{}'", path.string()); }
 
 /// Starts HDF5's C++ wrappers (hdf5_start.cpp); call before the first H5:: object.
+/// H5::PredType's constants are not among them: see start_hdf5_predefined_types().
 void start_hdf5();
+
+/// start_hdf5(), and also builds H5::PredType's ~190 constants (0.45 M
+/// instructions and ~20 fresh pages, issue 11); for the reader. The writer names
+/// HDF5's types by their C ids instead (copy_of).
+void start_hdf5_predefined_types();
+
+/// A copy of HDF5's predefined type `predefined` (H5T_IEEE_F64LE, ...) as a
+/// wrapper object, as an H5::PredType constant holds one.
+template <class Type = H5::DataType>
+Type copy_of(hid_t predefined) {
+  const hid_t copy = H5Tcopy(predefined);
+  if (copy < 0) throw H5::DataTypeIException("copy_of", "H5Tcopy failed");
+  Type type(copy);  // takes a reference of its own
+  H5Tclose(copy);
+  return type;
+}
 
 // ---------------------------------------------------------------------------
 // HDF5 errors
@@ -182,16 +199,22 @@ inline H5::DataSet create_checksummed_dataset(H5::Group& group, const std::strin
 
 /// UTF-8 strings: variable length (read by h5py as str) unless `length` is given.
 inline H5::StrType utf8_string_type(std::size_t length = H5T_VARIABLE) {
-  H5::StrType type(H5::PredType::C_S1, length);
+  auto type = copy_of<H5::StrType>(H5T_C_S1);
+  type.setSize(length);
   type.setCset(H5T_CSET_UTF8);
   if (length != H5T_VARIABLE) type.setStrpad(H5T_STR_NULLPAD);  // numpy's 'S<n>'
   return type;
 }
 
+/// A scalar attribute of HDF5's predefined `file_type` from `value`, of `memory_type`.
 template <class Number>
-void write_attribute(H5::H5Object& object, const char* name, const H5::PredType& file_type,
-                     const H5::PredType& memory_type, Number value) {
-  object.createAttribute(name, file_type, H5::DataSpace(H5S_SCALAR)).write(memory_type, &value);
+void write_attribute(H5::H5Object& object, const char* name, hid_t file_type, hid_t memory_type,
+                     Number value) {
+  const H5::Attribute attribute =
+      object.createAttribute(name, copy_of(file_type), H5::DataSpace(H5S_SCALAR));
+  if (H5Awrite(attribute.getId(), memory_type, &value) < 0) {
+    throw H5::AttributeIException("write_attribute", "H5Awrite failed");
+  }
 }
 
 /// The companion attribute that holds the Fletcher32 checksum of a long text.
@@ -211,8 +234,8 @@ inline void write_attribute(H5::H5Object& object, const char* name, std::string_
   const H5::StrType type = utf8_string_type(stored.size());
   object.createAttribute(name, type, H5::DataSpace(H5S_SCALAR)).write(type, stored.data());
   if (value.size() > kMaxHeaderText) {
-    write_attribute(object, checksum_attribute_name(name).c_str(), H5::PredType::STD_U32LE,
-                    H5::PredType::NATIVE_UINT32, text_checksum(value));
+    write_attribute(object, checksum_attribute_name(name).c_str(), H5T_STD_U32LE,
+                    H5T_NATIVE_UINT32, text_checksum(value));
   }
 }
 

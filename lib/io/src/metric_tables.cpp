@@ -49,8 +49,11 @@ H5::CompType metric_record_type(const char* name_field,
   H5::CompType type(sizeof(Record));
   type.insertMember(name_field, offsetof(Record, name), utf8_string_type(kNameLength));
   for (std::size_t k = 0; k < Fields; ++k) {
-    type.insertMember(std::string(fields[k].name), offsetof(Record, values) + k * sizeof(double),
-                      H5::PredType::NATIVE_DOUBLE);
+    // As insertMember does, with the C id of the type (hdf5_support.hpp's copy_of).
+    if (H5Tinsert(type.getId(), std::string(fields[k].name).c_str(),
+                  offsetof(Record, values) + k * sizeof(double), H5T_NATIVE_DOUBLE) < 0) {
+      throw H5::DataTypeIException("metric_record_type", "H5Tinsert failed");
+    }
   }
   return type;
 }

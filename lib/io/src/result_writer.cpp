@@ -415,19 +415,19 @@ ResultWriter::ResultWriter(const fs::path& path, const Scenario& scenario,
     H5Idec_ref(id);  // the wrapper took its own reference
     H5::H5File& file = *impl.file;
     write_attribute(file, "format", kFormatName);
-    write_attribute(file, "format_version", H5::PredType::STD_I32LE, H5::PredType::NATIVE_INT,
+    write_attribute(file, "format_version", H5T_STD_I32LE, H5T_NATIVE_INT,
                     kResultFormatVersion);
     write_attribute(file, "quadsim_version", QUADSIM_VERSION);
     write_attribute(file, "scenario_name", scenario.name);
     write_attribute(file, "scenario_yaml", scenario_yaml);
-    write_attribute(file, "seed", H5::PredType::STD_U64LE, H5::PredType::NATIVE_UINT64,
+    write_attribute(file, "seed", H5T_STD_U64LE, H5T_NATIVE_UINT64,
                     scenario.seed);  // SPEC §12.1
-    write_attribute(file, "dt", H5::PredType::IEEE_F64LE, H5::PredType::NATIVE_DOUBLE,
+    write_attribute(file, "dt", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE,
                     scenario.simulation.dt);
-    write_attribute(file, "duration", H5::PredType::IEEE_F64LE, H5::PredType::NATIVE_DOUBLE,
+    write_attribute(file, "duration", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE,
                     scenario.simulation.duration);
     write_attribute(file, "integrator", name_of(kIntegratorNames, scenario.simulation.integrator));
-    write_attribute(file, "steps", H5::PredType::STD_I64LE, H5::PredType::NATIVE_LLONG,
+    write_attribute(file, "steps", H5T_STD_I64LE, H5T_NATIVE_LLONG,
                     scenario.steps());
     write_spectra(file, scenario);  // SPEC §12.4
     if (trajectory) impl.create_trajectory(scenario, scenario.trajectory_rows());

@@ -16,8 +16,12 @@ void write_vector(H5::Group& group, const char* name, const std::vector<double>&
   properties.setChunk(1, &size);
   properties.setFletcher32();
   const H5::DataSpace space(1, &size);
-  group.createDataSet(name, H5::PredType::IEEE_F64LE, space, properties)
-      .write(values.data(), H5::PredType::NATIVE_DOUBLE);
+  const H5::DataSet dataset =
+      group.createDataSet(name, copy_of(H5T_IEEE_F64LE), space, properties);
+  if (H5Dwrite(dataset.getId(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()) <
+      0) {
+    throw H5::DataSetIException("write_vector", "H5Dwrite failed");
+  }
 }
 
 void write_term(H5::Group& spectra, const SpectrumTerm& term) {

@@ -139,7 +139,7 @@ H5::DataSet create_trajectory_dataset(H5::Group& group, const TrajectoryField& f
   creation.setDeflate(kDeflateLevel);
   creation.setFletcher32();
   H5::DataSet dataset =
-      group.createDataSet(field.name, H5::PredType::IEEE_F64LE,
+      group.createDataSet(field.name, copy_of(H5T_IEEE_F64LE),
                           H5::DataSpace(field.rank, initial_size.data(), maximum_size.data()),
                           creation);
   if (!field.columns.names.empty()) write_attribute(dataset, "columns", field.columns.names);
