@@ -166,8 +166,13 @@ void describe_scenario(Archive& archive, S& s) {
 // ---------------------------------------------------------------------------
 // Key paths, locations and suggestions.
 
+// Appended rather than formatted: a scenario's load joins ~340 paths and
+// locates ~120 nodes, ~0.25 M instructions through fmt::format (issue 11).
 std::string join_path(std::string_view parent, std::string_view segment) {
-  return parent.empty() ? std::string(segment) : fmt::format("{}.{}", parent, segment);
+  std::string path;
+  path.reserve(parent.size() + 1 + segment.size());
+  if (!parent.empty()) path.append(parent).push_back('.');
+  return path.append(segment);
 }
 
 /// True when `prefix` is `path` or one of its leading dotted segments.
@@ -222,7 +227,8 @@ class Locator {
   }
 
   [[nodiscard]] std::string at_mark(const YAML::Mark& mark) const {
-    return fmt::format("{}:{}:{}", source_name_, mark.line + 1, mark.column + 1);
+    return source_name_ + ':' + std::to_string(mark.line + 1) + ':' +
+           std::to_string(mark.column + 1);
   }
   [[nodiscard]] const std::string& source_name() const { return source_name_; }
 
