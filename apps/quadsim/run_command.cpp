@@ -1,5 +1,7 @@
 // `quadsim run` and `quadsim validate`.
 #include <fmt/format.h>
+#include <malloc.h>
+#include <sys/mman.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -7,7 +9,9 @@
 #include <climits>
 #include <cmath>
 #include <csignal>
+#include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <memory>
@@ -169,7 +173,31 @@ int finish_with_step_check(const RunArguments& args, const Scenario& half_step,
   return report_written(args, result, output);
 }
 
+/// Maps the heap that every run touches in one call (issue 11): on this
+/// project's virtual machine the kernel maps a range of fresh pages for about
+/// half of what faulting them in one at a time costs (1.7 against 3.6 us a page,
+/// MADV_POPULATE_WRITE against first touch). About 0.46 MiB of it are the
+/// libraries' small objects, the rest the 516 KiB table that H5Fcreate allocates
+/// for HDF5's metadata cache, which the raised mmap threshold puts on the heap
+/// rather than in a mapping of its own. Freed to the top of the heap, which the
+/// raised trim threshold keeps, so that the next allocations use these pages.
+void map_run_heap() {
+  constexpr std::size_t kRunHeapBytes = 896 * 1024;  // less than the shortest run uses
+  constexpr int kKeptBytes = 4 << 20;
+  mallopt(M_MMAP_THRESHOLD, kKeptBytes);
+  mallopt(M_TRIM_THRESHOLD, kKeptBytes);
+  void* block = std::malloc(kRunHeapBytes);
+  if (block == nullptr) return;
+  const std::uintptr_t page = static_cast<std::uintptr_t>(::sysconf(_SC_PAGESIZE));
+  const std::uintptr_t first = (reinterpret_cast<std::uintptr_t>(block) + page - 1) & ~(page - 1);
+  const std::uintptr_t last = (reinterpret_cast<std::uintptr_t>(block) + kRunHeapBytes) & ~(page - 1);
+  // Before Linux 5.14 this fails, and the pages fault in as before.
+  if (last > first) ::madvise(reinterpret_cast<void*>(first), last - first, MADV_POPULATE_WRITE);
+  std::free(block);
+}
+
 int run_scenario(const RunArguments& args) {
+  map_run_heap();
   const Scenario scenario = io::load_scenario_file(args.scenario, collect_overrides(args));
   require_sane_trajectory(scenario, args.scenario);
   if (!args.quiet) print_warnings(scenario);
