@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
@@ -431,6 +432,31 @@ TEST_F(ResultFile, FinishReplacesAnExistingResult) {
   write_result(3);
   EXPECT_EQ(read_result(path_).scenario_name, "round_trip");
   EXPECT_EQ(folder_entries(folder_), std::vector<fs::path>{"result.h5"});
+}
+
+TEST_F(ResultFile, ReplaceFileSwapsOnlyRegularFilesAsRenameWould) {
+  // A symlink at the destination is replaced itself, its target untouched.
+  const fs::path target = folder_ / "target";
+  write_file(target, "target\n");
+  fs::create_symlink(target, path_);
+  write_file(folder_ / "new", "new\n");
+  std::error_code error;
+  replace_file(folder_ / "new", path_, error);
+  EXPECT_FALSE(error) << error.message();
+  EXPECT_FALSE(fs::is_symlink(path_));
+  EXPECT_EQ(file_contents(path_), "new\n");
+  EXPECT_EQ(file_contents(target), "target\n");
+  std::vector<fs::path> entries = folder_entries(folder_);
+  std::sort(entries.begin(), entries.end());
+  EXPECT_EQ(entries, (std::vector<fs::path>{"result.h5", "target"}));
+  // A folder is never swapped out (and then removed): rename's error instead.
+  const fs::path folder = folder_ / "folder";
+  fs::create_directory(folder);
+  write_file(folder / "kept", "kept\n");
+  replace_file(path_, folder, error);
+  EXPECT_TRUE(error);
+  EXPECT_EQ(file_contents(folder / "kept"), "kept\n");
+  EXPECT_EQ(file_contents(path_), "new\n");
 }
 
 TEST_F(ResultFile, WriterDestroyedWithoutFinishRemovesTemporaryAndKeepsDestination) {
