@@ -3,6 +3,7 @@
 // worker thread while the simulation runs.
 #include <H5Cpp.h>
 #include <fcntl.h>
+#include <stdio.h>
 #include <fmt/format.h>
 #include <sys/mman.h>
 #include <unistd.h>
@@ -382,7 +383,11 @@ ResultWriter::ResultWriter(const fs::path& path, const Scenario& scenario,
     throw ResultFileError(
         fmt::format("cannot create results file {}: {}", quoted(path), std::strerror(EISDIR)));
   }
-  // Created with open(2) first so a missing or read-only folder gets errno's words.
+  // Created with open(2) first so a missing or read-only folder gets errno's
+  // words, and removed again so that HDF5 creates a new file rather than
+  // truncating this one: ext4 gives a truncated file its blocks at close
+  // (auto_da_alloc), and a result with blocks then costs 0.5-5 ms to remove when
+  // the next run replaces it (issue 11).
   const fs::path temporary = temporary_path_for(path);
   const int descriptor = ::open(temporary.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
   if (descriptor < 0) {
@@ -390,6 +395,7 @@ ResultWriter::ResultWriter(const fs::path& path, const Scenario& scenario,
         fmt::format("cannot create results file {}: {}", quoted(path), std::strerror(errno)));
   }
   ::close(descriptor);
+  ::unlink(temporary.c_str());
   impl.temporary = temporary;
 
   translating_hdf5_errors(path, "create", [&] {
@@ -409,19 +415,19 @@ ResultWriter::ResultWriter(const fs::path& path, const Scenario& scenario,
     H5Idec_ref(id);  // the wrapper took its own reference
     H5::H5File& file = *impl.file;
     write_attribute(file, "format", kFormatName);
-    write_attribute(file, "format_version", H5::PredType::STD_I32LE, H5::PredType::NATIVE_INT,
+    write_attribute(file, "format_version", H5T_STD_I32LE, H5T_NATIVE_INT,
                     kResultFormatVersion);
     write_attribute(file, "quadsim_version", QUADSIM_VERSION);
     write_attribute(file, "scenario_name", scenario.name);
     write_attribute(file, "scenario_yaml", scenario_yaml);
-    write_attribute(file, "seed", H5::PredType::STD_U64LE, H5::PredType::NATIVE_UINT64,
+    write_attribute(file, "seed", H5T_STD_U64LE, H5T_NATIVE_UINT64,
                     scenario.seed);  // SPEC §12.1
-    write_attribute(file, "dt", H5::PredType::IEEE_F64LE, H5::PredType::NATIVE_DOUBLE,
+    write_attribute(file, "dt", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE,
                     scenario.simulation.dt);
-    write_attribute(file, "duration", H5::PredType::IEEE_F64LE, H5::PredType::NATIVE_DOUBLE,
+    write_attribute(file, "duration", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE,
                     scenario.simulation.duration);
     write_attribute(file, "integrator", name_of(kIntegratorNames, scenario.simulation.integrator));
-    write_attribute(file, "steps", H5::PredType::STD_I64LE, H5::PredType::NATIVE_LLONG,
+    write_attribute(file, "steps", H5T_STD_I64LE, H5T_NATIVE_LLONG,
                     scenario.steps());
     write_spectra(file, scenario);  // SPEC §12.4
     if (trajectory) impl.create_trajectory(scenario, scenario.trajectory_rows());
@@ -452,13 +458,27 @@ void ResultWriter::finish(const RunResult& result) {
     impl.close();
   });
   std::error_code error;
-  fs::rename(impl.temporary, impl.destination, error);
+  replace_file(impl.temporary, impl.destination, error);
   if (error) {
     throw ResultFileError(fmt::format("cannot move {} onto results file {}: {}",
                                       quoted(impl.temporary), quoted(impl.destination),
                                       error.message()));
   }
   impl.temporary.clear();
+}
+
+void replace_file(const fs::path& from, const fs::path& to, std::error_code& error) {
+  error.clear();
+  // Only a regular file is swapped: a folder swapped out would then be removed.
+  if (fs::is_regular_file(fs::symlink_status(to, error)) &&
+      ::renameat2(AT_FDCWD, from.c_str(), AT_FDCWD, to.c_str(), RENAME_EXCHANGE) == 0) {
+    // `from` now names the old result; the new one is in place whatever follows.
+    std::error_code ignored;
+    fs::remove(from, ignored);
+    return;
+  }
+  // Nothing to replace, or a file system without RENAME_EXCHANGE.
+  fs::rename(from, to, error);
 }
 
 const fs::path& ResultWriter::temporary_path() const { return impl_->temporary; }
