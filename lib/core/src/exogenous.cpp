@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <cstring>
 #include <stdexcept>
 
 namespace quadsim {
@@ -35,36 +36,73 @@ constexpr std::size_t kTurns = ExogenousSource::kBlockSteps;
 // (S, C) = a (sin, cos)(x) turned by h, with (cr, sr) = (cos, sin)(h):
 //   S' = S cr + C sr, C' = C cr - S sr (angle addition); n is a multiple of kLanes.
 
+/// Four doubles: one AVX2 register, two SSE2 registers in the baseline clone.
+/// Quads never cross a call (load and store are always inlined), so GCC's note
+/// that their calling convention differs between the clones does not apply.
+#pragma GCC diagnostic ignored "-Wpsabi"
+using Quad = double __attribute__((vector_size(4 * sizeof(double))));
+constexpr std::size_t kQuadsPerGroup = kLanes / 4;
+
+[[gnu::always_inline]] inline Quad load(const double* p) {
+  Quad q;
+  std::memcpy(&q, p, sizeof q);
+  return q;
+}
+[[gnu::always_inline]] inline void store(double* p, Quad q) { std::memcpy(p, &q, sizeof q); }
+
+/// turn_and_sum on the Groups groups of kLanes phasors from j, turned together:
+/// their rotations are independent, so one group's multiplies fill the latency of
+/// another's. Each lane still adds the groups in index order, as one group at a
+/// time would, so the sums have the same bits.
+template <std::size_t Groups>
+[[gnu::always_inline]] inline void turn_groups(double* __restrict s, double* __restrict c,
+                                               const double* __restrict cr,
+                                               const double* __restrict sr,
+                                               const double* __restrict weight, std::size_t j,
+                                               Lanes* __restrict value,
+                                               Lanes* __restrict weighted) {
+  constexpr std::size_t kQuads = Groups * kQuadsPerGroup;
+  Quad qs[kQuads], qc[kQuads], qcr[kQuads], qsr[kQuads];
+  for (std::size_t q = 0; q < kQuads; ++q) {
+    qs[q] = load(s + j + 4 * q);
+    qc[q] = load(c + j + 4 * q);
+    qcr[q] = load(cr + j + 4 * q);
+    qsr[q] = load(sr + j + 4 * q);
+  }
+  for (std::size_t turn = 0; turn < kTurns; ++turn) {
+    for (std::size_t q = 0; q < kQuads; ++q) {
+      const Quad turned_sin = qs[q] * qcr[q] + qc[q] * qsr[q];
+      qc[q] = qc[q] * qcr[q] - qs[q] * qsr[q];
+      qs[q] = turned_sin;
+    }
+    // Quad q holds lanes 4 (q % kQuadsPerGroup) ... of group q / kQuadsPerGroup.
+    for (std::size_t half = 0; half < kQuadsPerGroup; ++half) {
+      double* const v = value[turn].data() + 4 * half;
+      double* const w = weighted[turn].data() + 4 * half;
+      Quad sum = load(v), weighted_sum = load(w);
+      for (std::size_t q = half; q < kQuads; q += kQuadsPerGroup) {
+        sum += qs[q];
+        weighted_sum += load(weight + j + 4 * q) * qs[q];
+      }
+      store(v, sum);
+      store(w, weighted_sum);
+    }
+  }
+  for (std::size_t q = 0; q < kQuads; ++q) {
+    store(s + j + 4 * q, qs[q]);
+    store(c + j + 4 * q, qc[q]);
+  }
+}
+
 /// Turns each phasor kTurns times, adding S and weight S after turn j into
-/// value[j] and weighted[j]; each group of kLanes phasors stays in registers.
+/// value[j] and weighted[j]; two groups of kLanes phasors at a time stay in registers.
 QUADSIM_SIMD_CLONES
 void turn_and_sum(double* __restrict s, double* __restrict c, const double* __restrict cr,
                   const double* __restrict sr, const double* __restrict weight, std::size_t n,
                   Lanes* __restrict value, Lanes* __restrict weighted) {
-  for (std::size_t j = 0; j < n; j += kLanes) {
-    Lanes ls, lc, lcr, lsr, lw;
-    for (std::size_t l = 0; l < kLanes; ++l) {
-      ls[l] = s[j + l];
-      lc[l] = c[j + l];
-      lcr[l] = cr[j + l];
-      lsr[l] = sr[j + l];
-      lw[l] = weight[j + l];
-    }
-    for (std::size_t turn = 0; turn < kTurns; ++turn) {
-      for (std::size_t l = 0; l < kLanes; ++l) {
-        const double turned_sin = ls[l] * lcr[l] + lc[l] * lsr[l];
-        const double turned_cos = lc[l] * lcr[l] - ls[l] * lsr[l];
-        ls[l] = turned_sin;
-        lc[l] = turned_cos;
-        value[turn][l] += turned_sin;
-        weighted[turn][l] += lw[l] * turned_sin;
-      }
-    }
-    for (std::size_t l = 0; l < kLanes; ++l) {
-      s[j + l] = ls[l];
-      c[j + l] = lc[l];
-    }
-  }
+  std::size_t j = 0;
+  for (; j + 2 * kLanes <= n; j += 2 * kLanes) turn_groups<2>(s, c, cr, sr, weight, j, value, weighted);
+  if (j < n) turn_groups<1>(s, c, cr, sr, weight, j, value, weighted);
 }
 
 /// A phasor's share of a reference's sums: S, w C, -w^2 S, each also weighted.
