@@ -248,21 +248,6 @@ void ExogenousSource::fill_spectrum_cache() {
   }
 }
 
-void ExogenousSource::spectrum_at(bool midpoint, SignalSums& sums) const {
-  const auto j = static_cast<std::size_t>(step_ - cache_first_);
-  for (std::size_t g = 0; g < spectrum_.segments.size(); ++g) {
-    const SpectrumCache& cache = spectrum_cache_[g];
-    SignalValue& out = sums[spectrum_.segments[g].signal];
-    if (!midpoint) {
-      out = cache[j].at_step;
-    } else {
-      // sin(x + h/2) = (sin x + sin(x + h)) / (2 cos(h/2)), and alike for cos.
-      const SignalValue &now = cache[j].weighted, &next = cache[j + 1].weighted;
-      out = {now.value + next.value, now.rate + next.rate, now.acceleration + next.acceleration};
-    }
-  }
-}
-
 void ExogenousSource::advance() {
   ++step_;
   if (step_ % kResyncSteps == 0) {
@@ -290,8 +275,7 @@ void ExogenousSource::advance() {
 void ExogenousSource::at_step(Exogenous& out) const {
   evaluate(phasors_, time(), out);
   if (beyond_sines_) {
-    spectrum_at(false, spectrum_sums_);
-    add_terms_beyond_sines(spectrum_sums_, time(), out);
+    add_terms_beyond_sines(false, time(), out);
   }
 }
 
@@ -305,8 +289,7 @@ void ExogenousSource::at_midpoint(Exogenous& out) const {
   const double t = time() + 0.5 * dt_;
   evaluate(midpoint_phasors_, t, out);
   if (beyond_sines_) {
-    spectrum_at(true, spectrum_sums_);
-    add_terms_beyond_sines(spectrum_sums_, t, out);
+    add_terms_beyond_sines(true, t, out);
   }
 }
 
@@ -332,8 +315,7 @@ void ExogenousSource::evaluate(const std::vector<Phasor>& phasors, double t,
   }
 }
 
-void ExogenousSource::add_terms_beyond_sines(const SignalSums& spectra, double t,
-                                             Exogenous& out) const {
+void ExogenousSource::add_terms_beyond_sines(bool midpoint, double t, Exogenous& out) const {
   // The terms of SPEC §12.2, after the sines, in the order Signal::evaluate adds them.
   const auto add = [&out](std::size_t signal, const SignalValue& value) {
     if (signal < kChannels) {
@@ -344,8 +326,20 @@ void ExogenousSource::add_terms_beyond_sines(const SignalSums& spectra, double t
       out.disturbance[signal - kChannels] += value.value;
     }
   };
-  for (const SpectrumSegment& segment : spectrum_.segments) {
-    add(segment.signal, spectra[segment.signal]);
+  const auto j = static_cast<std::size_t>(step_ - cache_first_);
+  for (std::size_t g = 0; g < spectrum_.segments.size(); ++g) {
+    const SpectrumCache& cache = spectrum_cache_[g];
+    const std::size_t signal = spectrum_.segments[g].signal;
+    if (!midpoint) {
+      add(signal, cache[j].at_step);
+    } else if (signal >= kChannels) {
+      out.disturbance[signal - kChannels] += cache[j].weighted.value + cache[j + 1].weighted.value;
+    } else {
+      // sin(x + h/2) = (sin x + sin(x + h)) / (2 cos(h/2)), and alike for cos.
+      const SignalValue &now = cache[j].weighted, &next = cache[j + 1].weighted;
+      add(signal, {now.value + next.value, now.rate + next.rate,
+                   now.acceleration + next.acceleration});
+    }
   }
   for (const auto& [signal, step] : steps_) {
     SignalValue value;

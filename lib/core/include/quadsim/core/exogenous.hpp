@@ -95,8 +95,6 @@ class ExogenousSource {
   };
   /// Per segment, the sums at steps cache_first_ + 0 ... + kBlockSteps.
   using SpectrumCache = std::array<SpectrumSums, kBlockSteps + 1>;
-  /// A signal's value and derivatives from the spectra, at one time.
-  using SignalSums = std::array<SignalValue, kSignals>;
 
   template <class Item>
   struct OnSignal {
@@ -108,15 +106,14 @@ class ExogenousSource {
                   std::string_view path);
   /// Offsets, slopes and sines: all the paper's signals have.
   void evaluate(const std::vector<Phasor>& phasors, double t, Exogenous& out) const;
-  /// Adds the spectrum sums, steps and gusts at t (SPEC §12.2).
-  void add_terms_beyond_sines(const SignalSums& spectra, double t, Exogenous& out) const;
+  /// Adds the spectrum sums (from the cache, at step_ or its midpoint t), steps and
+  /// gusts at t (SPEC §12.2).
+  void add_terms_beyond_sines(bool midpoint, double t, Exogenous& out) const;
   void resync();
   /// The phasors directly at t_step_, and the cache's first entry from them.
   void resync_spectra();
   /// Turns the phasors kBlockSteps steps on, filling the cache's entries 1...
   void fill_spectrum_cache();
-  /// The cache's sums at step_ (the midpoint: at step_ + 1/2).
-  void spectrum_at(bool midpoint, SignalSums& sums) const;
 
   double dt_;
   long long step_ = 0;
@@ -129,7 +126,6 @@ class ExogenousSource {
   std::vector<SpectrumCache> spectrum_cache_;  // one per segment
   long long cache_first_ = 0;                  // the step of the cache's entry 0
   long long spectrum_resync_step_ = 0;        // the step of the last direct evaluation
-  mutable SignalSums spectrum_sums_{};  // scratch
   std::vector<OnSignal<StepTerm>> steps_;
   std::vector<OnSignal<GustTerm>> gusts_;
   bool beyond_sines_ = false;  // any spectrum, step or gust term
