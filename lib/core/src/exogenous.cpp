@@ -94,15 +94,23 @@ template <std::size_t Groups>
   }
 }
 
-/// Turns each phasor kTurns times, adding S and weight S after turn j into
-/// value[j] and weighted[j]; two groups of kLanes phasors at a time stay in registers.
+/// Turns each phasor kTurns times; value_total[j] and weighted_total[j] get the sums
+/// of S and weight S after turn j. Two groups of kLanes phasors at a time stay in
+/// registers; the kLanes partial sums of a turn are reduced by total().
 QUADSIM_SIMD_CLONES
 void turn_and_sum(double* __restrict s, double* __restrict c, const double* __restrict cr,
                   const double* __restrict sr, const double* __restrict weight, std::size_t n,
-                  Lanes* __restrict value, Lanes* __restrict weighted) {
+                  double* __restrict value_total, double* __restrict weighted_total) {
+  std::array<Lanes, kTurns> value{}, weighted{};
   std::size_t j = 0;
-  for (; j + 2 * kLanes <= n; j += 2 * kLanes) turn_groups<2>(s, c, cr, sr, weight, j, value, weighted);
-  if (j < n) turn_groups<1>(s, c, cr, sr, weight, j, value, weighted);
+  for (; j + 2 * kLanes <= n; j += 2 * kLanes) {
+    turn_groups<2>(s, c, cr, sr, weight, j, value.data(), weighted.data());
+  }
+  if (j < n) turn_groups<1>(s, c, cr, sr, weight, j, value.data(), weighted.data());
+  for (std::size_t turn = 0; turn < kTurns; ++turn) {
+    value_total[turn] = total(value[turn]);
+    weighted_total[turn] = total(weighted[turn]);
+  }
 }
 
 /// A phasor's share of a reference's sums: S, w C, -w^2 S, each also weighted.
@@ -222,12 +230,12 @@ void ExogenousSource::fill_spectrum_cache() {
     const std::size_t b = segment.begin, n = segment.end - segment.begin;
     if (segment.signal >= kChannels) {
       // A disturbance: the values only, vectorised.
-      std::array<Lanes, kTurns> value{}, weighted{};
+      std::array<double, kTurns> value, weighted;
       turn_and_sum(&block.sin[b], &block.cos[b], &block.cos_full[b], &block.sin_full[b],
                    &block.midpoint_weight[b], n, value.data(), weighted.data());
       for (std::size_t turn = 0; turn < kTurns; ++turn) {
-        cache[turn + 1].at_step.value = total(value[turn]);
-        cache[turn + 1].weighted.value = total(weighted[turn]);
+        cache[turn + 1].at_step.value = value[turn];
+        cache[turn + 1].weighted.value = weighted[turn];
       }
       continue;
     }
