@@ -3,10 +3,12 @@
 // streams, the ranges and moments of uniform() and normal()).
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <cstdint>
 
 #include "quadsim/core/random.hpp"
+#include "quadsim/core/sensor.hpp"
 
 namespace quadsim {
 namespace {
@@ -82,6 +84,30 @@ TEST(Random, NormalHasZeroMeanAndUnitVarianceOverManyDraws) {
   const double variance = sum_sq / kDraws - mean * mean;
   EXPECT_NEAR(mean, 0.0, 0.011);
   EXPECT_NEAR(variance, 1.0, 0.016);
+}
+
+TEST(Sensor, BlockDrawsAreEachStreamsNormalsInDrawOrder) {
+  // GIVEN noise on four channels (none on theta and y) and more draws than a block
+  // THEN each held draw is sigma * normal() of its channel's stream, bit for bit,
+  // across block boundaries (the cosines are evaluated sorted by angle), and the
+  // channels without noise hold exactly 0.
+  SensorConfig config;
+  config.noise = {0.1, 0.0, 0.3, 1e-3, 0.0, 2.5};
+  constexpr std::uint64_t kSeed = 7;
+  SensorModel sensor(config, kSeed);
+  std::array<RandomStream, kChannels> streams = {
+      RandomStream(kSeed, "sensors.phi"), RandomStream(kSeed, "sensors.theta"),
+      RandomStream(kSeed, "sensors.psi"), RandomStream(kSeed, "sensors.x"),
+      RandomStream(kSeed, "sensors.y"),   RandomStream(kSeed, "sensors.z")};
+  constexpr std::size_t kDraws = 3 * SensorModel::kBlockDraws + 5;
+  for (std::size_t k = 0; k < kDraws; ++k) {
+    sensor.draw();
+    const PerChannel y = sensor.measure(PerChannel{});  // 0 + 0 + sigma n = sigma n
+    for (std::size_t i = 0; i < kChannels; ++i) {
+      const double expected = config.noise[i] > 0.0 ? config.noise[i] * streams[i].normal() : 0.0;
+      ASSERT_EQ(y[i], expected) << "draw " << k << ", channel " << kChannelNames[i];
+    }
+  }
 }
 
 }  // namespace

@@ -45,11 +45,22 @@ class RandomStream {
   /// (next() >> 11) 2^-53, in [0, 1).
   constexpr double uniform() { return static_cast<double>(next() >> 11) * 0x1.0p-53; }
 
-  /// sqrt(-2 ln(1 - u1)) cos(2 pi u2), u1 drawn first (1 - u1 > 0, so the log is finite).
-  double normal() {
+  /// Box-Muller's two factors before the cosine: normal() = radius cos(angle).
+  struct Polar {
+    double radius = 0.0;  // sqrt(-2 ln(1 - u1))
+    double angle = 0.0;   // 2 pi u2, in [0, 2 pi)
+  };
+  /// Draws u1 then u2 (1 - u1 > 0, so the log is finite).
+  Polar polar() {
     const double u1 = uniform();
     const double u2 = uniform();
-    return std::sqrt(-2.0 * std::log(1.0 - u1)) * std::cos(2.0 * std::numbers::pi * u2);
+    return {std::sqrt(-2.0 * std::log(1.0 - u1)), 2.0 * std::numbers::pi * u2};
+  }
+
+  /// sqrt(-2 ln(1 - u1)) cos(2 pi u2), u1 drawn first.
+  double normal() {
+    const Polar p = polar();
+    return p.radius * std::cos(p.angle);
   }
 
  private:

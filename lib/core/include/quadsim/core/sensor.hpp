@@ -7,6 +7,7 @@
 
 #include <array>
 #include <cmath>
+#include <cstddef>
 #include <cstdint>
 
 #include "quadsim/core/random.hpp"
@@ -17,6 +18,10 @@ namespace quadsim {
 
 class SensorModel {
  public:
+  /// Draws made at once, per stream: a block's Box-Muller cosines are evaluated in
+  /// the order of their angles (see draw_block).
+  static constexpr std::size_t kBlockDraws = 64;
+
   SensorModel(const SensorConfig& config, std::uint64_t seed);
 
   /// Whether any value is non-zero; when not, y = q.
@@ -28,18 +33,28 @@ class SensorModel {
   /// y of the true positions q with the draw held since the last draw().
   [[nodiscard]] PerChannel measure(const PerChannel& q) const {
     PerChannel y;
-    for (std::size_t i = 0; i < kChannels; ++i) {
-      const double raw = q[i] + bias_[i] + held_noise_[i];
-      y[i] = step_[i] > 0.0 ? step_[i] * std::round(raw / step_[i]) : raw;
+    for (std::size_t i = 0; i < kChannels; ++i) y[i] = q[i] + bias_[i] + held_noise_[i];
+    if (quantized_) {
+      for (std::size_t i = 0; i < kChannels; ++i) {
+        if (step_[i] > 0.0) y[i] = step_[i] * std::round(y[i] / step_[i]);
+      }
     }
     return y;
   }
 
  private:
+  /// sigma_i n_i of the next kBlockDraws draws of every stream.
+  void draw_block();
+
   std::array<RandomStream, kChannels> streams_;
   PerChannel sigma_{}, bias_{}, step_{};
   PerChannel held_noise_{};  // sigma_i n_i,k
+  std::array<PerChannel, kBlockDraws> block_noise_{};  // 0 on the channels without noise
+  std::size_t next_draw_ = kBlockDraws;  // the next draw's index in block_noise_
+  std::array<std::size_t, kChannels> noisy_{};  // the channels with sigma_i > 0
+  std::size_t noisy_channels_ = 0;
   bool active_ = false;
+  bool quantized_ = false;  // any step_i > 0
 };
 
 }  // namespace quadsim
