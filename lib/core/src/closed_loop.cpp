@@ -69,7 +69,7 @@ inline ControlFailure ClosedLoop::evaluate_law(const Exogenous& exo, const Senso
     // SPEC §5.4, §13.1: ux, uy -> phi_c, theta_c -> the filter's r, dr, ddr.
     const auto tilt = [&](double ux, double uy, TiltReferences& references) {
       outputs.tilt_command =
-          tilt_command(ux, uy, exo.reference[2], scenario_.controller.max_tilt);
+          tilt_command(ux, uy, exo.yaw_reference, scenario_.controller.max_tilt);
       const FilterState phi = filter_state<Layout>(x, 0), theta = filter_state<Layout>(x, 1);
       references.phi = {phi.value, phi.rate,
                         command_filter_.acceleration(phi, outputs.tilt_command.phi)};

@@ -4,8 +4,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <type_traits>
 
+#include "quadsim/core/command_filter.hpp"
 #include "quadsim/core/model.hpp"
 #include "quadsim/core/observer.hpp"
 #include "quadsim/core/scenario.hpp"
@@ -19,6 +21,11 @@ struct Exogenous {
   PerChannel reference_rate{};
   PerChannel reference_acceleration{};
   PerChannel disturbance{};
+  /// Attitude mode: psi_d's rotation (SPEC §5.4), derived from reference[2] by
+  /// ClosedLoop::derive_signals once per stage time, not at each of its stages. NaN
+  /// until then, so that a forgotten derivation diverges rather than flies psi_d = 0.
+  YawRotation yaw_reference{std::numeric_limits<double>::quiet_NaN(),
+                            std::numeric_limits<double>::quiet_NaN()};
 };
 
 /// Why an evaluation of the law cannot continue (SPEC §5.3).
