@@ -40,7 +40,7 @@ class ExogenousSource {
   static constexpr long long kResyncSteps = 64;
   static constexpr long long kSpectrumResyncSteps = 4096;
   /// Steps the spectrum block is turned on per pass (kSpectrumResyncSteps is a multiple).
-  static constexpr std::size_t kBlockSteps = 16;
+  static constexpr std::size_t kBlockSteps = 64;
 
   /// The scenario's references and disturbances at its dt. Its spectrum terms
   /// must have been realised with its seed (realise_spectra, as the loader does);
