@@ -138,12 +138,18 @@ class BitWriter {
   unsigned pending_ = 0;
 };
 
-/// Lengths of a Huffman code of `frequencies` limited to `limit` bits; unused
-/// symbols get 0. At least two symbols get a code, so that the code is complete
+/// A Huffman code's lengths, and the bits it codes its symbols' frequencies in.
+template <std::size_t N>
+struct HuffmanCode {
+  std::array<std::uint8_t, N> lengths{};
+  std::uint64_t coded_bits = 0;  // sum of frequency x length
+};
+
+/// A Huffman code of `frequencies` limited to `limit` bits; unused symbols get
+/// length 0. At least two symbols get a code, so that the code is complete
 /// (inflate refuses incomplete code-length codes).
 template <std::size_t N>
-std::array<std::uint8_t, N> huffman_lengths(const std::array<std::uint32_t, N>& frequencies,
-                                            unsigned limit) {
+HuffmanCode<N> huffman_code(const std::array<std::uint32_t, N>& frequencies, unsigned limit) {
   // Sort keys: weight above, symbol below (ties by symbol, so the code is
   // deterministic). Weights are 32-bit, symbols under 2^16.
   std::array<std::uint64_t, N> leaves;
@@ -226,15 +232,17 @@ std::array<std::uint8_t, N> huffman_lengths(const std::array<std::uint32_t, N>& 
     --total;
   }
 
-  // The rarest symbols get the longest codes.
-  std::array<std::uint8_t, N> lengths{};
+  // The rarest symbols get the longest codes. The coded size is summed over
+  // the leaves rather than all N symbols.
+  HuffmanCode<N> code;
   std::size_t i = 0;
   for (std::size_t length = limit; length > 0; --length) {
-    for (std::size_t k = 0; k < count_of_length[length]; ++k) {
-      lengths[leaves[i++] & 0xFFFF] = static_cast<std::uint8_t>(length);
+    for (std::size_t k = 0; k < count_of_length[length]; ++k, ++i) {
+      code.lengths[leaves[i] & 0xFFFF] = static_cast<std::uint8_t>(length);
+      code.coded_bits += (leaves[i] >> 16) * length;
     }
   }
-  return lengths;
+  return code;
 }
 
 /// Canonical codes of `lengths` (RFC 1951 §3.2.2), bit-reversed for LSB-first output.
@@ -407,7 +415,9 @@ struct DynamicBlock {
 DynamicBlock plan_block(PlaneStatistics statistics) {
   DynamicBlock block;
   statistics.frequencies[kEndOfBlock] = 1;
-  block.lengths = huffman_lengths(statistics.frequencies, kMaxCodeBits);
+  const HuffmanCode<kLiteralLengthSymbols> code =
+      huffman_code(statistics.frequencies, kMaxCodeBits);
+  block.lengths = code.lengths;
   block.literal_codes = kLiteralLengthSymbols;
   // At least 257: the end of block has a code.
   while (block.lengths[block.literal_codes - 1] == 0) --block.literal_codes;
@@ -419,21 +429,20 @@ DynamicBlock plan_block(PlaneStatistics statistics) {
 
   std::array<std::uint32_t, kCodeLengthSymbols> token_frequencies{};
   for (std::size_t t = 0; t < block.tokens.size; ++t) ++token_frequencies[block.tokens.tokens[t].symbol];
-  block.token_lengths = huffman_lengths(token_frequencies, kMaxCodeLengthCodeBits);
+  const HuffmanCode<kCodeLengthSymbols> token_code =
+      huffman_code(token_frequencies, kMaxCodeLengthCodeBits);
+  block.token_lengths = token_code.lengths;
   block.code_length_codes = kCodeLengthSymbols;
   while (block.code_length_codes > 4 &&
          block.token_lengths[kCodeLengthOrder[block.code_length_codes - 1]] == 0) {
     --block.code_length_codes;
   }
 
-  block.bits = 3 + 5 + 5 + 4 + 3 * block.code_length_codes;
-  for (std::size_t t = 0; t < block.tokens.size; ++t) {
-    const std::uint8_t symbol = block.tokens.tokens[t].symbol;
-    block.bits += block.token_lengths[symbol] + kCodeLengthExtraBits[symbol];
+  block.bits = 3 + 5 + 5 + 4 + 3 * block.code_length_codes + token_code.coded_bits;
+  for (std::size_t symbol = 16; symbol < kCodeLengthSymbols; ++symbol) {
+    block.bits += std::uint64_t{token_frequencies[symbol]} * kCodeLengthExtraBits[symbol];
   }
-  for (std::size_t s = 0; s < kLiteralLengthSymbols; ++s) {
-    block.bits += std::uint64_t{statistics.frequencies[s]} * block.lengths[s];
-  }
+  block.bits += code.coded_bits;
   block.bits += statistics.extra_bits + statistics.runs;  // a run's distance code is one bit
   return block;
 }
