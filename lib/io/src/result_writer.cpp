@@ -214,11 +214,9 @@ class BackgroundChunkWriter {
       for (const TrajectoryBlock& block : blocks_) block.rows.populate();
     }
     H5::Group group = file_.createGroup("trajectory");
+    datasets_ = create_trajectory_datasets(group, fields_, rows_, chunk_rows_);
     std::size_t widest = 0;
-    for (const TrajectoryField& field : fields_) {
-      datasets_.push_back(create_trajectory_dataset(group, field, rows_, chunk_rows_));
-      widest = std::max<std::size_t>(widest, field.width);
-    }
+    for (const TrajectoryField& field : fields_) widest = std::max<std::size_t>(widest, field.width);
     const std::size_t chunk_values = chunk_rows_ * widest;
     gathered_.resize(chunk_values);
     shuffled_.resize(chunk_values * sizeof(double));

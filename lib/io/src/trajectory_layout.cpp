@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cstddef>
+#include <utility>
 
 #include "hdf5_support.hpp"
 
@@ -126,25 +127,32 @@ std::vector<TrajectoryField> stored_trajectory_fields(const Scenario& scenario) 
   return stored;
 }
 
-H5::DataSet create_trajectory_dataset(H5::Group& group, const TrajectoryField& field,
-                                      hsize_t rows, hsize_t chunk_rows) {
-  const std::array<hsize_t, 2> initial_size = {rows, field.width};
-  const std::array<hsize_t, 2> maximum_size = {H5S_UNLIMITED, field.width};
-  const std::array<hsize_t, 2> chunk_size = {chunk_rows, field.width};
+std::vector<H5::DataSet> create_trajectory_datasets(H5::Group& group,
+                                                    const std::vector<TrajectoryField>& fields,
+                                                    hsize_t rows, hsize_t chunk_rows) {
+  // One creation property list and type for all: only the chunk's shape differs
+  // (each list and type costs HDF5 a property-list copy, issue 11).
   H5::DSetCreatPropList creation;
-  creation.setChunk(field.rank, chunk_size.data());
   // In this order, which is the order the writer applies them in (and the
   // checksum policy of hdf5_support.hpp): Fletcher32 covers the deflated bytes.
   creation.setShuffle();
   creation.setDeflate(kDeflateLevel);
   creation.setFletcher32();
-  H5::DataSet dataset =
-      group.createDataSet(field.name, copy_of(H5T_IEEE_F64LE),
-                          H5::DataSpace(field.rank, initial_size.data(), maximum_size.data()),
-                          creation);
-  if (!field.columns.names.empty()) write_attribute(dataset, "columns", field.columns.names);
-  write_attribute(dataset, "units", field.columns.units);
-  return dataset;
+  const H5::DataType type = copy_of(H5T_IEEE_F64LE);
+  std::vector<H5::DataSet> datasets;
+  for (const TrajectoryField& field : fields) {
+    const std::array<hsize_t, 2> initial_size = {rows, field.width};
+    const std::array<hsize_t, 2> maximum_size = {H5S_UNLIMITED, field.width};
+    const std::array<hsize_t, 2> chunk_size = {chunk_rows, field.width};
+    creation.setChunk(field.rank, chunk_size.data());
+    H5::DataSet dataset = group.createDataSet(
+        field.name, type, H5::DataSpace(field.rank, initial_size.data(), maximum_size.data()),
+        creation);
+    if (!field.columns.names.empty()) write_attribute(dataset, "columns", field.columns.names);
+    write_attribute(dataset, "units", field.columns.units);
+    datasets.push_back(std::move(dataset));
+  }
+  return datasets;
 }
 
 }  // namespace detail

@@ -56,10 +56,11 @@ const std::vector<TrajectoryField>& trajectory_fields();
 /// sensor value non-zero (SPEC §12.3), rotor_speed and applied_control with rotors.
 std::vector<TrajectoryField> stored_trajectory_fields(const Scenario& scenario);
 
-/// Creates one dataset `rows` long (extendible), chunked `chunk_rows` high, with
-/// the shuffle, deflate and Fletcher32 filters declared and its `columns` and
-/// `units`.
-H5::DataSet create_trajectory_dataset(H5::Group& group, const TrajectoryField& field,
-                                      hsize_t rows, hsize_t chunk_rows);
+/// Creates the datasets of `fields` in order, each `rows` long (extendible),
+/// chunked `chunk_rows` high, with the shuffle, deflate and Fletcher32 filters
+/// declared and its `columns` and `units`.
+std::vector<H5::DataSet> create_trajectory_datasets(H5::Group& group,
+                                                    const std::vector<TrajectoryField>& fields,
+                                                    hsize_t rows, hsize_t chunk_rows);
 
 }  // namespace quadsim::io::detail
