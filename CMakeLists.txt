@@ -125,7 +125,11 @@ if(QUADSIM_STATIC_EXECUTABLE)
   # instructions. The PIE's start-up relocations cost ~20 page faults instead.
   # HDF5's plugin loader (H5PL, dlopen) is never reached: the datasets use only
   # the built-in shuffle and deflate filters.
-  target_link_options(quadsim PRIVATE -static-pie LINKER:--gc-sections)
+  # pack-relative-relocs (DT_RELR, applied by glibc >= 2.36's static-PIE start)
+  # packs the ~6,200 relative relocations into 1.5 KiB instead of 150 KiB of
+  # .rela.dyn, which every start reads (issue 11).
+  target_link_options(quadsim PRIVATE -static-pie LINKER:--gc-sections
+                      LINKER:-z,pack-relative-relocs)
 endif()
 
 # Install rules, the CMake package and the Debian packages; by default only when
