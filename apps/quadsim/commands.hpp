@@ -1,5 +1,5 @@
-// The quadsim subcommands. Each add_*_command registers its options on the app
-// and returns what to run when it was the one parsed.
+// The quadsim subcommands. Each add_*_options registers its options on the
+// subcommand main.cpp made for it and returns what to run when it is parsed.
 #pragma once
 
 #include <CLI/CLI.hpp>
@@ -28,12 +28,12 @@ struct Command {
   std::function<int()> run;
 };
 
-Command add_run_command(CLI::App& app);
-Command add_validate_command(CLI::App& app);
-Command add_metrics_command(CLI::App& app);
-Command add_check_command(CLI::App& app);
-Command add_sweep_command(CLI::App& app);    // sweep_command.cpp (issue 4)
-Command add_collect_command(CLI::App& app);  // sweep_command.cpp (issue 4)
+Command add_run_options(CLI::App& command);
+Command add_validate_options(CLI::App& command);
+Command add_metrics_options(CLI::App& command);
+Command add_check_options(CLI::App& command);
+Command add_sweep_options(CLI::App& command);    // sweep_command.cpp (issue 4)
+Command add_collect_options(CLI::App& command);  // sweep_command.cpp (issue 4)
 
 /// SIGINT and SIGTERM only set a flag that the simulation loops poll
 /// (RunOptions::should_stop), so a run ends through its normal path and its

@@ -11,6 +11,7 @@
 // configuration error, 3 diverged, 4 I/O error, 130 interrupted.
 #include <fmt/format.h>
 
+#include <array>
 #include <cstdio>
 #include <cstdlib>
 #include <string>
@@ -24,6 +25,28 @@ namespace {
 
 using namespace quadsim::cli;
 
+struct Subcommand {
+  const char* name;
+  const char* description;
+  Command (*add_options)(CLI::App&);
+};
+
+const std::array<Subcommand, 6> kSubcommands = {{
+    {"run", "Run one scenario, print its metric tables and write an HDF5 result", add_run_options},
+    {"validate", "Parse and check a scenario; run nothing", add_validate_options},
+    {"metrics", "Print the metric tables of a result", add_metrics_options},
+    {"check", "Compare a result's metrics with a golden CSV table; exit 1 on any difference",
+     add_check_options},
+    {"sweep",
+     "Run every scenario of a sweep file (grid, zip, random) into DIR/runs/, with one "
+     "aggregate table DIR/summary.csv and DIR/summary.h5",
+     add_sweep_options},
+    {"collect",
+     "Merge sweep folders (shards) into one table sorted by run, or tabulate folders of "
+     "result files; exit 5 when runs are missing or failed",
+     add_collect_options},
+}};
+
 int main_checked(int argc, char** argv) {
   CLI::App app{"quadsim: batch experiments with a backstepping sliding-mode controller and a "
                "super-twisting disturbance observer for a quadrotor.\n"
@@ -33,20 +56,27 @@ int main_checked(int argc, char** argv) {
   app.set_version_flag("--version", fmt::format("quadsim {}", QUADSIM_VERSION));
   app.require_subcommand(1);
 
-  const std::vector<Command> commands = {add_run_command(app),     add_validate_command(app),
-                                         add_metrics_command(app), add_check_command(app),
-                                         add_sweep_command(app),   add_collect_command(app)};
-
   // `quadsim SCENARIO.yaml ...` is `quadsim run SCENARIO.yaml ...`.
   std::vector<std::string> words(argv + 1, argv + argc);
   const auto is_subcommand = [&](const std::string& word) {
-    for (const Command& command : commands) {
-      if (command.app->get_name() == word) return true;
+    for (const Subcommand& subcommand : kSubcommands) {
+      if (word == subcommand.name) return true;
     }
     return false;
   };
   if (!words.empty() && !is_subcommand(words.front()) && words.front().rfind('-', 0) != 0) {
     words.insert(words.begin(), "run");
+  }
+  // Only the subcommand named first gets its options, the others are listed
+  // for --help (issue 11: their options cost ~0.2 M instructions a run); with
+  // no subcommand first (--help, --version) every one gets them.
+  const bool named = !words.empty() && is_subcommand(words.front());
+  std::vector<Command> commands;
+  for (const Subcommand& subcommand : kSubcommands) {
+    CLI::App* command = app.add_subcommand(subcommand.name, subcommand.description);
+    if (!named || words.front() == subcommand.name) {
+      commands.push_back(subcommand.add_options(*command));
+    }
   }
   std::vector<const char*> cli_argv{argv[0]};
   for (const std::string& word : words) cli_argv.push_back(word.c_str());

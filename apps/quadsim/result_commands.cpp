@@ -50,34 +50,31 @@ int check_result(const std::string& result_path, const std::string& golden_path,
 
 }  // namespace
 
-Command add_metrics_command(CLI::App& app) {
+Command add_metrics_options(CLI::App& metrics) {
   auto path = std::make_shared<std::string>();
   auto format = std::make_shared<io::TableFormat>(io::TableFormat::table);
-  CLI::App* metrics = app.add_subcommand("metrics", "Print the metric tables of a result");
-  metrics->add_option("result", *path, "HDF5 result file")->required();
-  add_format_option(*metrics, *format);
-  return {metrics, [path, format] { return print_stored_metrics(*path, *format); }};
+  metrics.add_option("result", *path, "HDF5 result file")->required();
+  add_format_option(metrics, *format);
+  return {&metrics, [path, format] { return print_stored_metrics(*path, *format); }};
 }
 
-Command add_check_command(CLI::App& app) {
+Command add_check_options(CLI::App& check) {
   struct CheckArguments {
     std::string result, golden;
     double rtol = 0.0;
     io::Tolerance tolerance;
   };
   auto args = std::make_shared<CheckArguments>();
-  CLI::App* check = app.add_subcommand(
-      "check", "Compare a result's metrics with a golden CSV table; exit 1 on any difference");
-  check->add_option("result", args->result, "HDF5 result file")->required();
-  check->add_option("golden", args->golden, "Golden table (table,name,metric,value)")->required();
-  CLI::Option* rtol = check->add_option(
+  check.add_option("result", args->result, "HDF5 result file")->required();
+  check.add_option("golden", args->golden, "Golden table (table,name,metric,value)")->required();
+  CLI::Option* rtol = check.add_option(
       "--rtol", args->rtol,
       "Relative tolerance for every metric (default: SPEC §6 per metric: 1e-4 integrals, "
       "1e-6 FIT, 1e-2 total variation, 1e-3 max/final)");
   rtol->check(CLI::NonNegativeNumber);
-  check->add_option("--atol", args->tolerance.atol, "Absolute tolerance (default 1e-12)")
+  check.add_option("--atol", args->tolerance.atol, "Absolute tolerance (default 1e-12)")
       ->check(CLI::NonNegativeNumber);
-  return {check, [args, rtol] {
+  return {&check, [args, rtol] {
             if (rtol->count() > 0) args->tolerance.rtol = args->rtol;
             return check_result(args->result, args->golden, args->tolerance);
           }};

@@ -277,34 +277,31 @@ void add_format_option(CLI::App& command, io::TableFormat& format) {
       ->transform(CLI::CheckedTransformer(kChoices, CLI::ignore_case));
 }
 
-Command add_run_command(CLI::App& app) {
+Command add_run_options(CLI::App& run) {
   auto args = std::make_shared<RunArguments>();
-  CLI::App* run = app.add_subcommand(
-      "run", "Run one scenario, print its metric tables and write an HDF5 result");
-  run->add_option("scenario", args->scenario, "Scenario YAML file")->required();
-  run->add_option("-o,--output", args->output,
-                  "Result file (default: output.file, or results/<name>.h5)");
-  run->add_option("--set", args->sets,
-                  "Override a key: --set controller.k1=0.8 (repeatable; the value is YAML)")
+  run.add_option("scenario", args->scenario, "Scenario YAML file")->required();
+  run.add_option("-o,--output", args->output,
+                 "Result file (default: output.file, or results/<name>.h5)");
+  run.add_option("--set", args->sets,
+                 "Override a key: --set controller.k1=0.8 (repeatable; the value is YAML)")
       ->take_all();
-  run->add_option("--every", args->every, "Store every Nth step in /trajectory")
+  run.add_option("--every", args->every, "Store every Nth step in /trajectory")
       ->check(CLI::PositiveNumber);
-  run->add_flag("--no-trajectory", args->no_trajectory, "Write metrics only, no /trajectory");
-  add_format_option(*run, args->format);
-  run->add_flag("-q,--quiet", args->quiet, "Print nothing on success");
-  run->add_flag("--verify-step", args->verify_step,
-                "Also run at dt/2 (metrics only): print both values and the relative change of "
-                "every metric, warn when an ISE, IAE or FIT moves by more than 1 %");
-  return {run, [args] { return run_scenario(*args); }};
+  run.add_flag("--no-trajectory", args->no_trajectory, "Write metrics only, no /trajectory");
+  add_format_option(run, args->format);
+  run.add_flag("-q,--quiet", args->quiet, "Print nothing on success");
+  run.add_flag("--verify-step", args->verify_step,
+               "Also run at dt/2 (metrics only): print both values and the relative change of "
+               "every metric, warn when an ISE, IAE or FIT moves by more than 1 %");
+  return {&run, [args] { return run_scenario(*args); }};
 }
 
-Command add_validate_command(CLI::App& app) {
+Command add_validate_options(CLI::App& validate) {
   auto path = std::make_shared<std::string>();
   auto sets = std::make_shared<std::vector<std::string>>();
-  CLI::App* validate_cmd = app.add_subcommand("validate", "Parse and check a scenario; run nothing");
-  validate_cmd->add_option("scenario", *path, "Scenario YAML file")->required();
-  validate_cmd->add_option("--set", *sets, "Override a key, as for run")->take_all();
-  return {validate_cmd, [path, sets] {
+  validate.add_option("scenario", *path, "Scenario YAML file")->required();
+  validate.add_option("--set", *sets, "Override a key, as for run")->take_all();
+  return {&validate, [path, sets] {
             const Scenario scenario = io::load_scenario_file(*path, parse_overrides(*sets));
             require_sane_trajectory(scenario, *path);
             print_warnings(scenario);

@@ -202,49 +202,41 @@ int run_collect_command(const CollectArguments& args) {
 
 }  // namespace
 
-Command add_sweep_command(CLI::App& app) {
+Command add_sweep_options(CLI::App& sweep) {
   auto args = std::make_shared<SweepArguments>();
-  CLI::App* command = app.add_subcommand(
-      "sweep",
-      "Run every scenario of a sweep file (grid, zip, random) into DIR/runs/, with one "
-      "aggregate table DIR/summary.csv and DIR/summary.h5");
-  command->add_option("sweep", args->sweep_file, "Sweep YAML file")->required();
-  command->add_option("-o,--output", args->output,
-                      "Sweep folder (default: results/<sweep file name>)");
-  command->add_option("-j,--jobs", args->jobs, "Runs at once (default: the CPUs available)")
+  sweep.add_option("sweep", args->sweep_file, "Sweep YAML file")->required();
+  sweep.add_option("-o,--output", args->output,
+                   "Sweep folder (default: results/<sweep file name>)");
+  sweep.add_option("-j,--jobs", args->jobs, "Runs at once (default: the CPUs available)")
       ->check(CLI::PositiveNumber);
-  command->add_option("--shard", args->shard,
-                      "Run only shard K of N (runs r with r mod N = K), e.g. "
-                      "--shard $SLURM_ARRAY_TASK_ID/$SLURM_ARRAY_TASK_COUNT");
-  command->add_flag("--resume", args->resume,
-                    "Keep the runs already in the folder (completed or diverged); run the rest");
-  command->add_flag("--metrics-only", args->metrics_only, "Write no /trajectory in the run files");
-  command->add_flag("-q,--quiet", args->quiet, "No progress and no summary line on success");
-  return {command, [args] { return run_sweep_command(*args); }};
+  sweep.add_option("--shard", args->shard,
+                   "Run only shard K of N (runs r with r mod N = K), e.g. "
+                   "--shard $SLURM_ARRAY_TASK_ID/$SLURM_ARRAY_TASK_COUNT");
+  sweep.add_flag("--resume", args->resume,
+                 "Keep the runs already in the folder (completed or diverged); run the rest");
+  sweep.add_flag("--metrics-only", args->metrics_only, "Write no /trajectory in the run files");
+  sweep.add_flag("-q,--quiet", args->quiet, "No progress and no summary line on success");
+  return {&sweep, [args] { return run_sweep_command(*args); }};
 }
 
-Command add_collect_command(CLI::App& app) {
+Command add_collect_options(CLI::App& collect) {
   auto args = std::make_shared<CollectArguments>();
-  CLI::App* command = app.add_subcommand(
-      "collect",
-      "Merge sweep folders (shards) into one table sorted by run, or tabulate folders of "
-      "result files; exit 5 when runs are missing or failed");
-  command->add_option("places", args->places, "Sweep folders, or result files and their folders")
+  collect.add_option("places", args->places, "Sweep folders, or result files and their folders")
       ->required();
-  command->add_option("-o,--output", args->output,
-                      "Table to write: .csv (default: CSV on stdout) or .h5 (compound dataset)");
-  command->add_option("--statistics", args->statistics,
-                      "Also write the statistics over seeds per group of the other swept keys "
-                      "(n, mean, sd, min, max, 95 % CI): .csv or .h5");
-  CLI::Option* paired = command->add_option(
+  collect.add_option("-o,--output", args->output,
+                     "Table to write: .csv (default: CSV on stdout) or .h5 (compound dataset)");
+  collect.add_option("--statistics", args->statistics,
+                     "Also write the statistics over seeds per group of the other swept keys "
+                     "(n, mean, sd, min, max, 95 % CI): .csv or .h5");
+  CLI::Option* paired = collect.add_option(
       "--paired", args->paired,
       "Also compare along KEY, per seed, each value against the first (baseline): mean "
       "difference and its 95 % CI");
-  CLI::Option* paired_output = command->add_option(
+  CLI::Option* paired_output = collect.add_option(
       "--paired-output", args->paired_output, "Where --paired writes its table: .csv or .h5");
   paired->needs(paired_output);
   paired_output->needs(paired);
-  return {command, [args] { return run_collect_command(*args); }};
+  return {&collect, [args] { return run_collect_command(*args); }};
 }
 
 }  // namespace quadsim::cli
