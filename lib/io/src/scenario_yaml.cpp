@@ -1200,6 +1200,75 @@ YAML::Node parse_screened(std::string_view text) {
   }
 }
 
+/// `text` with the words of its comments and the blanks before them dropped,
+/// each '#' and one blank before it kept, or nothing where that is not certain
+/// to leave the document as it was. yaml-cpp scans a comment at some 500
+/// instructions a character, and the configs explain themselves in comments
+/// (half of case3.yaml's bytes; issue 11). What stays is the same tokens at the
+/// same lines and columns. Given up on at a block scalar
+/// indicator (a '#' line inside one is text), a quoted scalar that goes on over
+/// a line, and a quote that may not open or close a quoted scalar (inside a
+/// plain one: "it's").
+std::optional<std::string> without_comment_words(std::string_view text) {
+  const auto separates = [](char c) { return c == ' ' || c == '\t' || c == '\n'; };
+  const auto opens_before = [&](char c) {
+    return separates(c) || c == '[' || c == '{' || c == ',';
+  };
+  const auto closes_before = [&](char c) {
+    return separates(c) || c == '\r' || c == ',' || c == ']' || c == '}' || c == ':';
+  };
+  std::string lean;
+  lean.reserve(text.size());
+  char quote = 0;        // the quote of the quoted scalar we are in, or 0
+  char previous = '\n';  // a line start
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (quote != 0) {
+      if (c == '\n' || c == '\r') return std::nullopt;
+      lean += c;
+      if (quote == '"' && c == '\\') {
+        if (++i == text.size() || text[i] == '\n' || text[i] == '\r') return std::nullopt;
+        lean += text[i];
+      } else if (c == quote) {
+        if (i + 1 < text.size() && !closes_before(text[i + 1])) return std::nullopt;
+        quote = 0;
+      }
+      previous = c;
+      continue;
+    }
+    if (c == '\'' || c == '"') {
+      if (!opens_before(previous)) return std::nullopt;
+      quote = c;
+    } else if (c == '|' || c == '>') {
+      return std::nullopt;
+    } else if (c == '#' && separates(previous)) {
+      // The blanks that line the comments up go too, but the one before '#'.
+      std::size_t blanks = lean.size();
+      while (blanks > 0 && (lean[blanks - 1] == ' ' || lean[blanks - 1] == '\t')) --blanks;
+      if (blanks + 1 < lean.size()) lean.erase(blanks, lean.size() - blanks - 1);
+      while (i + 1 < text.size() && text[i + 1] != '\n' && text[i + 1] != '\r') ++i;
+    }
+    lean += c;
+    previous = c;
+  }
+  if (quote != 0 || lean.size() == text.size()) return std::nullopt;
+  return lean;
+}
+
+/// parse_screened() of `text` without its comments' words; a document that
+/// yaml-cpp rejects is parsed again as it is, so that the error and its line
+/// and column are yaml-cpp's own.
+YAML::Node parse_document(std::string_view text) {
+  if (const std::optional<std::string> lean = without_comment_words(text)) {
+    try {
+      return parse_screened(*lean);
+    } catch (const YamlRejection&) {
+      // Rejected again below, as written.
+    }
+  }
+  return parse_screened(text);
+}
+
 // ---------------------------------------------------------------------------
 // Overrides (SPEC §10 `--set`), applied to the YAML tree before conversion.
 
@@ -1285,7 +1354,7 @@ Scenario load(std::string_view yaml, std::string source_name,
   if (yaml.size() > kMaxScenarioBytes) fail(locator.source_name(), "", too_large());
   YAML::Node root;
   try {
-    root = parse_screened(yaml);
+    root = parse_document(yaml);
   } catch (const YamlRejection& rejection) {
     fail(locator.at_mark(rejection.mark), "",
          rejection.syntax_error ? fmt::format("YAML syntax error: {}", rejection.message)
