@@ -180,7 +180,30 @@ TEST(ScenarioYaml, LoadsAFileWithEveryForm) {
   EXPECT_EQ(s.disturbance[5].offset, -0.2);
 }
 
+// The loader parses a copy without its comments' words (issue 11): a '#' in a
+// quoted scalar or a block scalar is text, and every position is as written.
+TEST(ScenarioYaml, HashInAQuotedOrBlockScalarIsText) {
+  EXPECT_EQ(load("name: q\ndescription: \"a # b\"   # it's {[\n").description, "a # b");
+  EXPECT_EQ(load("name: q\ndescription: |\n  line one\n  # not a comment\n").description,
+            "line one\n# not a comment\n");
+}
+
 // --- Malformed scenarios: each message names file:line:col and the key path ---
+
+TEST(ScenarioYamlErrors, PositionsAfterCommentsAreAsWritten) {
+  EXPECT_LOAD_ERROR(
+      "name: x   # the name, with words {[ and quotes '\"\n"
+      "simulation:    # how long\n"
+      "  dt: -1.0     # a bad step\n",
+      kNoOverrides, "case.yaml:3:7: simulation.dt = -1 must be > 0");
+  // A syntax error: yaml-cpp's own message and position, as without the change.
+  EXPECT_LOAD_ERROR(
+      "name: x   # the name\n"
+      "reference:   # where to fly\n"
+      "  x: {sines: [{amplitude: 1.0, omega: 2.0}   # no closing brace\n"
+      "  z: {slope: 0.5}\n",
+      kNoOverrides, "case.yaml:4:3: YAML syntax error: end of sequence flow not found");
+}
 
 TEST(ScenarioYamlErrors, UnknownTopLevelKeySuggestsNearest) {
   EXPECT_LOAD_ERROR("name: t\ndescriptoin: x\n", kNoOverrides,
