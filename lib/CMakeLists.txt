@@ -25,6 +25,8 @@ target_compile_definitions(quadsim_core PUBLIC QUADSIM_VERSION="${PROJECT_VERSIO
 # golden-table comparison.
 add_library(quadsim_io
   io/src/scenario_yaml.cpp
+  io/src/scenario_writer.cpp
+  io/src/yaml_document.cpp
   io/src/result_writer.cpp
   io/src/spectra_group.cpp
   io/src/result_reader.cpp

@@ -1,14 +1,15 @@
-// Scenario YAML (SPEC §10) <-> quadsim::Scenario.
+// Scenario YAML (SPEC §10) -> quadsim::Scenario, strictly.
 //
-// The schema is written once, in describe_scenario(): Reader walks a YAML tree
-// through it into a Scenario, Writer walks a Scenario through it into YAML text,
-// and the keys each map declares there are the only valid keys (unknown-key
-// errors and their suggestions come from the same calls). Range rules live in
-// quadsim::validate(); this file maps its key paths back to YAML locations.
+// The schema is written once (scenario_schema.hpp): Reader here walks a YAML tree
+// through it into a Scenario, Writer (scenario_writer.cpp) walks a Scenario
+// through it into YAML text, and the keys each map declares there are the only
+// valid keys (unknown-key errors and their suggestions come from the same
+// calls). The text is parsed, bounded, by yaml_document.cpp. Range rules live in
+// quadsim::validate(); this file maps its key paths back to YAML locations, and
+// applies --set overrides (SPEC §10) to the tree before it is read.
 #include "quadsim/io/scenario_yaml.hpp"
 
 #include <fmt/format.h>
-#include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -20,148 +21,22 @@
 #include <map>
 #include <numbers>
 #include <optional>
-#include <sstream>
 #include <system_error>
 #include <type_traits>
 #include <utility>
 
+#include "scenario_schema.hpp"
+#include "yaml_document.hpp"
+
 namespace quadsim::io {
 namespace {
 
-enum class Presence { optional, required };
-
-// ---------------------------------------------------------------------------
-// The schema (SPEC §10). Archive is Reader or Writer; S is Scenario or const
-// Scenario, Sig is Signal or const Signal.
-
-/// The keys that depend on a spectrum's shape, beside the common ones (SPEC §12.2).
-constexpr std::array<std::string_view, 5> kSpectrumShapeKeys = {"level", "rms", "length",
-                                                                "airspeed", "points"};
-
-template <class Archive, class Term>
-void describe_spectrum_term(Archive& archive, Term& term) {  // SPEC §12.2
-  archive.choice("shape", term.shape, kSpectrumShapeNames, Presence::required);
-  archive.fixed_list("band", term.band, Presence::required);
-  archive.scalar("components", term.components);
-  archive.scalar("gain", term.gain);
-  const std::string_view shape = name_of(kSpectrumShapeNames, term.shape);
-  archive.keys_of_choice("shape", shape, kSpectrumShapeKeys, [&] {
-    switch (term.shape) {
-      case SpectrumShape::flat:
-        archive.exactly_one_of("level", term.level, "rms", term.rms, term.flat_by_rms);
-        break;
-      case SpectrumShape::dryden_u:
-      case SpectrumShape::dryden_v:
-      case SpectrumShape::dryden_w:
-        archive.scalar("rms", term.rms, Presence::required);
-        archive.scalar("length", term.length, Presence::required);
-        archive.scalar("airspeed", term.airspeed, Presence::required);
-        break;
-      case SpectrumShape::table:
-        archive.point_list("points", term.points, Presence::required);
-        break;
-    }
-  });
-}
-
-template <class Archive, class Sig>
-void describe_signal(Archive& archive, Sig& signal) {  // SPEC §4, §12.2
-  archive.scalar("offset", signal.offset);
-  archive.scalar("slope", signal.slope);
-  archive.list("sines", signal.sines, [&archive](auto& sine) {
-    archive.scalar("amplitude", sine.amplitude);
-    archive.angular_frequency("omega", "frequency", sine.omega);
-    archive.scalar("phase", sine.phase);
-  });
-  // Written only when non-empty: a scenario without them resolves as before.
-  archive.list_if_any("steps", signal.steps, [&archive](auto& step) {
-    archive.scalar("time", step.time);
-    archive.scalar("value", step.value);
-  });
-  archive.list_if_any("gusts", signal.gusts, [&archive](auto& gust) {
-    archive.scalar("start", gust.start);
-    archive.scalar("length", gust.length);
-    archive.scalar("amplitude", gust.amplitude);
-  });
-  archive.list_if_any("spectrum", signal.spectra,
-                      [&archive](auto& term) { describe_spectrum_term(archive, term); });
-}
-
-template <class Archive, class S>
-void describe_scenario(Archive& archive, S& s) {
-  archive.scalar("name", s.name, Presence::required);
-  archive.scalar("description", s.description);
-  archive.scalar("seed", s.seed);  // SPEC §12.1
-  archive.section("simulation", [&] {
-    archive.scalar("duration", s.simulation.duration);
-    archive.scalar("dt", s.simulation.dt);
-    archive.choice("integrator", s.simulation.integrator, kIntegratorNames);
-  });
-  archive.section("vehicle", [&] {
-    archive.scalar("mass", s.vehicle.mass);
-    archive.scalar("gravity", s.vehicle.gravity);
-    archive.fixed_list("inertia", s.vehicle.inertia);
-    archive.scalar("arm_length", s.vehicle.arm_length);
-    archive.choice("coupling", s.vehicle.coupling, kCouplingNames);
-    archive.choice("horizontal", s.vehicle.horizontal, kHorizontalNames);
-  });
-  // q_i(0) by channel name, v_i(0) as d<name>, in the layout of types.hpp.
-  archive.section("initial_state", [&] {
-    for (std::size_t i = 0; i < kChannels; ++i) {
-      archive.scalar(kChannelNames[i], s.initial_state[position_index(i)]);
-    }
-    for (std::size_t i = 0; i < kChannels; ++i) {
-      archive.scalar(fmt::format("d{}", kChannelNames[i]), s.initial_state[velocity_index(i)]);
-    }
-  });
-  archive.signals_by_channel("reference", s.reference, std::nullopt);
-  archive.signals_by_channel("disturbance", s.disturbance, "all");
-  archive.section("controller", [&] {
-    archive.per_channel("lambda", s.controller.lambda);
-    archive.per_channel("k1", s.controller.k1);
-    archive.per_channel("k2", s.controller.k2);
-    archive.choice("switching", s.controller.switching, kSwitchingNames);
-    archive.scalar("boundary_layer", s.controller.boundary_layer);
-    archive.scalar("compensation", s.controller.compensation);
-    archive.choice("feedback", s.controller.feedback, kFeedbackNames);
-    archive.scalar("max_tilt", s.controller.max_tilt);                          // SPEC §5.4
-    archive.scalar("command_filter_omega", s.controller.command_filter_omega);  // SPEC §13.1
-    archive.scalar("sample_time", s.controller.sample_time);                    // SPEC §13.3
-    archive.optional_section("model", [&] {                                     // SPEC §13.4
-      archive.optional_scalar("mass", s.controller.model.mass);
-      archive.optional_fixed_list("inertia", s.controller.model.inertia);
-      archive.optional_scalar("arm_length", s.controller.model.arm_length);
-      archive.optional_scalar("gravity", s.controller.model.gravity);
-    });
-  });
-  archive.section("observer", [&] {
-    archive.per_channel("lambda", s.observer.lambda);
-    archive.per_channel("alpha", s.observer.alpha);
-    archive.scalar("filter_tau", s.observer.filter_tau);
-    archive.choice("initial", s.observer.initial, kObserverInitialNames);
-    archive.choice("kind", s.observer.kind, kObserverKindNames);  // SPEC §13.5
-    archive.per_channel("bandwidth", s.observer.bandwidth);
-  });
-  archive.section("sensors", [&] {  // SPEC §12.3
-    archive.per_channel("noise", s.sensors.noise);
-    archive.per_channel("bias", s.sensors.bias);
-    archive.per_channel("quantization", s.sensors.quantization);
-  });
-  archive.section("actuators", [&] {  // SPEC §13.2
-    archive.choice("model", s.actuators.model, kActuatorModelNames);
-    archive.choice("geometry", s.actuators.geometry, kRotorGeometryNames);
-    archive.scalar("thrust_coefficient", s.actuators.thrust_coefficient);
-    archive.scalar("drag_coefficient", s.actuators.drag_coefficient);
-    archive.scalar("min_speed", s.actuators.min_speed);
-    archive.scalar("max_speed", s.actuators.max_speed);
-    archive.scalar("time_constant", s.actuators.time_constant);
-  });
-  archive.section("output", [&] {
-    archive.scalar("file", s.output.file);
-    archive.scalar("every", s.output.every);
-    archive.scalar("trajectory", s.output.trajectory);
-  });
-}
+using detail::describe_scenario;
+using detail::describe_signal;
+using detail::parse_document;
+using detail::parse_screened;
+using detail::Presence;
+using detail::YamlRejection;
 
 // ---------------------------------------------------------------------------
 // Key paths, locations and suggestions.
@@ -839,437 +714,6 @@ class Reader {
 };
 
 // ---------------------------------------------------------------------------
-// Writer: Scenario -> YAML text with every key. Sections are block maps; signals
-// and lists are written in flow style, one line each.
-
-struct OutputNode {
-  enum class Style { scalar, block_map, flow_map, flow_list };
-  Style style = Style::scalar;
-  std::string text;                // scalar
-  std::vector<std::string> keys;   // maps: one per child
-  std::vector<OutputNode> children;
-};
-
-/// Shortest text that reads back to the same double (fmt's default).
-std::string format_number(double value) { return fmt::format("{}", value); }
-
-std::string quoted(const std::string& text) {
-  YAML::Emitter emitter;
-  emitter << YAML::DoubleQuoted << text;
-  return emitter.c_str();
-}
-
-class Writer {
- public:
-  Writer() { root_.style = OutputNode::Style::block_map; }
-
-  void scalar(std::string_view key, double value, Presence = Presence::optional) {
-    add(key, leaf(format_number(value)));
-  }
-  void scalar(std::string_view key, int value, Presence = Presence::optional) {
-    add(key, leaf(fmt::format("{}", value)));
-  }
-  void scalar(std::string_view key, std::uint64_t value, Presence = Presence::optional) {
-    add(key, leaf(fmt::format("{}", value)));
-  }
-  void scalar(std::string_view key, bool value, Presence = Presence::optional) {
-    add(key, leaf(value ? "true" : "false"));
-  }
-  void scalar(std::string_view key, const std::string& value, Presence = Presence::optional) {
-    add(key, leaf(quoted(value)));
-  }
-
-  template <class Enum, std::size_t N>
-  void choice(std::string_view key, Enum value, const std::array<EnumName<Enum>, N>& names,
-              Presence = Presence::optional) {
-    add(key, leaf(std::string(name_of(names, value))));
-  }
-
-  template <std::size_t N>
-  void fixed_list(std::string_view key, const std::array<double, N>& values,
-                  Presence = Presence::optional) {
-    add(key, number_list(values));
-  }
-
-  /// Written only when given.
-  void optional_scalar(std::string_view key, const std::optional<double>& value) {
-    if (value) scalar(key, *value);
-  }
-  template <std::size_t N>
-  void optional_fixed_list(std::string_view key, const std::optional<std::array<double, N>>& values) {
-    if (values) fixed_list(key, *values);
-  }
-
-  /// A section written only when it has a key.
-  template <class Describe>
-  void optional_section(std::string_view key, Describe&& describe) {
-    section(key, describe);
-    OutputNode& parent = *open_.back();
-    if (parent.children.back().children.empty()) {
-      parent.children.pop_back();
-      parent.keys.pop_back();
-    }
-  }
-
-  /// A scalar when all six channels agree, else the list of six.
-  void per_channel(std::string_view key, const PerChannel& values) {
-    const bool uniform = std::all_of(values.begin(), values.end(),
-                                     [&](double value) { return value == values[0]; });
-    add(key, uniform ? leaf(format_number(values[0])) : number_list(values));
-  }
-
-  template <class Describe>
-  void section(std::string_view key, Describe&& describe) {
-    within(key, flow_depth_ > 0 ? OutputNode::Style::flow_map : OutputNode::Style::block_map,
-           describe);
-  }
-
-  void signal(std::string_view key, const Signal& source) {
-    ++flow_depth_;
-    within(key, OutputNode::Style::flow_map, [&] { describe_signal(*this, source); });
-    --flow_depth_;
-  }
-
-  /// Every channel written out by name; `all` is a reading convenience only.
-  void signals_by_channel(std::string_view key, const std::array<Signal, kChannels>& signals,
-                          std::optional<std::string_view> /*all_key*/) {
-    section(key, [&] {
-      for (std::size_t i = 0; i < kChannels; ++i) signal(kChannelNames[i], signals[i]);
-    });
-  }
-
-  template <class Item, class Describe>
-  void list(std::string_view key, const std::vector<Item>& items, Describe&& describe_item) {
-    OutputNode& list_node = add(key, OutputNode{OutputNode::Style::flow_list, {}, {}, {}});
-    for (const Item& item : items) {
-      list_node.children.push_back(OutputNode{OutputNode::Style::flow_map, {}, {}, {}});
-      open_.push_back(&list_node.children.back());
-      ++flow_depth_;
-      describe_item(item);
-      --flow_depth_;
-      open_.pop_back();
-    }
-  }
-
-  template <class Item, class Describe>
-  void list_if_any(std::string_view key, const std::vector<Item>& items, Describe&& describe_item) {
-    if (!items.empty()) list(key, items, describe_item);
-  }
-
-  void point_list(std::string_view key, const std::vector<std::array<double, 2>>& points,
-                  Presence) {
-    OutputNode& list_node = add(key, OutputNode{OutputNode::Style::flow_list, {}, {}, {}});
-    for (const auto& point : points) list_node.children.push_back(number_list(point));
-  }
-
-  void exactly_one_of(std::string_view first_key, double first, std::string_view second_key,
-                      double second, bool second_given) {
-    if (second_given) {
-      scalar(second_key, second);
-    } else {
-      scalar(first_key, first);
-    }
-  }
-
-  template <std::size_t N, class Describe>
-  void keys_of_choice(std::string_view /*choice_key*/, std::string_view /*chosen*/,
-                      const std::array<std::string_view, N>& /*dependent_keys*/,
-                      Describe&& describe) {
-    describe();
-  }
-
-  /// Always written as omega [rad/s]; `frequency` exists only for reading.
-  void angular_frequency(std::string_view omega_key, std::string_view /*frequency_key*/,
-                         double omega) {
-    scalar(omega_key, omega);
-  }
-
-  [[nodiscard]] std::string render() const {
-    std::string out;
-    render_block(root_, 0, out);
-    return out;
-  }
-
- private:
-  static OutputNode leaf(std::string text) {
-    return OutputNode{OutputNode::Style::scalar, std::move(text), {}, {}};
-  }
-
-  template <std::size_t N>
-  static OutputNode number_list(const std::array<double, N>& values) {
-    OutputNode node{OutputNode::Style::flow_list, {}, {}, {}};
-    for (double value : values) node.children.push_back(leaf(format_number(value)));
-    return node;
-  }
-
-  OutputNode& add(std::string_view key, OutputNode node) {
-    OutputNode& parent = *open_.back();
-    parent.keys.emplace_back(key);
-    return parent.children.emplace_back(std::move(node));
-  }
-
-  template <class Describe>
-  void within(std::string_view key, OutputNode::Style style, Describe&& describe) {
-    open_.push_back(&add(key, OutputNode{style, {}, {}, {}}));
-    describe();
-    open_.pop_back();
-  }
-
-  static std::string render_flow(const OutputNode& node) {
-    std::vector<std::string> parts;
-    for (std::size_t i = 0; i < node.children.size(); ++i) {
-      const std::string value = render_flow(node.children[i]);
-      parts.push_back(node.keys.empty() ? value : fmt::format("{}: {}", node.keys[i], value));
-    }
-    switch (node.style) {
-      case OutputNode::Style::scalar: return node.text;
-      case OutputNode::Style::flow_list: return fmt::format("[{}]", fmt::join(parts, ", "));
-      default: return fmt::format("{{{}}}", fmt::join(parts, ", "));
-    }
-  }
-
-  static void render_block(const OutputNode& map, std::size_t indent, std::string& out) {
-    for (std::size_t i = 0; i < map.children.size(); ++i) {
-      const OutputNode& child = map.children[i];
-      if (child.style == OutputNode::Style::block_map) {
-        out += fmt::format("{:{}}{}:\n", "", indent, map.keys[i]);
-        render_block(child, indent + 2, out);
-      } else {
-        out += fmt::format("{:{}}{}: {}\n", "", indent, map.keys[i], render_flow(child));
-      }
-    }
-  }
-
-  OutputNode root_;
-  std::vector<OutputNode*> open_{&root_};  // the maps being filled, innermost last
-  int flow_depth_ = 0;
-};
-
-// ---------------------------------------------------------------------------
-// Parsing, bounded. The parser's events are screened before a tree is built, so
-// that nesting, size and aliases are refused before yaml-cpp's own recursion or
-// any walk of the tree can grow with them.
-
-/// Why a YAML text was refused; `syntax_error` when the parser itself refused it.
-struct YamlRejection {
-  YAML::Mark mark;
-  std::string message;
-  bool syntax_error = false;
-};
-
-std::string too_large() {
-  return fmt::format("the file is larger than the {} MiB accepted; a scenario is a few kilobytes",
-                     kMaxScenarioBytes >> 20);
-}
-
-class Screener final : public YAML::EventHandler {
- public:
-  void OnDocumentStart(const YAML::Mark& mark) override {
-    if (++documents_ > 1) {
-      refuse(mark, "a second YAML document starts here; a scenario file holds one");
-    }
-  }
-  void OnDocumentEnd() override {}
-  void OnNull(const YAML::Mark& mark, YAML::anchor_t) override { count_node(mark); }
-  /// Refused rather than expanded: an alias bomb ("billion laughs") cannot grow,
-  /// and a --set below an alias cannot silently change the other places it names.
-  void OnAlias(const YAML::Mark& mark, YAML::anchor_t) override {
-    refuse(mark, "YAML aliases (*name) are not accepted in a scenario; write the value out "
-                 "(a per-channel scalar or disturbance.all covers the usual repetition)");
-  }
-  void OnScalar(const YAML::Mark& mark, const std::string&, YAML::anchor_t,
-                const std::string& value) override {
-    count_node(mark);
-    if (value.size() > kMaxScalarLength) {
-      refuse(mark, fmt::format("a key or value of {} bytes; at most {} are accepted",
-                               value.size(), kMaxScalarLength));
-    }
-  }
-  void OnSequenceStart(const YAML::Mark& mark, const std::string&, YAML::anchor_t,
-                       YAML::EmitterStyle::value) override {
-    open_collection(mark);
-  }
-  void OnSequenceEnd() override { --depth_; }
-  void OnMapStart(const YAML::Mark& mark, const std::string&, YAML::anchor_t,
-                  YAML::EmitterStyle::value) override {
-    open_collection(mark);
-  }
-  void OnMapEnd() override { --depth_; }
-
- private:
-  [[noreturn]] static void refuse(const YAML::Mark& mark, std::string message) {
-    throw YamlRejection{mark, std::move(message)};
-  }
-  void count_node(const YAML::Mark& mark) {
-    if (++nodes_ > kMaxNodes) {
-      refuse(mark, fmt::format("more than {} YAML nodes; a scenario has a few hundred", kMaxNodes));
-    }
-  }
-  void open_collection(const YAML::Mark& mark) {
-    count_node(mark);
-    if (++depth_ > kMaxNesting) {
-      refuse(mark, fmt::format("maps and lists nested deeper than {} levels; a scenario needs 5",
-                               kMaxNesting));
-    }
-  }
-
-  int documents_ = 0;
-  int depth_ = 0;
-  std::size_t nodes_ = 0;
-};
-
-/// Feeds `node`'s tree to `handler` as the parser's events for it, in document
-/// order. A tree built from text without aliases holds each node once.
-void replay_events(const YAML::Node& node, YAML::EventHandler& handler) {
-  switch (node.Type()) {
-    case YAML::NodeType::Null:
-      handler.OnNull(node.Mark(), YAML::NullAnchor);
-      break;
-    case YAML::NodeType::Scalar:
-      handler.OnScalar(node.Mark(), node.Tag(), YAML::NullAnchor, node.Scalar());
-      break;
-    case YAML::NodeType::Sequence:
-      handler.OnSequenceStart(node.Mark(), node.Tag(), YAML::NullAnchor, node.Style());
-      for (const YAML::Node& item : node) replay_events(item, handler);
-      handler.OnSequenceEnd();
-      break;
-    case YAML::NodeType::Map:
-      handler.OnMapStart(node.Mark(), node.Tag(), YAML::NullAnchor, node.Style());
-      for (const auto& entry : node) {
-        replay_events(entry.first, handler);
-        replay_events(entry.second, handler);
-      }
-      handler.OnMapEnd();
-      break;
-    case YAML::NodeType::Undefined:
-      break;
-  }
-}
-
-/// Whether screening the tree that YAML::Load builds from `text` refuses what
-/// screening the parser's events would (issue 11: one parse instead of two):
-/// `text` is small (its tree too), has no alias ('*'), no line that starts a
-/// document or a directive ("---", "...", "%"), and fewer indicators that open
-/// a level ("[{-?:") than yaml-cpp's own depth limit, so that the Screener's
-/// nesting limit is what refuses a deep text.
-bool screenable_as_tree(std::string_view text) {
-  constexpr std::size_t kMaxTreeScreenedBytes = 16 * 1024;
-  constexpr std::size_t kParserDepthLimit = 2000;  // yaml-cpp's DepthGuard
-  if (text.size() > kMaxTreeScreenedBytes || text.find('*') != std::string_view::npos) {
-    return false;
-  }
-  std::size_t openers = 0;
-  for (std::size_t line = 0; line < text.size();) {
-    const std::string_view rest = text.substr(line);
-    if (rest.starts_with("---") || rest.starts_with("...") || rest.starts_with('%')) return false;
-    const std::size_t end = std::min(text.find('\n', line), text.size());
-    openers += static_cast<std::size_t>(std::count_if(
-        text.begin() + static_cast<std::ptrdiff_t>(line), text.begin() + static_cast<std::ptrdiff_t>(end),
-        [](char c) { return c == '[' || c == '{' || c == '-' || c == '?' || c == ':'; }));
-    line = end + 1;
-  }
-  return openers < kParserDepthLimit;
-}
-
-/// The one YAML document in `text` (null when there is none), or YamlRejection.
-YAML::Node parse_screened(std::string_view text) {
-  const std::string owned(text);
-  try {
-    if (screenable_as_tree(owned)) {
-      YAML::Node root = YAML::Load(owned);
-      Screener screener;
-      screener.OnDocumentStart(root.Mark());
-      replay_events(root, screener);
-      return root;
-    }
-    std::istringstream events(owned);
-    YAML::Parser parser(events);
-    Screener screener;
-    while (parser.HandleNextDocument(screener)) {
-    }
-    return YAML::Load(owned);
-  } catch (const YAML::ParserException& error) {
-    // yaml-cpp quotes the offending token whole ("bad YAML version: <500 bytes>").
-    constexpr std::size_t kLongestParserMessage = 120;
-    std::string message = error.msg;
-    if (message.size() > kLongestParserMessage) {
-      message = fmt::format("{}... ({} bytes)", message.substr(0, kLongestParserMessage),
-                            error.msg.size());
-    }
-    throw YamlRejection{error.mark, std::move(message), true};
-  }
-}
-
-/// `text` with the words of its comments and the blanks before them dropped,
-/// each '#' and one blank before it kept, or nothing where that is not certain
-/// to leave the document as it was. yaml-cpp scans a comment at some 500
-/// instructions a character, and the configs explain themselves in comments
-/// (half of case3.yaml's bytes; issue 11). What stays is the same tokens at the
-/// same lines and columns. Given up on at a block scalar
-/// indicator (a '#' line inside one is text), a quoted scalar that goes on over
-/// a line, and a quote that may not open or close a quoted scalar (inside a
-/// plain one: "it's").
-std::optional<std::string> without_comment_words(std::string_view text) {
-  const auto separates = [](char c) { return c == ' ' || c == '\t' || c == '\n'; };
-  const auto opens_before = [&](char c) {
-    return separates(c) || c == '[' || c == '{' || c == ',';
-  };
-  const auto closes_before = [&](char c) {
-    return separates(c) || c == '\r' || c == ',' || c == ']' || c == '}' || c == ':';
-  };
-  std::string lean;
-  lean.reserve(text.size());
-  char quote = 0;        // the quote of the quoted scalar we are in, or 0
-  char previous = '\n';  // a line start
-  for (std::size_t i = 0; i < text.size(); ++i) {
-    const char c = text[i];
-    if (quote != 0) {
-      if (c == '\n' || c == '\r') return std::nullopt;
-      lean += c;
-      if (quote == '"' && c == '\\') {
-        if (++i == text.size() || text[i] == '\n' || text[i] == '\r') return std::nullopt;
-        lean += text[i];
-      } else if (c == quote) {
-        if (i + 1 < text.size() && !closes_before(text[i + 1])) return std::nullopt;
-        quote = 0;
-      }
-      previous = c;
-      continue;
-    }
-    if (c == '\'' || c == '"') {
-      if (!opens_before(previous)) return std::nullopt;
-      quote = c;
-    } else if (c == '|' || c == '>') {
-      return std::nullopt;
-    } else if (c == '#' && separates(previous)) {
-      // The blanks that line the comments up go too, but the one before '#'.
-      std::size_t blanks = lean.size();
-      while (blanks > 0 && (lean[blanks - 1] == ' ' || lean[blanks - 1] == '\t')) --blanks;
-      if (blanks + 1 < lean.size()) lean.erase(blanks, lean.size() - blanks - 1);
-      while (i + 1 < text.size() && text[i + 1] != '\n' && text[i + 1] != '\r') ++i;
-    }
-    lean += c;
-    previous = c;
-  }
-  if (quote != 0 || lean.size() == text.size()) return std::nullopt;
-  return lean;
-}
-
-/// parse_screened() of `text` without its comments' words; a document that
-/// yaml-cpp rejects is parsed again as it is, so that the error and its line
-/// and column are yaml-cpp's own.
-YAML::Node parse_document(std::string_view text) {
-  if (const std::optional<std::string> lean = without_comment_words(text)) {
-    try {
-      return parse_screened(*lean);
-    } catch (const YamlRejection&) {
-      // Rejected again below, as written.
-    }
-  }
-  return parse_screened(text);
-}
-
-// ---------------------------------------------------------------------------
 // Overrides (SPEC §10 `--set`), applied to the YAML tree before conversion.
 
 std::vector<std::string> split_key(const Override& override_arg) {
@@ -1347,6 +791,11 @@ void apply_override(YAML::Node& root, const Override& override_arg) {
 }
 
 // ---------------------------------------------------------------------------
+
+std::string too_large() {
+  return fmt::format("the file is larger than the {} MiB accepted; a scenario is a few kilobytes",
+                     kMaxScenarioBytes >> 20);
+}
 
 Scenario load(std::string_view yaml, std::string source_name,
               std::span<const Override> overrides) {
@@ -1441,12 +890,6 @@ Scenario load_scenario_file(const std::filesystem::path& path,
 Scenario load_scenario_string(std::string_view yaml, std::string_view source_name,
                               std::span<const Override> overrides) {
   return load(yaml, std::string(source_name), overrides);
-}
-
-std::string to_yaml(const Scenario& scenario) {
-  Writer writer;
-  describe_scenario(writer, scenario);
-  return writer.render();
 }
 
 std::string key_suggestion(std::string_view typed, const std::vector<std::string>& valid) {
