@@ -16,6 +16,7 @@
 #include <utility>
 
 #include "quadsim/io/scenario_yaml.hpp"
+#include "yaml_subset.hpp"
 
 namespace quadsim::io::detail {
 namespace {
@@ -190,7 +191,10 @@ YAML::Node parse_screened(std::string_view text) {
   const std::string owned(text);
   try {
     if (screenable_as_tree(owned)) {
-      YAML::Node root = YAML::Load(owned);
+      // The scenario files' own YAML without yaml-cpp's scanner (issue 11);
+      // the same tree, screened the same way.
+      std::optional<YAML::Node> subset_root = parse_yaml_subset(owned);
+      YAML::Node root = subset_root ? *std::move(subset_root) : YAML::Load(owned);
       Screener screener;
       screener.OnDocumentStart(root.Mark());
       replay_events(root, screener);
