@@ -185,19 +185,32 @@ std::optional<std::string> without_comment_words(std::string_view text) {
   return lean;
 }
 
+/// Screens the tree of a text that screenable_as_tree() passes.
+void screen_tree(const YAML::Node& root) {
+  Screener screener;
+  screener.OnDocumentStart(root.Mark());
+  replay_events(root, screener);
+}
+
+/// The tree of `text` by the parser of the scenario files' own YAML, without
+/// yaml-cpp's scanner (issue 11): yaml-cpp's tree, screened as it would be;
+/// nothing where that parser declines the text.
+std::optional<YAML::Node> parse_subset_screened(std::string_view text) {
+  if (!screenable_as_tree(text)) return std::nullopt;
+  std::optional<YAML::Node> root = parse_yaml_subset(text);
+  if (root) screen_tree(*root);
+  return root;
+}
+
 }  // namespace
 
 YAML::Node parse_screened(std::string_view text) {
+  if (std::optional<YAML::Node> root = parse_subset_screened(text)) return *std::move(root);
   const std::string owned(text);
   try {
     if (screenable_as_tree(owned)) {
-      // The scenario files' own YAML without yaml-cpp's scanner (issue 11);
-      // the same tree, screened the same way.
-      std::optional<YAML::Node> subset_root = parse_yaml_subset(owned);
-      YAML::Node root = subset_root ? *std::move(subset_root) : YAML::Load(owned);
-      Screener screener;
-      screener.OnDocumentStart(root.Mark());
-      replay_events(root, screener);
+      YAML::Node root = YAML::Load(owned);
+      screen_tree(root);
       return root;
     }
     std::istringstream events(owned);
@@ -218,10 +231,13 @@ YAML::Node parse_screened(std::string_view text) {
   }
 }
 
-/// parse_screened() of `text` without its comments' words; a document that
-/// yaml-cpp rejects is parsed again as it is, so that the error and its line
-/// and column are yaml-cpp's own.
+/// parse_screened() of `text`: as written where the subset parser reads it
+/// (it passes over a comment at a few instructions a character), else of a
+/// copy without its comments' words; a document that yaml-cpp rejects is
+/// parsed again as it is, so that the error and its line and column are
+/// yaml-cpp's own.
 YAML::Node parse_document(std::string_view text) {
+  if (std::optional<YAML::Node> root = parse_subset_screened(text)) return *std::move(root);
   if (const std::optional<std::string> lean = without_comment_words(text)) {
     try {
       return parse_screened(*lean);
