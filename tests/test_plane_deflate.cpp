@@ -1,5 +1,6 @@
 // The trajectory chunk encoder (plane_deflate.hpp): its zlib streams must decode
-// with zlib's own inflate to exactly the input, within the promised bound, and
+// with zlib's own inflate to exactly the input, within the promised bound, be
+// byte for byte those of the reference encoder (plane_deflate_reference.cpp), and
 // its shuffle must be HDF5's.
 #include "quadsim/io/plane_deflate.hpp"
 
@@ -12,6 +13,8 @@
 #include <cstring>
 #include <random>
 #include <vector>
+
+#include "plane_deflate_reference.hpp"
 
 namespace quadsim::io {
 namespace {
@@ -135,6 +138,163 @@ TEST(PlaneDeflate, ShuffledTrajectoryLikeDoublesRoundTrip) {
   const Bytes stream = compress(shuffled, values.size());
   EXPECT_EQ(inflate_all(stream, shuffled.size()), shuffled);
   EXPECT_LT(stream.size(), shuffled.size());
+}
+
+// ---------------------------------------------------------------------------
+// Byte identity: result files must not change with the encoder's speed-ups
+// (issue 11), so every stream must equal the reference encoder's.
+
+Bytes reference_compress(const Bytes& data, std::size_t plane_size) {
+  Bytes out(deflate_planes_bound(data.size(), plane_size));
+  out.resize(reference::deflate_planes(data, plane_size, out));
+  return out;
+}
+
+/// One plane of `size` bytes of a kind the trajectory has, or an edge case of
+/// the encoder's decisions, drawn with `random`.
+enum class PlaneKind {
+  noise,          // uniform bytes: stored, or near the entropy cut
+  constant,       // one run
+  padded,         // a few values, then zeros to the end (an edge chunk)
+  runs,           // runs of random lengths and values
+  skewed,         // few values, geometric frequencies
+  alphabet,       // uniform over k values, k = 1..256 (the entropy cut's neighbourhood)
+  fibonacci,      // frequencies that need the 15-bit length limit
+  kinds
+};
+
+Bytes make_plane(PlaneKind kind, std::size_t size, std::mt19937& random) {
+  Bytes plane(size);
+  std::uniform_int_distribution<int> byte(0, 255);
+  switch (kind) {
+    case PlaneKind::noise:
+      for (std::uint8_t& b : plane) b = static_cast<std::uint8_t>(byte(random));
+      break;
+    case PlaneKind::constant:
+      std::fill(plane.begin(), plane.end(), static_cast<std::uint8_t>(byte(random)));
+      break;
+    case PlaneKind::padded: {
+      const std::size_t filled = size == 0 ? 0 : random() % (size + 1);
+      const int values = 1 + byte(random);
+      for (std::size_t i = 0; i < filled; ++i) {
+        plane[i] = static_cast<std::uint8_t>(0x3F + random() % static_cast<unsigned>(values));
+      }
+      break;
+    }
+    case PlaneKind::runs: {
+      std::geometric_distribution<std::size_t> run(1.0 / static_cast<double>(1 + random() % 400));
+      for (std::size_t i = 0; i < size;) {
+        const std::size_t end = std::min(size, i + 1 + run(random));
+        std::fill(plane.begin() + static_cast<std::ptrdiff_t>(i),
+                  plane.begin() + static_cast<std::ptrdiff_t>(end),
+                  static_cast<std::uint8_t>(byte(random) % 7));
+        i = end;
+      }
+      break;
+    }
+    case PlaneKind::skewed: {
+      std::geometric_distribution<int> value(0.1 + 0.8 * std::uniform_real_distribution<>()(random));
+      for (std::uint8_t& b : plane) b = static_cast<std::uint8_t>(0x40 + value(random));
+      break;
+    }
+    case PlaneKind::alphabet: {
+      const unsigned k = 1 + static_cast<unsigned>(byte(random));
+      const unsigned offset = static_cast<unsigned>(byte(random));
+      for (std::uint8_t& b : plane) b = static_cast<std::uint8_t>(offset + random() % k);
+      break;
+    }
+    case PlaneKind::fibonacci: {
+      std::uint64_t previous = 1;
+      std::uint64_t current = 1;
+      std::size_t i = 0;
+      for (int symbol = 0; i < size; ++symbol) {
+        for (std::uint64_t r = 0; r < current && i < size; ++r) plane[i++] = static_cast<std::uint8_t>(symbol * 7);
+        const std::uint64_t next = previous + current;
+        previous = current;
+        current = next;
+      }
+      std::shuffle(plane.begin(), plane.end(), random);
+      break;
+    }
+    case PlaneKind::kinds:
+      break;
+  }
+  return plane;
+}
+
+void expect_same_as_reference(const Bytes& data, std::size_t plane_size) {
+  const Bytes stream = compress(data, plane_size);
+  ASSERT_EQ(stream, reference_compress(data, plane_size))
+      << data.size() << " bytes in planes of " << plane_size;
+  EXPECT_EQ(inflate_all(stream, data.size()), data);
+}
+
+TEST(PlaneDeflateByteIdentity, EveryKindOfSinglePlaneUpTo300Bytes) {
+  // A short run's chunks: 11 rows x width 1..18 gives planes of 11..198 bytes.
+  std::mt19937 random(11);
+  for (int kind = 0; kind < static_cast<int>(PlaneKind::kinds); ++kind) {
+    for (std::size_t size = 0; size <= 300; ++size) {
+      for (int draw = 0; draw < 4; ++draw) {
+        SCOPED_TRACE(::testing::Message() << "kind " << kind << ", draw " << draw);
+        expect_same_as_reference(make_plane(static_cast<PlaneKind>(kind), size, random), size);
+      }
+    }
+  }
+}
+
+TEST(PlaneDeflateByteIdentity, EveryKindOfPlaneAroundTheStoredBlockLimit) {
+  // Sizes across 65535 (one stored block more), and a spread of sizes up to 70000.
+  std::vector<std::size_t> sizes = {1000, 2047, 2048, 4096, 8191, 36864, 65533, 65534, 65535,
+                                    65536, 65537, 65540, 70000, 131070, 131071, 131072};
+  std::mt19937 random(12);
+  for (int i = 0; i < 40; ++i) sizes.push_back(300 + random() % 69700);
+  for (const std::size_t size : sizes) {
+    for (int kind = 0; kind < static_cast<int>(PlaneKind::kinds); ++kind) {
+      SCOPED_TRACE(::testing::Message() << "kind " << kind);
+      expect_same_as_reference(make_plane(static_cast<PlaneKind>(kind), size, random), size);
+    }
+  }
+}
+
+TEST(PlaneDeflateByteIdentity, StreamsOfPlanesOfMixedKinds) {
+  // Several planes a stream, the last one shorter, kinds drawn at random.
+  std::mt19937 random(13);
+  for (int stream = 0; stream < 300; ++stream) {
+    const std::size_t plane_size = stream < 150 ? 1 + random() % 300 : 1 + random() % 20000;
+    const std::size_t planes = 1 + random() % 9;
+    Bytes data;
+    for (std::size_t p = 0; p < planes; ++p) {
+      const auto kind = static_cast<PlaneKind>(random() % static_cast<unsigned>(PlaneKind::kinds));
+      const Bytes plane = make_plane(kind, p + 1 < planes ? plane_size : 1 + random() % plane_size, random);
+      data.insert(data.end(), plane.begin(), plane.end());
+    }
+    expect_same_as_reference(data, plane_size);
+  }
+}
+
+TEST(PlaneDeflateByteIdentity, ShuffledChunksOfTrajectoryLikeColumns) {
+  // Chunks as the writer makes them: rows x width doubles of smooth signals,
+  // zeros and noise, shuffled into eight planes, edge chunks padded with zeros.
+  std::mt19937_64 random(14);
+  for (const std::size_t chunk_rows : {1, 2, 11, 101, 501, 2048}) {
+    for (const std::size_t width : {1, 4, 6, 12, 18}) {
+      for (const std::size_t rows : {chunk_rows, (chunk_rows + 1) / 2}) {
+        std::vector<double> values(rows * width);
+        for (std::size_t i = 0; i < values.size(); ++i) {
+          const std::size_t column = i % width;
+          const double t = 1e-3 * static_cast<double>(i / width);
+          values[i] = column == 0 ? t
+                      : column % 3 == 1 ? std::sin(t + static_cast<double>(column))
+                      : column % 3 == 2 ? 0.0
+                                        : 1e-3 * std::normal_distribution<>()(random);
+        }
+        const std::size_t elements = chunk_rows * width;
+        Bytes shuffled(elements * sizeof(double));
+        shuffle_doubles(values.data(), values.size(), elements, shuffled.data());
+        expect_same_as_reference(shuffled, elements);
+      }
+    }
+  }
 }
 
 /// HDF5's shuffle, byte by byte: byte j of element i at j * elements + i.
