@@ -193,7 +193,8 @@ Bytes make_plane(PlaneKind kind, std::size_t size, std::mt19937& random) {
       break;
     }
     case PlaneKind::skewed: {
-      std::geometric_distribution<int> value(0.1 + 0.8 * std::uniform_real_distribution<>()(random));
+      const double p = 0.1 + 0.8 * std::uniform_real_distribution<>()(random);
+      std::geometric_distribution<int> value(p);
       for (std::uint8_t& b : plane) b = static_cast<std::uint8_t>(0x40 + value(random));
       break;
     }
@@ -208,7 +209,9 @@ Bytes make_plane(PlaneKind kind, std::size_t size, std::mt19937& random) {
       std::uint64_t current = 1;
       std::size_t i = 0;
       for (int symbol = 0; i < size; ++symbol) {
-        for (std::uint64_t r = 0; r < current && i < size; ++r) plane[i++] = static_cast<std::uint8_t>(symbol * 7);
+        for (std::uint64_t r = 0; r < current && i < size; ++r) {
+          plane[i++] = static_cast<std::uint8_t>(symbol * 7);
+        }
         const std::uint64_t next = previous + current;
         previous = current;
         current = next;
@@ -242,6 +245,17 @@ TEST(PlaneDeflateByteIdentity, EveryKindOfSinglePlaneUpTo300Bytes) {
   }
 }
 
+TEST(PlaneDeflateByteIdentity, EveryKindOfPlaneFrom300To1100Bytes) {
+  // Across 1 KiB, where the encoder stops treating planes as small.
+  std::mt19937 random(15);
+  for (int kind = 0; kind < static_cast<int>(PlaneKind::kinds); ++kind) {
+    for (std::size_t size = 301; size <= 1100; ++size) {
+      SCOPED_TRACE(::testing::Message() << "kind " << kind);
+      expect_same_as_reference(make_plane(static_cast<PlaneKind>(kind), size, random), size);
+    }
+  }
+}
+
 TEST(PlaneDeflateByteIdentity, EveryKindOfPlaneAroundTheStoredBlockLimit) {
   // Sizes across 65535 (one stored block more), and a spread of sizes up to 70000.
   std::vector<std::size_t> sizes = {1000, 2047, 2048, 4096, 8191, 36864, 65533, 65534, 65535,
@@ -265,7 +279,8 @@ TEST(PlaneDeflateByteIdentity, StreamsOfPlanesOfMixedKinds) {
     Bytes data;
     for (std::size_t p = 0; p < planes; ++p) {
       const auto kind = static_cast<PlaneKind>(random() % static_cast<unsigned>(PlaneKind::kinds));
-      const Bytes plane = make_plane(kind, p + 1 < planes ? plane_size : 1 + random() % plane_size, random);
+      const std::size_t size = p + 1 < planes ? plane_size : 1 + random() % plane_size;
+      const Bytes plane = make_plane(kind, size, random);
       data.insert(data.end(), plane.begin(), plane.end());
     }
     expect_same_as_reference(data, plane_size);

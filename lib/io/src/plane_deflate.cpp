@@ -7,7 +7,8 @@
 #include <bit>
 #include <cmath>
 #include <cstring>
-#include <optional>
+
+#include "deflate_codes.hpp"
 
 namespace quadsim::io {
 namespace {
@@ -15,22 +16,16 @@ namespace {
 static_assert(std::endian::native == std::endian::little,
               "the shuffle reads doubles as their IEEE_F64LE file bytes");
 
+using namespace detail;
+
 // RFC 1951 §3.2.5–3.2.7.
-constexpr unsigned kMaxCodeBits = 15;
-constexpr unsigned kMaxCodeLengthCodeBits = 7;
-constexpr std::size_t kLiteralLengthSymbols = 286;  // 0..255 bytes, 256 end, 257..285 lengths
-constexpr std::size_t kEndOfBlock = 256;
 constexpr std::size_t kDistanceCodes = 2;  // code 0 (distance 1) is the only one used
-constexpr std::size_t kCodeLengthSymbols = 19;
 constexpr std::size_t kMinRun = 3;
 constexpr std::size_t kMaxRun = 258;
 constexpr std::size_t kMaxStoredBlock = 65535;
 // Per stored block: up to 2 bytes for its 3 header bits and the byte alignment,
 // then LEN and NLEN.
 constexpr std::size_t kStoredBlockOverhead = 2 + 4;
-
-constexpr std::array<std::uint8_t, kCodeLengthSymbols> kCodeLengthOrder = {
-    16, 17, 18, 0, 8, 7, 9, 6, 10, 5, 11, 4, 12, 3, 13, 2, 14, 1, 15};
 
 struct LengthCode {
   std::uint16_t symbol = 0;
@@ -138,178 +133,21 @@ class BitWriter {
   unsigned pending_ = 0;
 };
 
-/// A Huffman code's lengths, and the bits it codes its symbols' frequencies in.
-template <std::size_t N>
-struct HuffmanCode {
-  std::array<std::uint8_t, N> lengths{};
-  std::uint64_t coded_bits = 0;  // sum of frequency x length
-};
-
-/// A Huffman code of `frequencies` limited to `limit` bits; unused symbols get
-/// length 0. At least two symbols get a code, so that the code is complete
-/// (inflate refuses incomplete code-length codes).
-template <std::size_t N>
-HuffmanCode<N> huffman_code(const std::array<std::uint32_t, N>& frequencies, unsigned limit) {
-  // Sort keys: weight above, symbol below (ties by symbol, so the code is
-  // deterministic). Weights are 32-bit, symbols under 2^16.
-  std::array<std::uint64_t, N> leaves;
-  std::size_t n = 0;
-  for (std::size_t s = 0; s < N; ++s) {
-    if (frequencies[s] > 0) leaves[n++] = (std::uint64_t{frequencies[s]} << 16) | s;
-  }
-  for (std::size_t s = 0; n < 2 && s < N; ++s) {
-    if (frequencies[s] == 0) leaves[n++] = s;
-  }
-  std::sort(leaves.begin(), leaves.begin() + static_cast<std::ptrdiff_t>(n));
-
-  // Moffat and Katajainen's in-place minimum-redundancy code ("In-place
-  // calculation of minimum-redundancy codes", 1995): weights sorted ascending
-  // in, code lengths out, longest first.
-  std::array<std::uint64_t, N> a{};
-  for (std::size_t i = 0; i < n; ++i) a[i] = leaves[i] >> 16;
-  a[0] += a[1];
-  std::size_t root = 0;
-  std::size_t leaf = 2;
-  for (std::size_t next = 1; next + 1 < n; ++next) {
-    if (leaf >= n || a[root] < a[leaf]) {
-      a[next] = a[root];
-      a[root++] = next;
-    } else {
-      a[next] = a[leaf++];
-    }
-    if (leaf >= n || (root < next && a[root] < a[leaf])) {
-      a[next] += a[root];
-      a[root++] = next;
-    } else {
-      a[next] += a[leaf++];
-    }
-  }
-  a[n - 2] = 0;
-  for (std::size_t next = n - 2; next-- > 0;) a[next] = a[a[next]] + 1;
-  std::array<std::size_t, 64> count_of_length{};
-  {
-    std::size_t available = 1;
-    std::size_t used = 0;
-    std::size_t depth = 0;
-    std::ptrdiff_t internal = static_cast<std::ptrdiff_t>(n) - 2;
-    std::ptrdiff_t next = static_cast<std::ptrdiff_t>(n) - 1;
-    while (available > 0) {
-      while (internal >= 0 && a[static_cast<std::size_t>(internal)] == depth) {
-        ++used;
-        --internal;
-      }
-      while (available > used) {
-        a[static_cast<std::size_t>(next--)] = depth;
-        --available;
-      }
-      available = 2 * used;
-      ++depth;
-      used = 0;
-    }
-  }
-  // Depths stay far below 64: depth d needs a total weight of Fibonacci(d + 2).
-  for (std::size_t i = 0; i < n; ++i) ++count_of_length[a[i]];
-
-  // Over-long codes: move them to `limit`, then make the code complete again by
-  // trading a leaf at `limit` for a split one level higher (as miniz does).
-  std::size_t total = 0;
-  for (std::size_t length = limit + 1; length < count_of_length.size(); ++length) {
-    count_of_length[limit] += count_of_length[length];
-    count_of_length[length] = 0;
-  }
-  for (std::size_t length = 1; length <= limit; ++length) {
-    total += count_of_length[length] << (limit - length);
-  }
-  while (total != (std::size_t{1} << limit)) {
-    --count_of_length[limit];
-    for (std::size_t length = limit - 1; length > 0; --length) {
-      if (count_of_length[length] > 0) {
-        --count_of_length[length];
-        count_of_length[length + 1] += 2;
-        break;
-      }
-    }
-    --total;
-  }
-
-  // The rarest symbols get the longest codes. The coded size is summed over
-  // the leaves rather than all N symbols.
-  HuffmanCode<N> code;
-  std::size_t i = 0;
-  for (std::size_t length = limit; length > 0; --length) {
-    for (std::size_t k = 0; k < count_of_length[length]; ++k, ++i) {
-      code.lengths[leaves[i] & 0xFFFF] = static_cast<std::uint8_t>(length);
-      code.coded_bits += (leaves[i] >> 16) * length;
-    }
-  }
-  return code;
-}
-
-/// Canonical codes of `lengths` (RFC 1951 §3.2.2), bit-reversed for LSB-first output.
-template <std::size_t N>
-std::array<std::uint16_t, N> canonical_codes(const std::array<std::uint8_t, N>& lengths) {
-  std::array<std::uint16_t, kMaxCodeBits + 2> count{}, next{};
-  for (std::uint8_t length : lengths) ++count[length];
-  count[0] = 0;
-  std::uint16_t code = 0;
-  for (std::size_t bits = 1; bits <= kMaxCodeBits; ++bits) {
-    code = static_cast<std::uint16_t>((code + count[bits - 1]) << 1);
-    next[bits] = code;
-  }
-  std::array<std::uint16_t, N> codes{};
-  for (std::size_t s = 0; s < N; ++s) {
-    const unsigned length = lengths[s];
-    if (length == 0) continue;
-    unsigned value = next[length]++;
-    unsigned reversed = 0;
-    for (unsigned b = 0; b < length; ++b, value >>= 1) reversed = (reversed << 1) | (value & 1u);
-    codes[s] = static_cast<std::uint16_t>(reversed);
-  }
-  return codes;
-}
-
-/// The code lengths of both alphabets, run-length coded with symbols 16–18.
+/// The code lengths of both alphabets as tokens.
 struct CodeLengthTokens {
   struct Token {
     std::uint8_t symbol;
     std::uint8_t extra;
   };
-  std::array<Token, kLiteralLengthSymbols + kDistanceCodes> tokens{};
+  std::array<Token, kLiteralLengthSymbols + kDistanceCodes> tokens;
   std::size_t size = 0;
 
-  void add(std::uint8_t symbol, std::uint8_t extra = 0) { tokens[size++] = {symbol, extra}; }
-};
-
-constexpr std::array<std::uint8_t, kCodeLengthSymbols> kCodeLengthExtraBits = {
-    0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 2, 3, 7};
-
-CodeLengthTokens run_length_code(const std::uint8_t* lengths, std::size_t size) {
-  CodeLengthTokens out;
-  std::size_t i = 0;
-  while (i < size) {
-    const std::uint8_t length = lengths[i];
-    std::size_t run = 1;
-    while (i + run < size && lengths[i + run] == length) ++run;
-    i += run;
-    if (length == 0) {
-      for (; run >= 11; run -= std::min<std::size_t>(run, 138)) {
-        out.add(18, static_cast<std::uint8_t>(std::min<std::size_t>(run, 138) - 11));
-      }
-      if (run >= 3) {
-        out.add(17, static_cast<std::uint8_t>(run - 3));
-        run = 0;
-      }
-    } else {
-      out.add(length);
-      --run;
-      for (; run >= 3; run -= std::min<std::size_t>(run, 6)) {
-        out.add(16, static_cast<std::uint8_t>(std::min<std::size_t>(run, 6) - 3));
-      }
-    }
-    for (; run > 0; --run) out.add(length);
+  void add_run(std::uint8_t length, std::size_t run) {
+    for_each_length_token(length, run, [&](std::uint8_t symbol, std::uint8_t extra) {
+      tokens[size++] = {symbol, extra};
+    });
   }
-  return out;
-}
+};
 
 std::size_t stored_blocks(std::size_t size) {
   return std::max<std::size_t>(1, (size + kMaxStoredBlock - 1) / kMaxStoredBlock);
@@ -330,45 +168,86 @@ void write_stored(BitWriter& out, const std::uint8_t* bytes, std::size_t size) {
   } while (done < size);
 }
 
-/// Symbol counts of one plane's tokens.
+/// Symbol counts of one plane's tokens, the end of block's one included.
 struct PlaneStatistics {
   std::array<std::uint32_t, kLiteralLengthSymbols> frequencies{};
+  SymbolSet present;  // the symbols counted
   std::uint64_t extra_bits = 0;  // of the run lengths
   std::uint64_t runs = 0;
+
+  /// Adds the symbols from `first` to before `end` that were counted to `present`.
+  void mark_counted(std::size_t first, std::size_t end) {
+    for (std::size_t s = first; s < end; ++s) {
+      if (frequencies[s] > 0) present.add(s);
+    }
+  }
 };
 
-/// Literals only: a plain byte histogram, four interleaved so that repeated
-/// bytes do not wait on each other's increments.
+/// Planes below 1 KiB (a short run's: 11 rows x the width) are counted
+/// differently: fixed per-plane costs are most of their cost.
+constexpr std::size_t kSmallPlane = 1024;
+
+/// Literals only: a plain byte histogram. Four interleaved for all but small
+/// planes, so that repeated bytes do not wait on each other's increments; for
+/// small ones zeroing and summing four histograms costs more than the bytes.
 PlaneStatistics count_literals(const std::uint8_t* bytes, std::size_t size) {
-  std::array<std::array<std::uint32_t, 256>, 4> partial{};
-  std::size_t i = 0;
-  for (; i + 4 <= size; i += 4) {
-    ++partial[0][bytes[i]];
-    ++partial[1][bytes[i + 1]];
-    ++partial[2][bytes[i + 2]];
-    ++partial[3][bytes[i + 3]];
-  }
-  for (; i < size; ++i) ++partial[0][bytes[i]];
   PlaneStatistics statistics;
-  for (std::size_t b = 0; b < 256; ++b) {
-    statistics.frequencies[b] = partial[0][b] + partial[1][b] + partial[2][b] + partial[3][b];
+  if (size < kSmallPlane) {
+    for (std::size_t i = 0; i < size; ++i) {
+      ++statistics.frequencies[bytes[i]];
+      statistics.present.add(bytes[i]);
+    }
+  } else {
+    std::array<std::array<std::uint32_t, 256>, 4> partial{};
+    std::size_t i = 0;
+    for (; i + 4 <= size; i += 4) {
+      ++partial[0][bytes[i]];
+      ++partial[1][bytes[i + 1]];
+      ++partial[2][bytes[i + 2]];
+      ++partial[3][bytes[i + 3]];
+    }
+    for (; i < size; ++i) ++partial[0][bytes[i]];
+    for (std::size_t b = 0; b < 256; ++b) {
+      statistics.frequencies[b] = partial[0][b] + partial[1][b] + partial[2][b] + partial[3][b];
+    }
+    statistics.mark_counted(0, 256);
   }
+  statistics.frequencies[kEndOfBlock] = 1;
+  statistics.present.add(kEndOfBlock);
   return statistics;
 }
 
 /// n H: the fewest bits any code of single bytes needs for these counts.
 double entropy_bits(const PlaneStatistics& statistics, std::size_t size) {
   double sum = 0.0;
-  for (std::size_t b = 0; b < 256; ++b) {
+  statistics.present.for_each_byte([&](std::size_t b) {
     const auto count = static_cast<double>(statistics.frequencies[b]);
-    if (count > 0) sum += count * std::log2(count);
-  }
+    sum += count * std::log2(count);
+  });
   const auto n = static_cast<double>(size);
   return n * std::log2(n) - sum;
 }
 
-PlaneStatistics count_tokens(const std::uint8_t* bytes, std::size_t size) {
+/// Whether a literal code is worth building for a plane of these counts. No
+/// literal code beats Shannon's bound, so a plane within 2 % of 8 bits a byte
+/// (the low mantissa bytes) is stored without building one: its code table
+/// would cost about what it saves. A plane of at most 128 distinct bytes has
+/// at most 7 bits a byte of entropy, far inside the cut, so its logarithms
+/// need not be taken.
+bool worth_coding(const PlaneStatistics& literal_counts, std::size_t size,
+                  std::uint64_t stored_bits) {
+  constexpr double kWorthCoding = 0.98;
+  constexpr std::size_t kBytesBelowTheCut = 128;
+  return literal_counts.present.byte_count() <= kBytesBelowTheCut ||
+         entropy_bits(literal_counts, size) < kWorthCoding * static_cast<double>(stored_bits);
+}
+
+/// `literal_bytes`: the bytes of `bytes` (count_literals' present set), which
+/// all start a token as a literal.
+PlaneStatistics count_tokens(const std::uint8_t* bytes, std::size_t size,
+                             const SymbolSet& literal_bytes) {
   PlaneStatistics statistics;
+  statistics.present = literal_bytes;
   for_each_token(
       bytes, size, [&](std::uint8_t byte) { ++statistics.frequencies[byte]; },
       [&](std::size_t length) {
@@ -377,6 +256,9 @@ PlaneStatistics count_tokens(const std::uint8_t* bytes, std::size_t size) {
         statistics.extra_bits += code.extra_bits;
         ++statistics.runs;
       });
+  statistics.frequencies[kEndOfBlock] = 1;
+  statistics.present.add(kEndOfBlock);
+  statistics.mark_counted(kEndOfBlock + 1, kLiteralLengthSymbols);
   return statistics;
 }
 
@@ -403,55 +285,97 @@ std::size_t count_repeats(const std::uint8_t* bytes, std::size_t size) {
 }
 
 /// A dynamic Huffman block's codes for one plane's statistics, and its size.
+/// Filled by plan_block(); `lengths` holds only the `coded` symbols' entries.
 struct DynamicBlock {
-  std::array<std::uint8_t, kLiteralLengthSymbols> lengths{};
-  std::size_t literal_codes = 0;  // HLIT + 257
+  SymbolSet coded;  // the literal/length symbols with a code
+  std::array<std::uint8_t, kLiteralLengthSymbols> lengths;
+  std::size_t literal_codes;  // HLIT + 257
   CodeLengthTokens tokens;
-  std::array<std::uint8_t, kCodeLengthSymbols> token_lengths{};
-  std::size_t code_length_codes = 0;  // HCLEN + 4
-  std::uint64_t bits = 0;             // the whole block, header included
+  std::array<std::uint8_t, kCodeLengthSymbols> token_lengths;
+  std::size_t code_length_codes;  // HCLEN + 4
+  std::uint64_t bits;             // the whole block, header included
 };
 
-DynamicBlock plan_block(PlaneStatistics statistics) {
-  DynamicBlock block;
-  statistics.frequencies[kEndOfBlock] = 1;
-  const HuffmanCode<kLiteralLengthSymbols> code =
-      huffman_code(statistics.frequencies, kMaxCodeBits);
-  block.lengths = code.lengths;
-  block.literal_codes = kLiteralLengthSymbols;
-  // At least 257: the end of block has a code.
-  while (block.lengths[block.literal_codes - 1] == 0) --block.literal_codes;
-  std::array<std::uint8_t, kLiteralLengthSymbols + kDistanceCodes> all_lengths{};
-  std::copy_n(block.lengths.begin(), block.literal_codes, all_lengths.begin());
-  all_lengths[block.literal_codes] = 1;  // distance codes 0 and 1, one bit each
-  all_lengths[block.literal_codes + 1] = 1;
-  block.tokens = run_length_code(all_lengths.data(), block.literal_codes + kDistanceCodes);
+void plan_block(const PlaneStatistics& statistics, DynamicBlock& block) {
+  // Every symbol counted gets a code, and at least two do, so that the code is
+  // complete (inflate refuses incomplete codes): with the end of block, a plane's
+  // first byte makes two, but an empty one codes symbol 0 as well.
+  block.coded = statistics.present;
+  for (std::size_t s = 0; block.coded.size() < 2; ++s) block.coded.add(s);
+  std::array<std::uint64_t, kLiteralLengthSymbols> leaves;
+  std::size_t leaf_count = 0;
+  block.coded.for_each([&](std::size_t s) {
+    leaves[leaf_count++] = leaf_key(statistics.frequencies[s], s);
+  });
+  const std::uint64_t coded_bits =
+      huffman_lengths(leaves.data(), leaf_count, kMaxCodeBits, block.lengths.data());
+
+  // The lengths of both alphabets in symbol order: zero for the symbols without
+  // a code, up to the last with one (HLIT, at least 257: the end of block has a
+  // code), then the two distance codes' (one bit each). Their maximal runs of
+  // equal lengths become the tokens.
+  std::uint8_t run_length = 0;
+  std::size_t run = 0;
+  const auto extend_run = [&](std::uint8_t length, std::size_t count) {
+    if (length != run_length) {
+      if (run > 0) block.tokens.add_run(run_length, run);
+      run_length = length;
+      run = 0;
+    }
+    run += count;
+  };
+  block.tokens.size = 0;
+  std::size_t next_symbol = 0;
+  block.coded.for_each([&](std::size_t s) {
+    if (s > next_symbol) extend_run(0, s - next_symbol);
+    extend_run(block.lengths[s], 1);
+    next_symbol = s + 1;
+  });
+  block.literal_codes = next_symbol;
+  extend_run(1, kDistanceCodes);
+  block.tokens.add_run(run_length, run);
 
   std::array<std::uint32_t, kCodeLengthSymbols> token_frequencies{};
   for (std::size_t t = 0; t < block.tokens.size; ++t) ++token_frequencies[block.tokens.tokens[t].symbol];
-  const HuffmanCode<kCodeLengthSymbols> token_code =
-      huffman_code(token_frequencies, kMaxCodeLengthCodeBits);
-  block.token_lengths = token_code.lengths;
+  std::array<std::uint64_t, kCodeLengthSymbols> token_leaves;
+  std::size_t token_leaf_count = 0;
+  for (std::size_t s = 0; s < kCodeLengthSymbols; ++s) {
+    if (token_frequencies[s] > 0) {
+      token_leaves[token_leaf_count++] = leaf_key(token_frequencies[s], s);
+    }
+  }
+  for (std::size_t s = 0; token_leaf_count < 2; ++s) {
+    if (token_frequencies[s] == 0) token_leaves[token_leaf_count++] = leaf_key(0, s);
+  }
+  block.token_lengths = {};
+  const std::uint64_t token_coded_bits = huffman_lengths(
+      token_leaves.data(), token_leaf_count, kMaxCodeLengthCodeBits, block.token_lengths.data());
   block.code_length_codes = kCodeLengthSymbols;
   while (block.code_length_codes > 4 &&
          block.token_lengths[kCodeLengthOrder[block.code_length_codes - 1]] == 0) {
     --block.code_length_codes;
   }
 
-  block.bits = 3 + 5 + 5 + 4 + 3 * block.code_length_codes + token_code.coded_bits;
+  block.bits = 3 + 5 + 5 + 4 + 3 * block.code_length_codes + token_coded_bits;
   for (std::size_t symbol = 16; symbol < kCodeLengthSymbols; ++symbol) {
     block.bits += std::uint64_t{token_frequencies[symbol]} * kCodeLengthExtraBits[symbol];
   }
-  block.bits += code.coded_bits;
+  block.bits += coded_bits;
   block.bits += statistics.extra_bits + statistics.runs;  // a run's distance code is one bit
-  return block;
 }
 
 void write_dynamic(BitWriter& out, const DynamicBlock& block, const std::uint8_t* bytes,
                    std::size_t size, bool code_runs) {
   const auto& lengths = block.lengths;
-  const auto codes = canonical_codes(lengths);
-  const auto token_codes = canonical_codes(block.token_lengths);
+  std::array<std::uint16_t, kLiteralLengthSymbols> codes;  // of the coded symbols
+  canonical_codes(lengths.data(), [&](auto visit) { block.coded.for_each(visit); }, codes.data());
+  std::array<std::uint16_t, kCodeLengthSymbols> token_codes;
+  canonical_codes(
+      block.token_lengths.data(),
+      [](auto visit) {
+        for (std::size_t s = 0; s < kCodeLengthSymbols; ++s) visit(s);
+      },
+      token_codes.data());
   out.put(2 << 1, 3);  // BFINAL 0, BTYPE 10
   out.put(block.literal_codes - 257, 5);
   out.put(kDistanceCodes - 1, 5);
@@ -492,25 +416,20 @@ void write_plane(BitWriter& out, const std::uint8_t* bytes, std::size_t size) {
   constexpr std::size_t kRunsWorthTrying = 16;
   const std::uint64_t stored_bits = 8 * (size + 4 * stored_blocks(size));
   const PlaneStatistics literal_counts = count_literals(bytes, size);
-  std::optional<DynamicBlock> literals;
-  // No literal code beats Shannon's bound, so a plane within 2 % of 8 bits a byte
-  // (the low mantissa bytes) is stored without building one: its code table
-  // would cost about what it saves.
-  constexpr double kWorthCoding = 0.98;
-  if (entropy_bits(literal_counts, size) < kWorthCoding * static_cast<double>(stored_bits)) {
-    literals = plan_block(literal_counts);
-  }
-  std::optional<DynamicBlock> runs;
-  if (count_repeats(bytes, size) * kRunsWorthTrying >= size) {
-    runs = plan_block(count_tokens(bytes, size));
-  }
-  const bool use_runs = runs && (!literals || runs->bits < literals->bits);
+  // Planned in place: a block is about a kilobyte.
+  DynamicBlock literals;
+  const bool literals_planned = worth_coding(literal_counts, size, stored_bits);
+  if (literals_planned) plan_block(literal_counts, literals);
+  DynamicBlock runs;
+  const bool runs_planned = count_repeats(bytes, size) * kRunsWorthTrying >= size;
+  if (runs_planned) plan_block(count_tokens(bytes, size, literal_counts.present), runs);
+  const bool use_runs = runs_planned && (!literals_planned || runs.bits < literals.bits);
   const std::uint64_t dynamic_bits =
-      use_runs ? runs->bits : literals ? literals->bits : stored_bits;
+      use_runs ? runs.bits : literals_planned ? literals.bits : stored_bits;
   if (dynamic_bits >= stored_bits) {
     write_stored(out, bytes, size);
   } else {
-    write_dynamic(out, use_runs ? *runs : *literals, bytes, size, use_runs);
+    write_dynamic(out, use_runs ? runs : literals, bytes, size, use_runs);
   }
 }
 
