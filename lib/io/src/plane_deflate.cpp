@@ -183,8 +183,8 @@ struct PlaneStatistics {
   }
 };
 
-/// Planes below 1 KiB (a short run's: 11 rows x the width) are counted
-/// differently: fixed per-plane costs are most of their cost.
+/// Planes below 1 KiB (a short run's: 11 rows x the width) are counted and
+/// planned differently: fixed per-plane costs are most of their cost.
 constexpr std::size_t kSmallPlane = 1024;
 
 /// Literals only: a plain byte histogram. Four interleaved for all but small
@@ -260,6 +260,121 @@ PlaneStatistics count_tokens(const std::uint8_t* bytes, std::size_t size,
   statistics.present.add(kEndOfBlock);
   statistics.mark_counted(kEndOfBlock + 1, kLiteralLengthSymbols);
   return statistics;
+}
+
+/// The bits of an optimal prefix code for the `count` <= 4 weights of
+/// `weights` (Huffman's: the sum of the merged weights).
+std::uint64_t optimal_code_bits(std::array<std::uint64_t, 4> weights, std::size_t count) {
+  for (std::size_t i = 1; i < count; ++i) {
+    for (std::size_t j = i; j > 0 && weights[j] < weights[j - 1]; --j) {
+      std::swap(weights[j], weights[j - 1]);
+    }
+  }
+  std::uint64_t bits = 0;
+  for (std::size_t first = 0; first + 1 < count; ++first) {
+    weights[first + 1] += weights[first];
+    bits += weights[first + 1];
+    for (std::size_t j = first + 1; j + 1 < count && weights[j] > weights[j + 1]; ++j) {
+      std::swap(weights[j], weights[j + 1]);
+    }
+  }
+  return bits;
+}
+
+/// f log2 f of the counts below 64, which most symbols of small planes have.
+const std::array<double, 64>& small_count_log_counts() {
+  static const std::array<double, 64> terms = [] {
+    std::array<double, 64> table{};
+    for (std::size_t count = 2; count < table.size(); ++count) {
+      const auto f = static_cast<double>(count);
+      table[count] = f * std::log2(f);
+    }
+    return table;
+  }();
+  return terms;
+}
+
+/// Whether plan_block(statistics).bits may be below `stored_bits`: false when
+/// a lower bound from the symbols counted shows that it is not. In a short
+/// run's planes of a few dozen noisy bytes the code table costs more than the
+/// code saves; this shows it for most of them without building the codes.
+/// The parts of the block:
+///   - the header: 17 bits, and 18 code length code lengths (3 bits each):
+///     the distance codes' lengths of 1 are sent as token 1 (a run of equal
+///     lengths starts with the length itself), last but one in the order;
+///   - the code-length tokens: the zero lengths between the coded symbols are
+///     known, so are their tokens 0, 17 and 18 with their extra bits. A group
+///     of r adjacent nonzero lengths (the last one's includes the two distance
+///     codes) takes r tokens if r <= 3 (a 16 repeats three to six times),
+///     else at least 1 + ceil((r - 1) / 6). Their code costs at least an
+///     optimal code of the four kinds 0, 17, 18 and nonzero (giving a kind the
+///     shortest code of its symbols makes a prefix code of the kinds), and a
+///     bit a token;
+///   - the run lengths' extra bits and distance codes: exact;
+///   - the codes of the m symbols: at least m floor(log2 m) + 2 (m -
+///     2^floor(log2 m)) bits for one of each (a complete tree as shallow as it
+///     goes) and a bit for every repeat; where that leaves the block a chance,
+///     their entropy (Shannon: code lengths meet Kraft's inequality), less a
+///     bit for rounding.
+/// The plane must not be empty: then plan_block() codes one symbol more.
+bool may_beat(const PlaneStatistics& statistics, std::uint64_t stored_bits) {
+  std::uint64_t symbols = 0;
+  std::uint64_t repeats = 0;  // occurrences past each symbol's first
+  std::array<std::uint64_t, kCodeLengthSymbols> zero_tokens{};  // at 0, 17 and 18
+  std::uint64_t zero_extra_bits = 0;
+  std::uint64_t nonzero_tokens = 0;
+  std::size_t group = 0;
+  const auto close_group = [&] {
+    nonzero_tokens += group <= 3 ? group : 1 + (group - 1 + 5) / 6;
+    group = 0;
+  };
+  std::size_t next_symbol = 0;
+  statistics.present.for_each([&](std::size_t s) {
+    ++symbols;
+    repeats += statistics.frequencies[s] - 1;
+    if (s > next_symbol) {
+      close_group();
+      for_each_length_token(0, s - next_symbol, [&](std::uint8_t symbol, std::uint8_t) {
+        ++zero_tokens[symbol];
+        zero_extra_bits += kCodeLengthExtraBits[symbol];
+      });
+    }
+    ++group;
+    next_symbol = s + 1;
+  });
+  group += kDistanceCodes;
+  close_group();
+
+  std::array<std::uint64_t, 4> token_kinds{};
+  std::size_t kinds = 0;
+  std::uint64_t tokens = 0;
+  for (const std::uint64_t count :
+       {zero_tokens[0], zero_tokens[17], zero_tokens[18], nonzero_tokens}) {
+    if (count > 0) token_kinds[kinds++] = count;
+    tokens += count;
+  }
+  constexpr std::size_t kCodeLengthCodesWithOne = 18;  // kCodeLengthOrder[17] == 1
+  const std::uint64_t other_bits = 3 + 5 + 5 + 4 + 3 * kCodeLengthCodesWithOne +
+                                   std::max(tokens, optimal_code_bits(token_kinds, kinds)) +
+                                   zero_extra_bits + statistics.extra_bits + statistics.runs;
+
+  const auto depth = static_cast<std::uint64_t>(std::bit_width(symbols) - 1);
+  const std::uint64_t tree_bits = symbols * depth + 2 * (symbols - (std::uint64_t{1} << depth));
+  if (other_bits + tree_bits + repeats >= stored_bits) return false;
+  double weight_log_weight = 0.0;  // sum of f log2 f
+  const auto& small_terms = small_count_log_counts();
+  statistics.present.for_each([&](std::size_t s) {
+    const std::uint32_t frequency = statistics.frequencies[s];
+    if (frequency < small_terms.size()) {
+      weight_log_weight += small_terms[frequency];
+    } else {
+      const auto f = static_cast<double>(frequency);
+      weight_log_weight += f * std::log2(f);
+    }
+  });
+  const auto weight = static_cast<double>(symbols + repeats);
+  const double entropy = weight * std::log2(weight) - weight_log_weight;
+  return static_cast<double>(other_bits) + entropy - 1.0 < static_cast<double>(stored_bits);
 }
 
 /// Bytes equal to the one before: the noise planes have about one in 256, the
@@ -415,14 +530,25 @@ void write_dynamic(BitWriter& out, const DynamicBlock& block, const std::uint8_t
 void write_plane(BitWriter& out, const std::uint8_t* bytes, std::size_t size) {
   constexpr std::size_t kRunsWorthTrying = 16;
   const std::uint64_t stored_bits = 8 * (size + 4 * stored_blocks(size));
+  // A block that cannot be smaller than the stored one is never written, so
+  // it need not be planned: small planes are bounded first.
+  const bool small = size < kSmallPlane;
+  const auto may_win = [&](const PlaneStatistics& statistics) {
+    return !small || may_beat(statistics, stored_bits);
+  };
   const PlaneStatistics literal_counts = count_literals(bytes, size);
   // Planned in place: a block is about a kilobyte.
   DynamicBlock literals;
-  const bool literals_planned = worth_coding(literal_counts, size, stored_bits);
+  const bool literals_planned =
+      worth_coding(literal_counts, size, stored_bits) && may_win(literal_counts);
   if (literals_planned) plan_block(literal_counts, literals);
   DynamicBlock runs;
-  const bool runs_planned = count_repeats(bytes, size) * kRunsWorthTrying >= size;
-  if (runs_planned) plan_block(count_tokens(bytes, size, literal_counts.present), runs);
+  bool runs_planned = false;
+  if (count_repeats(bytes, size) * kRunsWorthTrying >= size) {
+    const PlaneStatistics token_counts = count_tokens(bytes, size, literal_counts.present);
+    runs_planned = may_win(token_counts);
+    if (runs_planned) plan_block(token_counts, runs);
+  }
   const bool use_runs = runs_planned && (!literals_planned || runs.bits < literals.bits);
   const std::uint64_t dynamic_bits =
       use_runs ? runs.bits : literals_planned ? literals.bits : stored_bits;
