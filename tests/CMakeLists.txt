@@ -25,7 +25,7 @@ target_include_directories(test_yaml_subset PRIVATE ${PROJECT_SOURCE_DIR}/lib/io
   ${PROJECT_SOURCE_DIR}/fuzz $<TARGET_PROPERTY:yaml-cpp,INTERFACE_INCLUDE_DIRECTORIES>)
 target_link_libraries(test_yaml_subset PRIVATE ${QUADSIM_YAML_CPP})
 quadsim_unit_test(test_result_file test_result_file.cpp)
-quadsim_unit_test(test_plane_deflate test_plane_deflate.cpp plane_deflate_reference.cpp)
+quadsim_unit_test(test_plane_deflate test_plane_deflate.cpp)
 target_link_libraries(test_plane_deflate PRIVATE ZLIB::ZLIB)
 quadsim_unit_test(test_paper_cases test_paper_cases.cpp)
 quadsim_unit_test(test_beyond test_beyond.cpp)

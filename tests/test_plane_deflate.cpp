@@ -1,7 +1,7 @@
 // The trajectory chunk encoder (plane_deflate.hpp): its zlib streams must decode
 // with zlib's own inflate to exactly the input, within the promised bound, be
-// byte for byte those of the reference encoder (plane_deflate_reference.cpp), and
-// its shuffle must be HDF5's.
+// byte for byte what the encoder has always written (pinned by digests), and its
+// shuffle must be HDF5's.
 #include "quadsim/io/plane_deflate.hpp"
 
 #include <gtest/gtest.h>
@@ -14,7 +14,6 @@
 #include <random>
 #include <vector>
 
-#include "plane_deflate_reference.hpp"
 
 namespace quadsim::io {
 namespace {
@@ -142,16 +141,37 @@ TEST(PlaneDeflate, ShuffledTrajectoryLikeDoublesRoundTrip) {
 
 // ---------------------------------------------------------------------------
 // Byte identity: result files must not change with the encoder's speed-ups
-// (issue 11), so every stream must equal the reference encoder's.
+// (issue 11). Each test feeds the encoder thousands of planes and pins the
+// CRC-32 of all its streams. The digests are those of the encoder before the
+// speed-ups (1ee4c7c), which the encoder since gives too; an intended change of
+// the output must say so and take new ones. The inputs come from std::mt19937's
+// raw output and integer or basic floating-point arithmetic only, which the
+// standard fixes, so that no digest depends on the library's distributions or on libm.
 
-Bytes reference_compress(const Bytes& data, std::size_t plane_size) {
-  Bytes out(deflate_planes_bound(data.size(), plane_size));
-  out.resize(reference::deflate_planes(data, plane_size, out));
-  return out;
-}
+/// Draws from std::mt19937's raw output.
+class Draws {
+ public:
+  explicit Draws(unsigned seed) : engine_(seed) {}
+  std::uint32_t next() { return static_cast<std::uint32_t>(engine_()); }
+  std::uint8_t byte() { return static_cast<std::uint8_t>(next() >> 24); }
+  std::size_t below(std::size_t n) { return next() % n; }
+  double unit() { return next() * 0x1p-32; }
+  /// Failures before the first success, each trial succeeding with probability p.
+  std::size_t geometric(double p) {
+    std::size_t failures = 0;
+    while (unit() >= p) ++failures;
+    return failures;
+  }
+  void shuffle(Bytes& bytes) {  // Fisher-Yates
+    for (std::size_t i = bytes.size(); i > 1; --i) std::swap(bytes[i - 1], bytes[below(i)]);
+  }
+
+ private:
+  std::mt19937 engine_;
+};
 
 /// One plane of `size` bytes of a kind the trajectory has, or an edge case of
-/// the encoder's decisions, drawn with `random`.
+/// the encoder's decisions.
 enum class PlaneKind {
   noise,          // uniform bytes: stored, or near the entropy cut
   constant,       // one run
@@ -163,45 +183,43 @@ enum class PlaneKind {
   kinds
 };
 
-Bytes make_plane(PlaneKind kind, std::size_t size, std::mt19937& random) {
+Bytes make_plane(PlaneKind kind, std::size_t size, Draws& draws) {
   Bytes plane(size);
-  std::uniform_int_distribution<int> byte(0, 255);
   switch (kind) {
     case PlaneKind::noise:
-      for (std::uint8_t& b : plane) b = static_cast<std::uint8_t>(byte(random));
+      for (std::uint8_t& b : plane) b = draws.byte();
       break;
     case PlaneKind::constant:
-      std::fill(plane.begin(), plane.end(), static_cast<std::uint8_t>(byte(random)));
+      std::fill(plane.begin(), plane.end(), draws.byte());
       break;
     case PlaneKind::padded: {
-      const std::size_t filled = size == 0 ? 0 : random() % (size + 1);
-      const int values = 1 + byte(random);
+      const std::size_t filled = draws.below(size + 1);
+      const std::size_t values = 1 + draws.byte();
       for (std::size_t i = 0; i < filled; ++i) {
-        plane[i] = static_cast<std::uint8_t>(0x3F + random() % static_cast<unsigned>(values));
+        plane[i] = static_cast<std::uint8_t>(0x3F + draws.below(values));
       }
       break;
     }
     case PlaneKind::runs: {
-      std::geometric_distribution<std::size_t> run(1.0 / static_cast<double>(1 + random() % 400));
+      const double p = 1.0 / static_cast<double>(1 + draws.below(400));
       for (std::size_t i = 0; i < size;) {
-        const std::size_t end = std::min(size, i + 1 + run(random));
+        const std::size_t end = std::min(size, i + 1 + draws.geometric(p));
         std::fill(plane.begin() + static_cast<std::ptrdiff_t>(i),
                   plane.begin() + static_cast<std::ptrdiff_t>(end),
-                  static_cast<std::uint8_t>(byte(random) % 7));
+                  static_cast<std::uint8_t>(draws.byte() % 7));
         i = end;
       }
       break;
     }
     case PlaneKind::skewed: {
-      const double p = 0.1 + 0.8 * std::uniform_real_distribution<>()(random);
-      std::geometric_distribution<int> value(p);
-      for (std::uint8_t& b : plane) b = static_cast<std::uint8_t>(0x40 + value(random));
+      const double p = 0.1 + 0.8 * draws.unit();
+      for (std::uint8_t& b : plane) b = static_cast<std::uint8_t>(0x40 + draws.geometric(p));
       break;
     }
     case PlaneKind::alphabet: {
-      const unsigned k = 1 + static_cast<unsigned>(byte(random));
-      const unsigned offset = static_cast<unsigned>(byte(random));
-      for (std::uint8_t& b : plane) b = static_cast<std::uint8_t>(offset + random() % k);
+      const std::size_t k = 1 + draws.byte();
+      const std::size_t offset = draws.byte();
+      for (std::uint8_t& b : plane) b = static_cast<std::uint8_t>(offset + draws.below(k));
       break;
     }
     case PlaneKind::fibonacci: {
@@ -216,7 +234,7 @@ Bytes make_plane(PlaneKind kind, std::size_t size, std::mt19937& random) {
         previous = current;
         current = next;
       }
-      std::shuffle(plane.begin(), plane.end(), random);
+      draws.shuffle(plane);
       break;
     }
     case PlaneKind::kinds:
@@ -225,72 +243,92 @@ Bytes make_plane(PlaneKind kind, std::size_t size, std::mt19937& random) {
   return plane;
 }
 
-void expect_same_as_reference(const Bytes& data, std::size_t plane_size) {
-  const Bytes stream = compress(data, plane_size);
-  ASSERT_EQ(stream, reference_compress(data, plane_size))
-      << data.size() << " bytes in planes of " << plane_size;
-  EXPECT_EQ(inflate_all(stream, data.size()), data);
-}
+/// The CRC-32 of the streams of a test's inputs, each also inflated back by zlib.
+class StreamDigest {
+ public:
+  void add(const Bytes& data, std::size_t plane_size) {
+    const Bytes stream = compress(data, plane_size);
+    EXPECT_EQ(inflate_all(stream, data.size()), data)
+        << data.size() << " bytes in planes of " << plane_size;
+    crc_ = crc32_z(crc_, stream.data(), stream.size());
+    ++streams_;
+  }
+  void expect(uLong digest, std::size_t streams) const {
+    EXPECT_EQ(streams_, streams);
+    EXPECT_EQ(crc_, digest) << "the encoder's output changed (" << streams_ << " streams)";
+  }
+
+ private:
+  uLong crc_ = crc32_z(0, nullptr, 0);
+  std::size_t streams_ = 0;
+};
 
 TEST(PlaneDeflateByteIdentity, EveryKindOfSinglePlaneUpTo300Bytes) {
   // A short run's chunks: 11 rows x width 1..18 gives planes of 11..198 bytes.
-  std::mt19937 random(11);
+  Draws draws(11);
+  StreamDigest digest;
   for (int kind = 0; kind < static_cast<int>(PlaneKind::kinds); ++kind) {
     for (std::size_t size = 0; size <= 300; ++size) {
       for (int draw = 0; draw < 4; ++draw) {
-        SCOPED_TRACE(::testing::Message() << "kind " << kind << ", draw " << draw);
-        expect_same_as_reference(make_plane(static_cast<PlaneKind>(kind), size, random), size);
+        digest.add(make_plane(static_cast<PlaneKind>(kind), size, draws), size);
       }
     }
   }
+  digest.expect(0x643BBFADu, 7 * 301 * 4);
 }
 
 TEST(PlaneDeflateByteIdentity, EveryKindOfPlaneFrom300To1100Bytes) {
   // Across 1 KiB, where the encoder stops treating planes as small.
-  std::mt19937 random(15);
+  Draws draws(15);
+  StreamDigest digest;
   for (int kind = 0; kind < static_cast<int>(PlaneKind::kinds); ++kind) {
     for (std::size_t size = 301; size <= 1100; ++size) {
-      SCOPED_TRACE(::testing::Message() << "kind " << kind);
-      expect_same_as_reference(make_plane(static_cast<PlaneKind>(kind), size, random), size);
+      digest.add(make_plane(static_cast<PlaneKind>(kind), size, draws), size);
     }
   }
+  digest.expect(0x063EA4F1u, 7 * 800);
 }
 
 TEST(PlaneDeflateByteIdentity, EveryKindOfPlaneAroundTheStoredBlockLimit) {
   // Sizes across 65535 (one stored block more), and a spread of sizes up to 70000.
   std::vector<std::size_t> sizes = {1000, 2047, 2048, 4096, 8191, 36864, 65533, 65534, 65535,
                                     65536, 65537, 65540, 70000, 131070, 131071, 131072};
-  std::mt19937 random(12);
-  for (int i = 0; i < 40; ++i) sizes.push_back(300 + random() % 69700);
+  Draws draws(12);
+  for (int i = 0; i < 40; ++i) sizes.push_back(300 + draws.below(69700));
+  StreamDigest digest;
   for (const std::size_t size : sizes) {
     for (int kind = 0; kind < static_cast<int>(PlaneKind::kinds); ++kind) {
-      SCOPED_TRACE(::testing::Message() << "kind " << kind);
-      expect_same_as_reference(make_plane(static_cast<PlaneKind>(kind), size, random), size);
+      digest.add(make_plane(static_cast<PlaneKind>(kind), size, draws), size);
     }
   }
+  digest.expect(0x43FFE649u, 56 * 7);
 }
 
 TEST(PlaneDeflateByteIdentity, StreamsOfPlanesOfMixedKinds) {
   // Several planes a stream, the last one shorter, kinds drawn at random.
-  std::mt19937 random(13);
+  Draws draws(13);
+  StreamDigest digest;
   for (int stream = 0; stream < 300; ++stream) {
-    const std::size_t plane_size = stream < 150 ? 1 + random() % 300 : 1 + random() % 20000;
-    const std::size_t planes = 1 + random() % 9;
+    const std::size_t plane_size = stream < 150 ? 1 + draws.below(300) : 1 + draws.below(20000);
+    const std::size_t planes = 1 + draws.below(9);
     Bytes data;
     for (std::size_t p = 0; p < planes; ++p) {
-      const auto kind = static_cast<PlaneKind>(random() % static_cast<unsigned>(PlaneKind::kinds));
-      const std::size_t size = p + 1 < planes ? plane_size : 1 + random() % plane_size;
-      const Bytes plane = make_plane(kind, size, random);
+      const auto kind = static_cast<PlaneKind>(draws.below(static_cast<std::size_t>(PlaneKind::kinds)));
+      const std::size_t size = p + 1 < planes ? plane_size : 1 + draws.below(plane_size);
+      const Bytes plane = make_plane(kind, size, draws);
       data.insert(data.end(), plane.begin(), plane.end());
     }
-    expect_same_as_reference(data, plane_size);
+    digest.add(data, plane_size);
   }
+  digest.expect(0x094E37E3u, 300);
 }
 
 TEST(PlaneDeflateByteIdentity, ShuffledChunksOfTrajectoryLikeColumns) {
-  // Chunks as the writer makes them: rows x width doubles of smooth signals,
-  // zeros and noise, shuffled into eight planes, edge chunks padded with zeros.
-  std::mt19937_64 random(14);
+  // Chunks as the writer makes them: rows x width doubles of smooth signals
+  // (polynomials of t, so that libm is not involved), zeros and noise, shuffled
+  // into eight planes, edge chunks padded with zeros.
+  Draws draws(14);
+  StreamDigest digest;
   for (const std::size_t chunk_rows : {1, 2, 11, 101, 501, 2048}) {
     for (const std::size_t width : {1, 4, 6, 12, 18}) {
       for (const std::size_t rows : {chunk_rows, (chunk_rows + 1) / 2}) {
@@ -298,18 +336,20 @@ TEST(PlaneDeflateByteIdentity, ShuffledChunksOfTrajectoryLikeColumns) {
         for (std::size_t i = 0; i < values.size(); ++i) {
           const std::size_t column = i % width;
           const double t = 1e-3 * static_cast<double>(i / width);
+          const double x = t + static_cast<double>(column);
           values[i] = column == 0 ? t
-                      : column % 3 == 1 ? std::sin(t + static_cast<double>(column))
+                      : column % 3 == 1 ? x - x * x * x / 6.0 + x * x * x * x * x / 120.0
                       : column % 3 == 2 ? 0.0
-                                        : 1e-3 * std::normal_distribution<>()(random);
+                                        : 1e-3 * (draws.unit() - 0.5);
         }
         const std::size_t elements = chunk_rows * width;
         Bytes shuffled(elements * sizeof(double));
         shuffle_doubles(values.data(), values.size(), elements, shuffled.data());
-        expect_same_as_reference(shuffled, elements);
+        digest.add(shuffled, elements);
       }
     }
   }
+  digest.expect(0x0D373F24u, 6 * 5 * 2);
 }
 
 /// HDF5's shuffle, byte by byte: byte j of element i at j * elements + i.
