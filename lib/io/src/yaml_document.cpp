@@ -202,10 +202,9 @@ std::optional<YAML::Node> parse_subset_screened(std::string_view text) {
   return root;
 }
 
-}  // namespace
-
-YAML::Node parse_screened(std::string_view text) {
-  if (std::optional<YAML::Node> root = parse_subset_screened(text)) return *std::move(root);
+/// yaml-cpp's tree of `text`, screened: the tree itself where
+/// screenable_as_tree() allows, else the parser's events before the tree is built.
+YAML::Node parse_with_yaml_cpp(std::string_view text) {
   const std::string owned(text);
   try {
     if (screenable_as_tree(owned)) {
@@ -231,21 +230,30 @@ YAML::Node parse_screened(std::string_view text) {
   }
 }
 
+}  // namespace
+
+YAML::Node parse_screened(std::string_view text) {
+  if (std::optional<YAML::Node> root = parse_subset_screened(text)) return *std::move(root);
+  return parse_with_yaml_cpp(text);
+}
+
 /// parse_screened() of `text`: as written where the subset parser reads it
-/// (it passes over a comment at a few instructions a character), else of a
-/// copy without its comments' words; a document that yaml-cpp rejects is
-/// parsed again as it is, so that the error and its line and column are
-/// yaml-cpp's own.
+/// (it passes over a comment at a few instructions a character), else by
+/// yaml-cpp, of a copy without its comments' words; a document that yaml-cpp
+/// rejects is parsed again as it is, so that the error and its line and column
+/// are yaml-cpp's own. The subset parser is tried on `text` alone: it declines
+/// a copy for the same reasons but for a comment's tab or control byte, and
+/// where it reads one, yaml-cpp builds the same tree.
 YAML::Node parse_document(std::string_view text) {
   if (std::optional<YAML::Node> root = parse_subset_screened(text)) return *std::move(root);
   if (const std::optional<std::string> lean = without_comment_words(text)) {
     try {
-      return parse_screened(*lean);
+      return parse_with_yaml_cpp(*lean);
     } catch (const YamlRejection&) {
       // Rejected again below, as written.
     }
   }
-  return parse_screened(text);
+  return parse_with_yaml_cpp(text);
 }
 
 }  // namespace quadsim::io::detail
