@@ -217,14 +217,35 @@ PlaneStatistics count_literals(const std::uint8_t* bytes, std::size_t size) {
   return statistics;
 }
 
-/// n H: the fewest bits any code of single bytes needs for these counts.
-double entropy_bits(const PlaneStatistics& statistics, std::size_t size) {
+/// f log2 f of the counts below 64, which most symbols of small planes have.
+const std::array<double, 64>& small_count_log_counts() {
+  static const std::array<double, 64> terms = [] {
+    std::array<double, 64> table{};
+    for (std::size_t count = 2; count < table.size(); ++count) {
+      const auto f = static_cast<double>(count);
+      table[count] = f * std::log2(f);
+    }
+    return table;
+  }();
+  return terms;
+}
+
+/// n log2 n - sum of f log2 f over the counts f of the symbols for_each_symbol
+/// visits, n their total: n H, the fewest bits any code of those symbols needs
+/// for these counts (Shannon).
+template <class ForEachSymbol>
+double entropy_bits(const PlaneStatistics& statistics, double n, ForEachSymbol&& for_each_symbol) {
+  const auto& small_terms = small_count_log_counts();
   double sum = 0.0;
-  statistics.present.for_each_byte([&](std::size_t b) {
-    const auto count = static_cast<double>(statistics.frequencies[b]);
-    sum += count * std::log2(count);
+  for_each_symbol([&](std::size_t s) {
+    const std::uint32_t count = statistics.frequencies[s];
+    if (count < small_terms.size()) {
+      sum += small_terms[count];
+    } else {
+      const auto f = static_cast<double>(count);
+      sum += f * std::log2(f);
+    }
   });
-  const auto n = static_cast<double>(size);
   return n * std::log2(n) - sum;
 }
 
@@ -239,7 +260,9 @@ bool worth_coding(const PlaneStatistics& literal_counts, std::size_t size,
   constexpr double kWorthCoding = 0.98;
   constexpr std::size_t kBytesBelowTheCut = 128;
   return literal_counts.present.byte_count() <= kBytesBelowTheCut ||
-         entropy_bits(literal_counts, size) < kWorthCoding * static_cast<double>(stored_bits);
+         entropy_bits(literal_counts, static_cast<double>(size),
+                      [&](auto visit) { literal_counts.present.for_each_byte(visit); }) <
+             kWorthCoding * static_cast<double>(stored_bits);
 }
 
 /// `literal_bytes`: the bytes of `bytes` (count_literals' present set), which
@@ -279,19 +302,6 @@ std::uint64_t optimal_code_bits(std::array<std::uint64_t, 4> weights, std::size_
     }
   }
   return bits;
-}
-
-/// f log2 f of the counts below 64, which most symbols of small planes have.
-const std::array<double, 64>& small_count_log_counts() {
-  static const std::array<double, 64> terms = [] {
-    std::array<double, 64> table{};
-    for (std::size_t count = 2; count < table.size(); ++count) {
-      const auto f = static_cast<double>(count);
-      table[count] = f * std::log2(f);
-    }
-    return table;
-  }();
-  return terms;
 }
 
 /// Whether plan_block(statistics).bits may be below `stored_bits`: false when
@@ -361,19 +371,9 @@ bool may_beat(const PlaneStatistics& statistics, std::uint64_t stored_bits) {
   const auto depth = static_cast<std::uint64_t>(std::bit_width(symbols) - 1);
   const std::uint64_t tree_bits = symbols * depth + 2 * (symbols - (std::uint64_t{1} << depth));
   if (other_bits + tree_bits + repeats >= stored_bits) return false;
-  double weight_log_weight = 0.0;  // sum of f log2 f
-  const auto& small_terms = small_count_log_counts();
-  statistics.present.for_each([&](std::size_t s) {
-    const std::uint32_t frequency = statistics.frequencies[s];
-    if (frequency < small_terms.size()) {
-      weight_log_weight += small_terms[frequency];
-    } else {
-      const auto f = static_cast<double>(frequency);
-      weight_log_weight += f * std::log2(f);
-    }
-  });
-  const auto weight = static_cast<double>(symbols + repeats);
-  const double entropy = weight * std::log2(weight) - weight_log_weight;
+  const double entropy =
+      entropy_bits(statistics, static_cast<double>(symbols + repeats),
+                   [&](auto visit) { statistics.present.for_each(visit); });
   return static_cast<double>(other_bits) + entropy - 1.0 < static_cast<double>(stored_bits);
 }
 
