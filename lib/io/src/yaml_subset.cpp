@@ -223,36 +223,35 @@ class SubsetParser {
     }
   }
 
-  TreeNode& flow_sequence() {
-    TreeNode& sequence = collection_node(pos_, YAML::NodeType::Sequence, YAML::EmitterStyle::Flow);
+  /// A flow list or map on one line, from its opening bracket past `close`,
+  /// its items read by read_item(collection) between separators.
+  template <class ReadItem>
+  TreeNode& flow_collection(YAML::NodeType::value type, char close, ReadItem&& read_item) {
+    TreeNode& collection = collection_node(pos_, type, YAML::EmitterStyle::Flow);
     ++pos_;
     skip_blanks();
-    if (peek() != ']') {
-      while (true) {
-        sequence.push_back(inline_value(Context::flow), memory_);
-        if (!flow_separator(']')) break;
-      }
+    if (peek() != close) {
+      do {
+        read_item(collection);
+      } while (flow_separator(close));
     }
     ++pos_;
     --depth_;
-    return sequence;
+    return collection;
+  }
+
+  TreeNode& flow_sequence() {
+    return flow_collection(YAML::NodeType::Sequence, ']', [&](TreeNode& sequence) {
+      sequence.push_back(inline_value(Context::flow), memory_);
+    });
   }
 
   TreeNode& flow_map() {
-    TreeNode& map = collection_node(pos_, YAML::NodeType::Map, YAML::EmitterStyle::Flow);
-    ++pos_;
-    skip_blanks();
-    if (peek() != '}') {
-      while (true) {
-        TreeNode& key = key_node(Context::flow);
-        skip_blanks();
-        map.insert(key, inline_value(Context::flow), memory_);
-        if (!flow_separator('}')) break;
-      }
-    }
-    ++pos_;
-    --depth_;
-    return map;
+    return flow_collection(YAML::NodeType::Map, '}', [&](TreeNode& map) {
+      TreeNode& key = key_node(Context::flow);
+      skip_blanks();
+      map.insert(key, inline_value(Context::flow), memory_);
+    });
   }
 
   /// After a flow item: true at a ',' before another item, false at `close`
