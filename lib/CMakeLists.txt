@@ -20,6 +20,9 @@ target_include_directories(quadsim_core PUBLIC
 target_link_libraries(quadsim_core PUBLIC Eigen3::Eigen ${QUADSIM_FMT}
   PRIVATE $<BUILD_INTERFACE:quadsim_warnings>)
 target_compile_definitions(quadsim_core PUBLIC QUADSIM_VERSION="${PROJECT_VERSION}")
+# The loop never reads errno, and without it sqrt is one instruction with no
+# branch to a library call for negative arguments: the same values, bit for bit.
+target_compile_options(quadsim_core PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-fno-math-errno>)
 
 # IO: scenario YAML in and out, HDF5 results, metric tables as text/CSV/JSON,
 # golden-table comparison.

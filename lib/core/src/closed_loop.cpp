@@ -86,7 +86,7 @@ inline ControlFailure ClosedLoop::evaluate_law(const Exogenous& exo, const Senso
                                   outputs.sliding_surface);
   }
   if (failure == ControlFailure::none && rotors_on<Layout>()) {
-    outputs.rotor_command = rotors_.command(mixed_part(outputs.control));
+    rotors_.command(mixed_part(outputs.control), outputs.rotor_command);
   }
   return failure;
 }

@@ -8,6 +8,7 @@
 #include <cmath>
 
 #include "quadsim/core/scenario.hpp"
+#include "quadsim/core/simd.hpp"
 
 namespace quadsim {
 
@@ -32,14 +33,26 @@ class RotorSet {
   /// f_c = M^-1 U_c, omega_c,i = sqrt(clamp(f_c,i / k_f, min^2, max^2)).
   [[nodiscard]] RotorCommand command(const MixedInputs& commanded) const {
     RotorCommand out;
+    command(commanded, out);
+    return out;
+  }
+  /// The same, written into `out` (where the loop keeps it: a copy of the flags
+  /// would read four byte stores as one word, which stalls until they retire).
+  void command(const MixedInputs& commanded, RotorCommand& out) const {
+    RotorValues speed_sq;
     for (std::size_t i = 0; i < kRotors; ++i) {
       double thrust = 0.0;
       for (std::size_t j = 0; j < kRotors; ++j) thrust += inverse_mixer_[i][j] * commanded[j];
-      const double speed_sq = thrust / thrust_coefficient_;
-      out.clamped[i] = speed_sq < min_speed_sq_ || speed_sq > max_speed_sq_;
-      out.speed[i] = std::sqrt(std::clamp(speed_sq, min_speed_sq_, max_speed_sq_));
+      speed_sq[i] = thrust / thrust_coefficient_;
     }
-    return out;
+    const auto speed = [&](std::size_t i) {
+      out.clamped[i] = speed_sq[i] < min_speed_sq_ || speed_sq[i] > max_speed_sq_;
+      return std::sqrt(std::clamp(speed_sq[i], min_speed_sq_, max_speed_sq_));
+    };
+    // Two rotors a store, as lag_rate() loads them (simd.hpp).
+    for (std::size_t i = 0; i < kRotors; i += 2) {
+      simd::store(&out.speed[i], simd::Double2{speed(i), speed(i + 1)});
+    }
   }
 
   /// U = M f(omega) with f_i = k_f omega_i^2: what the plant gets.

@@ -123,7 +123,7 @@ class SlidingModeController {
                                                      double cos_phi_cos_theta, Inputs& u,
                                                      PerChannel& s, Tilt& tilt) const {
     constexpr bool kSignalTilt = std::is_same_v<std::remove_cvref_t<Tilt>, SignalTiltReferences>;
-    PerChannel a{};
+    PerChannel a;  // every channel is set below before it is read
     // The paper's setting: every reference is a signal, one loop over the channels.
     // Attitude mode: the translational channels first, as their ux, uy set the tilt.
     for (std::size_t i = kSignalTilt ? 0 : 3; i < kChannels; ++i) {

@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "quadsim/core/scenario.hpp"
+#include "quadsim/core/simd.hpp"
 #include "quadsim/core/types.hpp"
 
 namespace quadsim {
@@ -41,14 +42,18 @@ struct VehicleModel {
   [[nodiscard]] PerChannel nominal_acceleration(const PerChannel& v, const Inputs& u,
                                                 double cos_phi_cos_theta) const {
     const double thrust_per_mass = u[kU1] * inverse_mass;
-    return {
-        coupling[0] * v[1] * v[2] + input_gain[0] * u[kU2],  // phi:   a1 dtheta dpsi + b1 U2
-        coupling[1] * v[0] * v[2] + input_gain[1] * u[kU3],  // theta: a2 dphi dpsi + b2 U3
-        coupling[2] * v[0] * v[1] + input_gain[2] * u[kU4],  // psi:   a3 dphi dtheta + b3 U4
-        u[kUx] * thrust_per_mass,                            // x:     ux U1 / m
-        u[kUy] * thrust_per_mass,                            // y:     uy U1 / m
-        cos_phi_cos_theta * thrust_per_mass - gravity,       // z:     cphi ctheta U1/m - g
-    };
+    const double phi = coupling[0] * v[1] * v[2] + input_gain[0] * u[kU2];    // a1 dtheta dpsi + b1 U2
+    const double theta = coupling[1] * v[0] * v[2] + input_gain[1] * u[kU3];  // a2 dphi dpsi + b2 U3
+    const double psi = coupling[2] * v[0] * v[1] + input_gain[2] * u[kU4];    // a3 dphi dtheta + b3 U4
+    const double x = u[kUx] * thrust_per_mass;                                // ux U1 / m
+    const double y = u[kUy] * thrust_per_mass;                                // uy U1 / m
+    const double z = cos_phi_cos_theta * thrust_per_mass - gravity;           // cphi ctheta U1/m - g
+    // Stored two channels at a time, as the observer's rows load them (simd.hpp).
+    PerChannel f;
+    simd::store(&f[0], simd::Double2{phi, theta});
+    simd::store(&f[2], simd::Double2{psi, x});
+    simd::store(&f[4], simd::Double2{y, z});
+    return f;
   }
 };
 

@@ -12,6 +12,7 @@
 
 #include "quadsim/core/random.hpp"
 #include "quadsim/core/scenario.hpp"
+#include "quadsim/core/simd.hpp"
 #include "quadsim/core/types.hpp"
 
 namespace quadsim {
@@ -32,12 +33,14 @@ class SensorModel {
 
   /// y of the true positions q with the draw held since the last draw().
   [[nodiscard]] PerChannel measure(const PerChannel& q) const {
+    const auto measured = [&](std::size_t i) {
+      const double y = q[i] + bias_[i] + held_noise_[i];
+      return quantized_ && step_[i] > 0.0 ? step_[i] * std::round(y / step_[i]) : y;
+    };
+    // Stored two channels at a time, as the loop loads them (simd.hpp).
     PerChannel y;
-    for (std::size_t i = 0; i < kChannels; ++i) y[i] = q[i] + bias_[i] + held_noise_[i];
-    if (quantized_) {
-      for (std::size_t i = 0; i < kChannels; ++i) {
-        if (step_[i] > 0.0) y[i] = step_[i] * std::round(y[i] / step_[i]);
-      }
+    for (std::size_t i = 0; i < kChannels; i += 2) {
+      simd::store(&y[i], simd::Double2{measured(i), measured(i + 1)});
     }
     return y;
   }
