@@ -8,9 +8,11 @@ namespace quadsim {
 
 RotorSet::RotorSet(const ActuatorConfig& config)
     : thrust_coefficient_(config.thrust_coefficient),
+      inverse_thrust_coefficient_(1.0 / config.thrust_coefficient),
       min_speed_sq_(config.min_speed * config.min_speed),
       max_speed_sq_(config.max_speed * config.max_speed),
-      time_constant_(config.time_constant) {
+      time_constant_(config.time_constant),
+      inverse_time_constant_(config.time_constant > 0.0 ? 1.0 / config.time_constant : 0.0) {
   const double c = config.drag_coefficient / config.thrust_coefficient;
   const double h = 1.0 / std::sqrt(2.0);
   if (config.geometry == RotorGeometry::plus) {

@@ -27,8 +27,10 @@ class RotorSet {
  public:
   explicit RotorSet(const ActuatorConfig& config);
 
-  // command() and applied() run at every right-hand-side evaluation: inline, so
-  // that the caller keeps its values in registers across them.
+  // command(), applied() and lag_rate() run at every right-hand-side evaluation:
+  // inline, so that the caller keeps its values in registers across them. They
+  // multiply by 1/k_f and 1/tau_m rather than divide: the rotor speeds end a
+  // stage's longest chain of dependent operations.
 
   /// f_c = M^-1 U_c, omega_c,i = sqrt(clamp(f_c,i / k_f, min^2, max^2)).
   [[nodiscard]] RotorCommand command(const MixedInputs& commanded) const {
@@ -43,7 +45,7 @@ class RotorSet {
     for (std::size_t i = 0; i < kRotors; ++i) {
       double thrust = 0.0;
       for (std::size_t j = 0; j < kRotors; ++j) thrust += inverse_mixer_[i][j] * commanded[j];
-      speed_sq[i] = thrust / thrust_coefficient_;
+      speed_sq[i] = thrust * inverse_thrust_coefficient_;
     }
     const auto speed = [&](std::size_t i) {
       out.clamped[i] = speed_sq[i] < min_speed_sq_ || speed_sq[i] > max_speed_sq_;
@@ -69,7 +71,9 @@ class RotorSet {
   /// domega_i = (omega_c,i - omega_i) / tau_m (tau_m > 0).
   [[nodiscard]] RotorValues lag_rate(const RotorValues& commanded, const RotorValues& speed) const {
     RotorValues rate;
-    for (std::size_t i = 0; i < kRotors; ++i) rate[i] = (commanded[i] - speed[i]) / time_constant_;
+    for (std::size_t i = 0; i < kRotors; ++i) {
+      rate[i] = (commanded[i] - speed[i]) * inverse_time_constant_;
+    }
     return rate;
   }
 
@@ -80,8 +84,10 @@ class RotorSet {
   Matrix mixer_{};          // M (SPEC §13.2)
   Matrix inverse_mixer_{};  // M^-1
   double thrust_coefficient_;
+  double inverse_thrust_coefficient_;
   double min_speed_sq_, max_speed_sq_;
   double time_constant_;
+  double inverse_time_constant_;  // 0 without a lag, when lag_rate is not asked for
 };
 
 }  // namespace quadsim
