@@ -57,8 +57,13 @@ inline ControlFailure ClosedLoop::evaluate_law(const Exogenous& exo, const Senso
   // written with a sensor (the paper's loop saves the copy).
   if (sensor_on<Layout>(sensor)) outputs.measurement = sensor.measure(blocks.q);
   const PerChannel& y = sensor_on<Layout>(sensor) ? outputs.measurement : blocks.q;
+  // Attitude mode: psi_d's cos and sin, which turn ux, uy into the tilt, in the lane
+  // that y's phi, theta, psi leave free.
+  YawRotation yaw;
   if constexpr (Layout::has_command_filter) {
-    outputs.attitude = attitude_terms<true>(y);
+    const SinCos4 trig = sin_cos({y[0], y[1], y[2], exo.reference[2]});
+    outputs.attitude = attitude_terms(trig);
+    yaw = {trig.cos[3], trig.sin[3]};
   } else {  // the direction is not used: one store, not three, on the paper's path
     outputs.attitude.cos_phi_cos_theta = attitude_terms<false>(y).cos_phi_cos_theta;
   }
@@ -67,9 +72,10 @@ inline ControlFailure ClosedLoop::evaluate_law(const Exogenous& exo, const Senso
   ControlFailure failure = ControlFailure::none;
   if constexpr (Layout::has_command_filter) {
     // SPEC §5.4, §13.1: ux, uy -> phi_c, theta_c -> the filter's r, dr, ddr.
-    const auto tilt = [&](double ux, double uy, TiltReferences& references) {
+    const auto tilt = [&](double ux, double uy, TiltReferences& references)
+                          __attribute__((always_inline)) {
       outputs.tilt_command =
-          tilt_command(ux, uy, exo.yaw_reference, scenario_.controller.max_tilt);
+          tilt_command(ux, uy, yaw, scenario_.controller.max_tilt);
       const FilterState phi = filter_state<Layout>(x, 0), theta = filter_state<Layout>(x, 1);
       references.phi = {phi.value, phi.rate,
                         command_filter_.acceleration(phi, outputs.tilt_command.phi)};

@@ -171,17 +171,7 @@ RunResult run(const Scenario& scenario, const RunOptions& options, Recorder* rec
   long long last_good = -1;  // last sample whose inputs were computed
   double last_good_time = 0.0;
 
-  // The signals at a step or a midpoint, with what the law derives from them.
-  const auto signals_at_step = [](const ExogenousSource& source, Exogenous& exo) {
-    source.at_step(exo);
-    ClosedLoop::derive_signals<Layout>(exo);
-  };
-  const auto signals_at_midpoint = [](const ExogenousSource& source, Exogenous& exo) {
-    source.at_midpoint(exo);
-    ClosedLoop::derive_signals<Layout>(exo);
-  };
-
-  signals_at_step(signals, *exo_start);
+  signals.at_step(*exo_start);
   sensor.draw();  // n_0, which y_0 and q_hat(0) use (SPEC §12.3)
   State x = loop.initial_state<Layout>(*exo_start, sensor);
   State previous_x = x;
@@ -213,7 +203,7 @@ RunResult run(const Scenario& scenario, const RunOptions& options, Recorder* rec
     ExogenousSource replay(scenario);
     replay.seek(last_good);
     Exogenous exo;
-    signals_at_step(replay, exo);
+    replay.at_step(exo);
     LoopOutputs replayed;
     Estimates estimates;
     if (sampled) {
@@ -303,9 +293,9 @@ RunResult run(const Scenario& scenario, const RunOptions& options, Recorder* rec
 
     // Integrate from t_k to t_{k+1}.
     const double t_next = static_cast<double>(k + 1) * dt;
-    if (rk4) signals_at_midpoint(signals, exo_mid);
+    if (rk4) signals.at_midpoint(exo_mid);
     signals.advance();
-    signals_at_step(signals, *exo_end);
+    signals.at_step(*exo_end);
     previous_x = x;
     if (rk4) {
       const auto rhs = [&](StagePoint point, const State& state, State& dx) {

@@ -94,15 +94,7 @@ class ClosedLoop {
   [[nodiscard]] StateOf<Layout> initial_state(const Exogenous& exo,
                                               const SensorModel& sensor) const;
 
-  /// What the law derives from the signals at one stage time, so that the stages
-  /// that share it (RK4's two midpoints, a step's end and the next one's start) share
-  /// the derivation: psi_d's rotation in attitude mode.
-  template <class Layout>
-  static void derive_signals(Exogenous& exo) {
-    if constexpr (Layout::has_command_filter) exo.yaw_reference = YawRotation::of(exo.reference[2]);
-  }
-
-  /// Continuous control: dx = F(x, exo) with the law inside; exo as derive_signals left it.
+  /// Continuous control: dx = F(x, exo) with the law inside.
   template <class Layout>
   ControlFailure derivative(const Exogenous& exo, const SensorModel& sensor,
                             const StateOf<Layout>& x, StateOf<Layout>& dx,

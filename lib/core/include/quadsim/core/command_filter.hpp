@@ -18,16 +18,18 @@ struct TiltCommand {
 struct YawRotation {
   double cos = 1.0;
   double sin = 0.0;
-  static YawRotation of(double psi) { return {std::cos(psi), std::sin(psi)}; }
 };
 
 /// phi_c = asin(clamp(ux s_psi - uy c_psi)), theta_c = asin(clamp((ux c_psi + uy s_psi) /
 /// cos phi_c)) with psi_d the yaw reference; theta_c divides by the cosine of phi_c
 /// before the tilt limit, then both are clamped to +-max_tilt (SPEC §5.4, §13.1).
-inline TiltCommand tilt_command(double ux, double uy, const YawRotation& yaw, double max_tilt) {
+[[gnu::always_inline]] inline TiltCommand tilt_command(double ux, double uy, const YawRotation& yaw,
+                                                     double max_tilt) {
   const double c_psi = yaw.cos, s_psi = yaw.sin;
-  const double phi = std::asin(std::clamp(ux * s_psi - uy * c_psi, -1.0, 1.0));
-  const double theta = std::asin(std::clamp((ux * c_psi + uy * s_psi) / std::cos(phi), -1.0, 1.0));
+  const double sin_phi = std::clamp(ux * s_psi - uy * c_psi, -1.0, 1.0);
+  const double phi = std::asin(sin_phi);
+  const double cos_phi = std::sqrt((1.0 - sin_phi) * (1.0 + sin_phi));
+  const double theta = std::asin(std::clamp((ux * c_psi + uy * s_psi) / cos_phi, -1.0, 1.0));
   return {std::clamp(phi, -max_tilt, max_tilt), std::clamp(theta, -max_tilt, max_tilt)};
 }
 

@@ -4,7 +4,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
 #include <type_traits>
 
 #include "quadsim/core/command_filter.hpp"
@@ -21,11 +20,6 @@ struct Exogenous {
   PerChannel reference_rate{};
   PerChannel reference_acceleration{};
   PerChannel disturbance{};
-  /// Attitude mode: psi_d's rotation (SPEC §5.4), derived from reference[2] by
-  /// ClosedLoop::derive_signals once per stage time, not at each of its stages. NaN
-  /// until then, so that a forgotten derivation diverges rather than flies psi_d = 0.
-  YawRotation yaw_reference{std::numeric_limits<double>::quiet_NaN(),
-                            std::numeric_limits<double>::quiet_NaN()};
 };
 
 /// Why an evaluation of the law cannot continue (SPEC §5.3).
@@ -106,15 +100,23 @@ class SlidingModeController {
 
  private:
   /// a_i = ddr_i - c_i e2_i - k1_i sigma(s_i) - k2_i s_i - w d_hat_i   (SPEC §5.1)
-  template <Switching kKind>
+  /// kLateAcceleration: ddr is added last, for the tilt channels of attitude mode,
+  /// whose ddr (the filter's) is the last term to be known.
+  template <Switching kKind, bool kLateAcceleration = false>
   [[gnu::always_inline]] double channel_law(std::size_t i, double q, double v_bar, double d_hat,
                                             double r, double dr, double ddr, double& s) const {
     const double e1 = q - r;
     const double e2 = v_bar - dr;
     s = e2 + config_.lambda[i] * e1;
-    return ddr - config_.lambda[i] * e2 -
-           config_.k1[i] * switching_function<kKind>(s, inverse_boundary_layer_) -
-           config_.k2[i] * s - compensation_weight_ * d_hat;
+    if constexpr (kLateAcceleration) {
+      return -config_.lambda[i] * e2 -
+             config_.k1[i] * switching_function<kKind>(s, inverse_boundary_layer_) -
+             config_.k2[i] * s - compensation_weight_ * d_hat + ddr;
+    } else {
+      return ddr - config_.lambda[i] * e2 -
+             config_.k1[i] * switching_function<kKind>(s, inverse_boundary_layer_) -
+             config_.k2[i] * s - compensation_weight_ * d_hat;
+    }
   }
 
   template <Switching kKind, class Tilt>
@@ -132,9 +134,14 @@ class SlidingModeController {
     }
     // Inversion into inputs with v_bar in the coupling terms (SPEC §5.2).
     if (!(cos_phi_cos_theta > kMinCosPhiCosTheta)) return ControlFailure::singular_attitude;
-    u[kU1] = model_.mass * (a[5] + model_.gravity) / cos_phi_cos_theta;
+    const double vertical_acceleration = a[5] + model_.gravity;
+    // Attitude mode: m / U1 = cos(phi) cos(theta) / (a_z + g), whose division does
+    // not wait for the attitude's cosines (they start the chain that sets the tilt).
+    const double inverse_vertical_acceleration = kSignalTilt ? 0.0 : 1.0 / vertical_acceleration;
+    u[kU1] = model_.mass * vertical_acceleration / cos_phi_cos_theta;
     if (!(std::abs(u[kU1]) >= kMinThrust)) return ControlFailure::zero_thrust;
-    const double mass_per_thrust = model_.mass / u[kU1];
+    const double mass_per_thrust = kSignalTilt ? model_.mass / u[kU1]
+                                               : cos_phi_cos_theta * inverse_vertical_acceleration;
     u[kUx] = a[3] * mass_per_thrust;
     u[kUy] = a[4] * mass_per_thrust;
 
@@ -143,10 +150,10 @@ class SlidingModeController {
           {exo.reference[0], exo.reference_rate[0], exo.reference_acceleration[0]},
           {exo.reference[1], exo.reference_rate[1], exo.reference_acceleration[1]}};
       tilt(u[kUx], u[kUy], references);
-      a[0] = channel_law<kKind>(0, q[0], v_bar[0], d_hat[0], references.phi.value,
-                                references.phi.rate, references.phi.acceleration, s[0]);
-      a[1] = channel_law<kKind>(1, q[1], v_bar[1], d_hat[1], references.theta.value,
-                                references.theta.rate, references.theta.acceleration, s[1]);
+      a[0] = channel_law<kKind, true>(0, q[0], v_bar[0], d_hat[0], references.phi.value,
+                                      references.phi.rate, references.phi.acceleration, s[0]);
+      a[1] = channel_law<kKind, true>(1, q[1], v_bar[1], d_hat[1], references.theta.value,
+                                      references.theta.rate, references.theta.acceleration, s[1]);
       a[2] = channel_law<kKind>(2, q[2], v_bar[2], d_hat[2], exo.reference[2],
                                 exo.reference_rate[2], exo.reference_acceleration[2], s[2]);
     }

@@ -7,6 +7,7 @@
 
 #include "quadsim/core/scenario.hpp"
 #include "quadsim/core/simd.hpp"
+#include "quadsim/core/sincos.hpp"
 #include "quadsim/core/types.hpp"
 
 namespace quadsim {
@@ -72,16 +73,22 @@ struct AttitudeTerms {
   double cos_phi_cos_theta = 1.0;
   ThrustDirection direction{};
 };
+/// The terms of the attitude (phi, theta, psi) whose sines and cosines are lanes 0-2 of
+/// `trig` (attitude mode; sin_cos's lane 3 is free for another angle, psi_d's).
+inline AttitudeTerms attitude_terms(const SinCos4& trig) {
+  const double s_phi = trig.sin[0], s_theta = trig.sin[1], s_psi = trig.sin[2];
+  const double c_phi = trig.cos[0], c_theta = trig.cos[1], c_psi = trig.cos[2];
+  return {c_phi * c_theta,
+          {c_phi * s_theta * c_psi + s_phi * s_psi, c_phi * s_theta * s_psi - s_phi * c_psi}};
+}
+/// The paper's cos(phi) cos(theta) (glibc's cos, which the golden tables hold), or
+/// with kThrustDirection all of attitude mode's terms.
 template <bool kThrustDirection>
 inline AttitudeTerms attitude_terms(const PerChannel& q) {
-  const double c_phi = std::cos(q[0]), c_theta = std::cos(q[1]);
   if constexpr (!kThrustDirection) {
-    return {c_phi * c_theta, {}};
+    return {std::cos(q[0]) * std::cos(q[1]), {}};
   } else {
-    const double s_phi = std::sin(q[0]), s_theta = std::sin(q[1]);
-    const double c_psi = std::cos(q[2]), s_psi = std::sin(q[2]);
-    return {c_phi * c_theta,
-            {c_phi * s_theta * c_psi + s_phi * s_psi, c_phi * s_theta * s_psi - s_phi * c_psi}};
+    return attitude_terms(sin_cos({q[0], q[1], q[2], 0.0}));
   }
 }
 

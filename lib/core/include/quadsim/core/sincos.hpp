@@ -1,0 +1,145 @@
+// Sines and cosines of four angles in one evaluation, for attitude mode (SPEC §5.4,
+// §13.1): the plant, the law and the observer need sin and cos of phi, theta, psi
+// and psi_d at every stage, where four glibc sincos calls were a fifth of that
+// loop's time and the start of its longest chain of dependent operations. The
+// paper's path keeps glibc's cos, which its golden tables hold.
+//
+// Method: x = n pi/2 + r with n = round(x 2/pi) and r + r_lo by Cody-Waite (pi/2 in
+// three parts, n P1 and n P2 exact for |n| < 2^20); sin r and cos r from their
+// Taylor series to r^17 and r^16 (the first omitted term is below 1e-19 on |r| <=
+// pi/4), in Estrin's scheme; the quadrant n mod 4 picks and signs them. When every
+// |x| <= pi/4 (attitude mode's usual case) there is nothing to reduce. Error: below
+// 1 ulp of the exact value for |x| < 2^20 pi/2 (tests/test_sincos.cpp); beyond that,
+// and for NaN and infinities, all four come from std::sin and std::cos. Plain IEEE
+// arithmetic in a fixed order, lane by lane on SSE2 (or NEON) vectors, so that one
+// build gives one result on every machine.
+#pragma once
+
+#include <array>
+#include <bit>
+#include <cmath>
+#include <cstdint>
+
+#include "quadsim/core/simd.hpp"
+
+namespace quadsim {
+
+struct SinCos4 {
+  std::array<double, 4> sin{};
+  std::array<double, 4> cos{};
+};
+
+namespace detail {
+
+using simd::Double2;
+using Bits2 = std::int64_t __attribute__((vector_size(16)));
+
+// 1/k! for k = 2..17, rounded to double.
+inline constexpr double kInverseFactorial[] = {
+    1.0 / 2,           1.0 / 6,           1.0 / 24,          1.0 / 120,
+    1.0 / 720,         1.0 / 5040,        1.0 / 40320,       1.0 / 362880,
+    1.0 / 3628800,     1.0 / 39916800,    1.0 / 479001600,   1.0 / 6227020800,
+    1.0 / 87178291200, 1.0 / 1307674368000, 1.0 / 20922789888000, 1.0 / 355687428096000,
+};
+/// (-1)^floor(k/2) / k!, the coefficient of r^k in sin r (k odd) and cos r (k even).
+inline constexpr double taylor_term(int k) {
+  return (k / 2) % 2 == 0 ? kInverseFactorial[k - 2] : -kInverseFactorial[k - 2];
+}
+
+/// sin and cos of r + r_lo for |r| <= pi/4 (r_lo = 0 unless kLowPart).
+template <bool kLowPart>
+[[gnu::always_inline]] inline void sin_cos_reduced(Double2 r, Double2 r_lo, Double2& sin_r,
+                                                   Double2& cos_r) {
+  constexpr auto t = taylor_term;
+  // sin r = r + r^3 S(r^2), cos r = 1 - r^2/2 + r^4 C(r^2); Estrin's scheme, whose
+  // chain of dependent operations is half Horner's.
+  const Double2 z = r * r;
+  const Double2 z2 = z * z;
+  const Double2 z4 = z2 * z2;
+  const Double2 sin_tail = ((t(3) + t(5) * z) + (t(7) + t(9) * z) * z2) +
+                           ((t(11) + t(13) * z) + (t(15) + t(17) * z) * z2) * z4;
+  const Double2 cos_tail = ((t(4) + t(6) * z) + (t(8) + t(10) * z) * z2) +
+                           ((t(12) + t(14) * z) + t(16) * z2) * z4;
+  // cos r sums w = 1 - r^2/2 with the part of it that w rounded away. With r_lo,
+  // sin(r + r_lo) = sin r + r_lo cos r and cos(r + r_lo) = cos r - r_lo sin r to
+  // first order, with cos r ~ w and sin r ~ r there.
+  const Double2 half_z = z * 0.5;
+  const Double2 w = 1.0 - half_z;
+  if constexpr (kLowPart) {
+    sin_r = r + (r * z * sin_tail + r_lo * w);
+    cos_r = w + (((1.0 - w) - half_z) + (z2 * cos_tail - r * r_lo));
+  } else {
+    sin_r = r + r * z * sin_tail;
+    cos_r = w + (((1.0 - w) - half_z) + z2 * cos_tail);
+  }
+}
+
+/// sin and cos of two angles of any size below 2^20 pi/2.
+[[gnu::always_inline]] inline void sin_cos_reducing(Double2 x, Double2& sin_x, Double2& cos_x) {
+  constexpr double kTwoOverPi = 0x1.45f306dc9c883p-1;
+  constexpr double kPiOver2Part1 = 0x1.921fb544p+0;   // pi/2 to 33 bits
+  constexpr double kPiOver2Part2 = 0x1.0b4611a6p-34;  // its next 33 bits
+  constexpr double kPiOver2Part3 = 0x1.3198a2e037073p-69;
+  constexpr double kRoundingShift = 0x1.8p52;  // (y + 1.5 2^52) - 1.5 2^52 rounds y
+  const Double2 shifted = x * kTwoOverPi + kRoundingShift;
+  const Double2 n = shifted - kRoundingShift;
+  // The shifted value's low mantissa bits are n's two's complement: n mod 4.
+  const Bits2 quadrant = std::bit_cast<Bits2>(shifted);
+  // x - n P1 is exact, and so is n P2; (a - r_a) - b recovers what a - b rounded
+  // away. With n P3 the low part can exceed r's ulp: the pair is renormalised.
+  const Double2 a = x - n * kPiOver2Part1;
+  const Double2 b = n * kPiOver2Part2;
+  const Double2 r_a = a - b;
+  const Double2 r_a_lo = ((a - r_a) - b) - n * kPiOver2Part3;
+  const Double2 r = r_a + r_a_lo;
+  const Double2 r_lo = r_a_lo - (r - r_a);
+  Double2 sin_r, cos_r;
+  sin_cos_reduced<true>(r, r_lo, sin_r, cos_r);
+  // Quadrant n mod 4: sin x = s, c, -s, -c and cos x = c, -s, -c, s.
+  const Bits2 swap = -(quadrant & 1);
+  const Bits2 s_bits = std::bit_cast<Bits2>(sin_r);
+  const Bits2 c_bits = std::bit_cast<Bits2>(cos_r);
+  const Bits2 sign_of_sin = (quadrant & 2) << 62;
+  const Bits2 sign_of_cos = ((quadrant + 1) & 2) << 62;
+  sin_x = std::bit_cast<Double2>(((s_bits & ~swap) | (c_bits & swap)) ^ sign_of_sin);
+  cos_x = std::bit_cast<Double2>(((c_bits & ~swap) | (s_bits & swap)) ^ sign_of_cos);
+}
+
+}  // namespace detail
+
+[[gnu::always_inline]] inline SinCos4 sin_cos(const std::array<double, 4>& angle) {
+  using detail::Double2;
+  constexpr double kPiOver4 = 0x1.921fb54442d18p-1;  // pi/4 rounded down
+  constexpr double kReducible = 0x1p20 * 1.5707963267948966;
+  double largest = 0.0;
+  bool reducible = true;  // false for NaN too
+  for (double x : angle) {
+    const double magnitude = std::abs(x);
+    reducible = reducible && magnitude < kReducible;
+    largest = magnitude > largest ? magnitude : largest;
+  }
+  SinCos4 out;
+  if (!reducible) {
+    for (std::size_t i = 0; i < 4; ++i) {
+      out.sin[i] = std::sin(angle[i]);
+      out.cos[i] = std::cos(angle[i]);
+    }
+    return out;
+  }
+  // The two halves built from registers: a vector loaded across two just-stored
+  // doubles would wait for the stores to retire.
+  const Double2 halves[2] = {Double2{angle[0], angle[1]}, Double2{angle[2], angle[3]}};
+  Double2 sin_x[2], cos_x[2];
+  for (std::size_t h = 0; h < 2; ++h) {
+    if (largest <= kPiOver4) {
+      detail::sin_cos_reduced<false>(halves[h], Double2{}, sin_x[h], cos_x[h]);
+    } else {
+      detail::sin_cos_reducing(halves[h], sin_x[h], cos_x[h]);
+    }
+  }
+  out.sin = {sin_x[0][0], sin_x[0][1], sin_x[1][0], sin_x[1][1]};
+  out.cos = {cos_x[0][0], cos_x[0][1], cos_x[1][0], cos_x[1][1]};
+  return out;
+}
+
+}  // namespace quadsim

@@ -1,0 +1,118 @@
+// sin_cos (lib/core/include/quadsim/core/sincos.hpp), attitude mode's sines and
+// cosines: within 1 ulp of the exact value, on the path without reduction and on
+// the reducing one; a lane's value does not depend on the other lanes; NaN,
+// infinities and huge angles take std::sin and std::cos.
+#include "quadsim/core/sincos.hpp"
+
+#include <gtest/gtest.h>
+
+#include <bit>
+#include <cmath>
+#include <limits>
+#include <random>
+
+namespace quadsim {
+namespace {
+
+/// |got - exact| in units of the last place of the exact value rounded to double,
+/// with long double's sinl/cosl (64-bit significand) as the exact value.
+double ulp_error(double got, long double exact) {
+  const double rounded = static_cast<double>(exact);
+  const double magnitude = std::abs(rounded);
+  const double ulp = std::nextafter(magnitude, std::numeric_limits<double>::infinity()) - magnitude;
+  return static_cast<double>(std::fabs(static_cast<long double>(got) - exact) / ulp);
+}
+
+struct WorstError {
+  double sin = 0.0;
+  double cos = 0.0;
+};
+
+WorstError worst_error(double range, int quads, unsigned seed) {
+  std::mt19937_64 generator(seed);
+  std::uniform_real_distribution<double> angle(-range, range);
+  WorstError worst;
+  for (int k = 0; k < quads; ++k) {
+    const std::array<double, 4> x = {angle(generator), angle(generator), angle(generator),
+                                     angle(generator)};
+    const SinCos4 got = sin_cos(x);
+    for (std::size_t i = 0; i < 4; ++i) {
+      const long double exact_x = x[i];
+      worst.sin = std::max(worst.sin, ulp_error(got.sin[i], sinl(exact_x)));
+      worst.cos = std::max(worst.cos, ulp_error(got.cos[i], cosl(exact_x)));
+    }
+  }
+  return worst;
+}
+
+TEST(SinCos, WithinOneUlpWithoutReduction) {
+  // Every lane within pi/4: attitude mode's usual case, no reduction.
+  const WorstError worst = worst_error(0.785, 100000, 1);
+  EXPECT_LT(worst.sin, 1.0);
+  EXPECT_LT(worst.cos, 1.0);
+}
+
+TEST(SinCos, WithinOneUlpWithReduction) {
+  for (const double range : {2.0, 10.0, 1e3, 1e6}) {
+    const WorstError worst = worst_error(range, 50000, 2);
+    EXPECT_LT(worst.sin, 1.0) << "angles up to " << range;
+    EXPECT_LT(worst.cos, 1.0) << "angles up to " << range;
+  }
+}
+
+TEST(SinCos, NearMultiplesOfHalfPiStayAccurate) {
+  // Where sin or cos is small the reduction's low part matters most.
+  double worst = 0.0;
+  for (int n = -2000; n <= 2000; ++n) {
+    for (const double offset : {-1e-9, -3e-13, 0.0, 3e-13, 1e-9}) {
+      const double x = n * 1.5707963267948966 + offset;
+      const SinCos4 got = sin_cos({x, x, x, x});
+      worst = std::max({worst, ulp_error(got.sin[0], sinl(static_cast<long double>(x))),
+                        ulp_error(got.cos[0], cosl(static_cast<long double>(x)))});
+    }
+  }
+  EXPECT_LT(worst, 1.0);
+}
+
+TEST(SinCos, ALaneDoesNotDependOnTheOthers) {
+  // The loop puts psi_d beside phi, theta, psi: whether a neighbour needs the
+  // reduction must not move a small angle's result by a bit.
+  std::mt19937_64 generator(3);
+  std::uniform_real_distribution<double> small(-0.785, 0.785);
+  for (int k = 0; k < 20000; ++k) {
+    const double x = small(generator);
+    if (x == 0.0) continue;
+    const SinCos4 alone = sin_cos({x, 0.1, 0.2, 0.3});
+    const SinCos4 beside_large = sin_cos({x, 0.1, 0.2, 40.0});
+    ASSERT_EQ(std::bit_cast<std::uint64_t>(alone.sin[0]),
+              std::bit_cast<std::uint64_t>(beside_large.sin[0])) << x;
+    ASSERT_EQ(std::bit_cast<std::uint64_t>(alone.cos[0]),
+              std::bit_cast<std::uint64_t>(beside_large.cos[0])) << x;
+  }
+}
+
+TEST(SinCos, ExactWhereTheValueIsExact) {
+  const SinCos4 zero = sin_cos({0.0, -0.0, 1e-300, -1e-300});
+  EXPECT_EQ(zero.sin[0], 0.0);
+  EXPECT_EQ(zero.cos[0], 1.0);
+  EXPECT_EQ(zero.sin[1], 0.0);  // of either sign
+  EXPECT_EQ(zero.sin[2], 1e-300);
+  EXPECT_EQ(zero.sin[3], -1e-300);
+  EXPECT_EQ(zero.cos[2], 1.0);
+}
+
+TEST(SinCos, NonFiniteAndHugeAnglesTakeTheLibrary) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const double inf = std::numeric_limits<double>::infinity();
+  const std::array<double, 4> x = {0.3, nan, inf, 1e300};
+  const SinCos4 got = sin_cos(x);
+  EXPECT_EQ(got.sin[0], std::sin(0.3));
+  EXPECT_EQ(got.cos[0], std::cos(0.3));
+  EXPECT_TRUE(std::isnan(got.sin[1]) && std::isnan(got.cos[1]));
+  EXPECT_TRUE(std::isnan(got.sin[2]) && std::isnan(got.cos[2]));
+  EXPECT_EQ(got.sin[3], std::sin(1e300));
+  EXPECT_EQ(got.cos[3], std::cos(1e300));
+}
+
+}  // namespace
+}  // namespace quadsim
