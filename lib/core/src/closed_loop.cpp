@@ -193,15 +193,22 @@ ControlFailure ClosedLoop::derivative(const Exogenous& exo, const SensorModel& s
   const PerChannel& y = measured ? outputs.measurement : c.q;
   const PerChannel f_observer =
       model_acceleration<Layout>(c.v_hat, outputs.control, outputs.attitude);
-  // One loop per observer kind, so that the channels' loop has no branch.
+  // One loop per observer kind, so that the channels' loop has no branch. dx is
+  // written two components a store, as the integrator loads it (simd.hpp).
+  double* const out = dx.data();
   const auto rows = [&](auto observer_rates) {
-    for (std::size_t i = 0; i < kChannels; ++i) {
-      dx[L::plant + position_index(i)] = c.v[i];
-      dx[L::plant + velocity_index(i)] = f_true[i] + exo.disturbance[i];
-      const ObserverRates rates = observer_rates(i);
-      dx[L::position_estimate + i] = rates.position_estimate;
-      dx[L::velocity_estimate + i] = rates.velocity_estimate;
-      dx[L::disturbance_estimate + i] = rates.disturbance_estimate;
+    for (std::size_t i = 0; i < kChannels; i += 2) {
+      simd::store(out + L::plant + position_index(i),
+                  simd::Double2{c.v[i], f_true[i] + exo.disturbance[i]});
+      simd::store(out + L::plant + position_index(i + 1),
+                  simd::Double2{c.v[i + 1], f_true[i + 1] + exo.disturbance[i + 1]});
+      const ObserverRates rates = observer_rates(i), next = observer_rates(i + 1);
+      simd::store(out + L::position_estimate + i,
+                  simd::Double2{rates.position_estimate, next.position_estimate});
+      simd::store(out + L::velocity_estimate + i,
+                  simd::Double2{rates.velocity_estimate, next.velocity_estimate});
+      simd::store(out + L::disturbance_estimate + i,
+                  simd::Double2{rates.disturbance_estimate, next.disturbance_estimate});
     }
   };
   if (eso_on<Layout>()) {
@@ -216,15 +223,16 @@ ControlFailure ClosedLoop::derivative(const Exogenous& exo, const SensorModel& s
     });
   }
   if constexpr (L::has_command_filter) {  // SPEC §13.1
-    dx[L::command_filter] = x[L::command_filter + 1];
-    dx[L::command_filter + 1] = outputs.tilt.phi.acceleration;
-    dx[L::command_filter + 2] = x[L::command_filter + 3];
-    dx[L::command_filter + 3] = outputs.tilt.theta.acceleration;
+    simd::store(out + L::command_filter,
+                simd::Double2{x[L::command_filter + 1], outputs.tilt.phi.acceleration});
+    simd::store(out + L::command_filter + 2,
+                simd::Double2{x[L::command_filter + 3], outputs.tilt.theta.acceleration});
   }
   if constexpr (L::has_rotor_lag) {  // SPEC §13.2
     const RotorValues rate =
         rotors_.lag_rate(outputs.rotor_command.speed, rotor_speeds<L>(x, outputs));
-    for (std::size_t i = 0; i < kRotors; ++i) dx[L::rotor_speed + i] = rate[i];
+    simd::store(out + L::rotor_speed, simd::Double2{rate[0], rate[1]});
+    simd::store(out + L::rotor_speed + 2, simd::Double2{rate[2], rate[3]});
   }
   return ControlFailure::none;
 }
