@@ -196,6 +196,7 @@ ControlFailure ClosedLoop::derivative(const Exogenous& exo, const SensorModel& s
   // One loop per observer kind, so that the channels' loop has no branch. dx is
   // written two components a store, as the integrator loads it (simd.hpp).
   double* const out = dx.data();
+  static_assert(kChannels % 2 == 0);
   const auto rows = [&](auto observer_rates) {
     for (std::size_t i = 0; i < kChannels; i += 2) {
       simd::store(out + L::plant + position_index(i),

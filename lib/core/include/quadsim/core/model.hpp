@@ -43,12 +43,14 @@ struct VehicleModel {
   [[nodiscard]] PerChannel nominal_acceleration(const PerChannel& v, const Inputs& u,
                                                 double cos_phi_cos_theta) const {
     const double thrust_per_mass = u[kU1] * inverse_mass;
-    const double phi = coupling[0] * v[1] * v[2] + input_gain[0] * u[kU2];    // a1 dtheta dpsi + b1 U2
-    const double theta = coupling[1] * v[0] * v[2] + input_gain[1] * u[kU3];  // a2 dphi dpsi + b2 U3
-    const double psi = coupling[2] * v[0] * v[1] + input_gain[2] * u[kU4];    // a3 dphi dtheta + b3 U4
-    const double x = u[kUx] * thrust_per_mass;                                // ux U1 / m
-    const double y = u[kUy] * thrust_per_mass;                                // uy U1 / m
-    const double z = cos_phi_cos_theta * thrust_per_mass - gravity;           // cphi ctheta U1/m - g
+    // a1 dtheta dpsi + b1 U2, a2 dphi dpsi + b2 U3, a3 dphi dtheta + b3 U4,
+    // ux U1/m, uy U1/m, cphi ctheta U1/m - g
+    const double phi = coupling[0] * v[1] * v[2] + input_gain[0] * u[kU2];
+    const double theta = coupling[1] * v[0] * v[2] + input_gain[1] * u[kU3];
+    const double psi = coupling[2] * v[0] * v[1] + input_gain[2] * u[kU4];
+    const double x = u[kUx] * thrust_per_mass;
+    const double y = u[kUy] * thrust_per_mass;
+    const double z = cos_phi_cos_theta * thrust_per_mass - gravity;
     // Stored two channels at a time, as the observer's rows load them (simd.hpp).
     PerChannel f;
     simd::store(&f[0], simd::Double2{phi, theta});
