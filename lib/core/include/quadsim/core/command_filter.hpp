@@ -7,6 +7,9 @@
 #include <algorithm>
 #include <cmath>
 
+#include "quadsim/core/arcsine.hpp"
+#include "quadsim/core/simd.hpp"
+
 namespace quadsim {
 
 struct TiltCommand {
@@ -27,10 +30,15 @@ struct YawRotation {
                                                      double max_tilt) {
   const double c_psi = yaw.cos, s_psi = yaw.sin;
   const double sin_phi = std::clamp(ux * s_psi - uy * c_psi, -1.0, 1.0);
-  const double phi = std::asin(sin_phi);
-  const double cos_phi = std::sqrt((1.0 - sin_phi) * (1.0 + sin_phi));
-  const double theta = std::asin(std::clamp((ux * c_psi + uy * s_psi) / cos_phi, -1.0, 1.0));
-  return {std::clamp(phi, -max_tilt, max_tilt), std::clamp(theta, -max_tilt, max_tilt)};
+  const double cos_phi_sq = (1.0 - sin_phi) * (1.0 + sin_phi);
+  const double w = ux * c_psi + uy * s_psi;
+  const double sin_theta = std::clamp(w / std::sqrt(cos_phi_sq), -1.0, 1.0);
+  // Both arcsines in one evaluation (arcsine.hpp): phi_c waits for theta_c's
+  // argument, which the rotor commands wait for anyway. theta_c's polynomial
+  // starts from w^2 / cos^2 phi_c while the square root and its division run.
+  const simd::Double2 tilt = arcsine(simd::Double2{sin_phi, sin_theta},
+                                     simd::Double2{sin_phi * sin_phi, w * w / cos_phi_sq});
+  return {std::clamp(tilt[0], -max_tilt, max_tilt), std::clamp(tilt[1], -max_tilt, max_tilt)};
 }
 
 /// One angle's filter state a_f, da_f.

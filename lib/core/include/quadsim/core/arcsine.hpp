@@ -1,0 +1,55 @@
+// Arcsines of the two tilt commands in one evaluation, for attitude mode (SPEC §5.4,
+// §13.1): phi_c = asin(.) and theta_c = asin(.) at every stage, where two glibc asin
+// calls were an eighth of that loop's time though a twenty-fifth of its
+// instructions: they lie on the chain from the position law through the attitude
+// law to U2, U3 (docs/performance.md, "Attitude mode with rotors against case 3,
+// continued").
+//
+// Method: for |x| <= 1/2, asin x = x + x z P(z) with z = x^2, P the degree-12
+// Chebyshev interpolant of (asin sqrt(z) - sqrt(z)) / z^(3/2) on [0, 1/4]
+// (scripts/fit_arcsine.py prints its coefficients; its own error is below 2e-17),
+// in Estrin's scheme. The correction x z P(z) is under 5 % of x, so the result is
+// within 1 ulp of the exact value (tests/test_arcsine.cpp). A lane with z > 1/4,
+// or NaN, takes std::asin; each lane's value depends on its own argument only.
+// Plain IEEE arithmetic in a fixed order, lane by lane on SSE2 (or NEON) vectors,
+// so that one build gives one result on every machine.
+#pragma once
+
+#include <cmath>
+
+#include "quadsim/core/simd.hpp"
+
+namespace quadsim {
+
+/// asin of both lanes of x, given x_sq = x^2 to within a few ulp: a caller that
+/// has x = w / sqrt(c) can pass w^2 / c, which does not wait for the square root.
+[[gnu::always_inline]] inline simd::Double2 arcsine(simd::Double2 x, simd::Double2 x_sq) {
+  using simd::Double2;
+  // P(z) = sum c_k z^k (scripts/fit_arcsine.py); c_0 = 1/6 and c_1 = 3/40 as in
+  // the Taylor series, the others fitted.
+  constexpr double c0 = 0x1.5555555555556p-3, c1 = 0x1.3333333332ecap-4,
+                   c2 = 0x1.6db6db6e31f13p-5, c3 = 0x1.f1c71c1db0623p-6,
+                   c4 = 0x1.6e8bb1c8209a2p-6, c5 = 0x1.1c4d35cf95421p-6,
+                   c6 = 0x1.c9cf07674736ap-7, c7 = 0x1.782651caa6547p-7,
+                   c8 = 0x1.52420b04b37bep-7, c9 = 0x1.65a9c4dfcf8b2p-8,
+                   c10 = 0x1.1d189408314eep-6, c11 = -0x1.e6aaa8a0a04ccp-7,
+                   c12 = 0x1.d72b2bc8155f8p-6;
+  const Double2 z = x_sq;
+  const Double2 z2 = z * z;
+  const Double2 z4 = z2 * z2;
+  const Double2 z8 = z4 * z4;
+  const Double2 p = ((c0 + c1 * z) + (c2 + c3 * z) * z2) +
+                    ((c4 + c5 * z) + (c6 + c7 * z) * z2) * z4 +
+                    (((c8 + c9 * z) + (c10 + c11 * z) * z2) + c12 * z4) * z8;
+  Double2 out = x + x * z * p;
+  // z <= 1/4 is false for |x| > 1/2 (up to x_sq's rounding) and for NaN.
+  for (int lane = 0; lane < 2; ++lane) {
+    if (!(z[lane] <= 0.25)) out[lane] = std::asin(x[lane]);
+  }
+  return out;
+}
+
+/// asin of both lanes of x.
+[[gnu::always_inline]] inline simd::Double2 arcsine(simd::Double2 x) { return arcsine(x, x * x); }
+
+}  // namespace quadsim
