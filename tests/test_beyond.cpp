@@ -159,11 +159,11 @@ TEST(Rotors, MixerRoundTripAndClampFlags) {
     const MixedInputs back = rotors.applied(command.speed);
     for (std::size_t i = 0; i < kRotors; ++i) {
       EXPECT_NEAR(back[i], hover[i], 1e-12);
-      EXPECT_FALSE(command.clamped[i]);
+      EXPECT_FALSE(rotors.clamped(command)[i]);
     }
     const RotorCommand too_much = rotors.command({40.0, 0.0, 0.0, 0.0});  // 10 N a rotor
     for (std::size_t i = 0; i < kRotors; ++i) {
-      EXPECT_TRUE(too_much.clamped[i]);
+      EXPECT_TRUE(rotors.clamped(too_much)[i]);
       EXPECT_EQ(too_much.speed[i], 600.0);
     }
   }

@@ -33,6 +33,17 @@ RotorSet::RotorSet(const ActuatorConfig& config)
           inverse(static_cast<Eigen::Index>(r), static_cast<Eigen::Index>(col));
     }
   }
+  mixer_pairs_ = paired(mixer_);
+  inverse_mixer_pairs_ = paired(inverse_mixer_);
+}
+
+RotorSet::PairedMatrix RotorSet::paired(const Matrix& matrix) {
+  PairedMatrix out;
+  for (std::size_t col = 0; col < kRotors; ++col) {
+    out[col] = {simd::Double2{matrix[0][col], matrix[1][col]},
+                simd::Double2{matrix[2][col], matrix[3][col]}};
+  }
+  return out;
 }
 
 }  // namespace quadsim

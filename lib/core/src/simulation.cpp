@@ -274,7 +274,7 @@ RunResult run(const Scenario& scenario, const RunOptions& options, Recorder* rec
       metrics.add(t, tracking_error, exo_start->disturbance, d_hat, law->control,
                   view.lumped_disturbance);
     }
-    if (rotors) actuator_metrics.add(law->rotor_command.clamped, view.rotor_speed);
+    if (rotors) actuator_metrics.add(loop.rotors().clamped(law->rotor_command), view.rotor_speed);
     // A countdown rather than k % every: a division a step costs more than the
     // recording it decides.
     const bool on_stride = steps_to_record == 0;

@@ -17,10 +17,10 @@ using RotorValues = std::array<double, kRotors>;
 /// The four inputs a mixer produces: U1 thrust, U2, U3, U4 torques.
 using MixedInputs = std::array<double, kRotors>;
 
-/// The rotor speeds the law asks for, and which of them the limits clamped.
+/// The rotor speeds the law asks for, and the squares it asked for before the clamp.
 struct RotorCommand {
-  RotorValues speed{};                    // omega_c [rad/s]
-  std::array<bool, kRotors> clamped{};    // f_c / k_f strictly outside [min^2, max^2]
+  RotorValues speed{};         // omega_c [rad/s]
+  RotorValues demanded_sq{};   // f_c / k_f [rad^2/s^2]
 };
 
 class RotorSet {
@@ -38,34 +38,41 @@ class RotorSet {
     command(commanded, out);
     return out;
   }
-  /// The same, written into `out` (where the loop keeps it: a copy of the flags
-  /// would read four byte stores as one word, which stalls until they retire).
+  /// The same, written into `out` (where the loop keeps it, so that a later load
+  /// of a pair finds both halves stored as one: simd.hpp).
   void command(const MixedInputs& commanded, RotorCommand& out) const {
-    RotorValues speed_sq;
+    const std::array<simd::Double2, 2> thrust = multiply(inverse_mixer_pairs_, commanded);
+    for (std::size_t h = 0; h < 2; ++h) {
+      const simd::Double2 speed_sq = thrust[h] * inverse_thrust_coefficient_;
+      // std::clamp lane by lane (a NaN stays NaN).
+      const simd::Double2 clamped = speed_sq < min_speed_sq_   ? simd::Double2{} + min_speed_sq_
+                                    : speed_sq > max_speed_sq_ ? simd::Double2{} + max_speed_sq_
+                                                               : speed_sq;
+      simd::store(&out.demanded_sq[2 * h], speed_sq);
+      simd::store(&out.speed[2 * h],
+                  simd::Double2{std::sqrt(clamped[0]), std::sqrt(clamped[1])});
+    }
+  }
+
+  /// Which rotors the limits clamped: f_c / k_f strictly outside [min^2, max^2].
+  /// Asked once a sample, for saturated_time, rather than at every stage.
+  [[nodiscard]] std::array<bool, kRotors> clamped(const RotorCommand& command) const {
+    std::array<bool, kRotors> out;
     for (std::size_t i = 0; i < kRotors; ++i) {
-      double thrust = 0.0;
-      for (std::size_t j = 0; j < kRotors; ++j) thrust += inverse_mixer_[i][j] * commanded[j];
-      speed_sq[i] = thrust * inverse_thrust_coefficient_;
+      out[i] = command.demanded_sq[i] < min_speed_sq_ || command.demanded_sq[i] > max_speed_sq_;
     }
-    const auto speed = [&](std::size_t i) {
-      out.clamped[i] = speed_sq[i] < min_speed_sq_ || speed_sq[i] > max_speed_sq_;
-      return std::sqrt(std::clamp(speed_sq[i], min_speed_sq_, max_speed_sq_));
-    };
-    // Two rotors a store, as lag_rate() loads them (simd.hpp).
-    for (std::size_t i = 0; i < kRotors; i += 2) {
-      simd::store(&out.speed[i], simd::Double2{speed(i), speed(i + 1)});
-    }
+    return out;
   }
 
   /// U = M f(omega) with f_i = k_f omega_i^2: what the plant gets.
   [[nodiscard]] MixedInputs applied(const RotorValues& speed) const {
     RotorValues thrust;
     for (std::size_t i = 0; i < kRotors; ++i) thrust[i] = thrust_coefficient_ * speed[i] * speed[i];
-    MixedInputs u{};
-    for (std::size_t r = 0; r < kRotors; ++r) {
-      for (std::size_t j = 0; j < kRotors; ++j) u[r] += mixer_[r][j] * thrust[j];
-    }
-    return u;
+    const std::array<simd::Double2, 2> u = multiply(mixer_pairs_, thrust);
+    MixedInputs out;
+    simd::store(&out[0], u[0]);
+    simd::store(&out[2], u[1]);
+    return out;
   }
 
   /// domega_i = (omega_c,i - omega_i) / tau_m (tau_m > 0).
@@ -81,8 +88,23 @@ class RotorSet {
 
  private:
   using Matrix = std::array<std::array<double, kRotors>, kRotors>;
+  /// A matrix by column, each column as its rows 0-1 and 2-3: two rows a product.
+  using PairedMatrix = std::array<std::array<simd::Double2, 2>, kRotors>;
+  static PairedMatrix paired(const Matrix& matrix);
+  /// A v, rows 0-1 and 2-3, summed over the columns in order as the scalar
+  /// product would be.
+  [[gnu::always_inline]] static std::array<simd::Double2, 2> multiply(
+      const PairedMatrix& a, const std::array<double, kRotors>& v) {
+    std::array<simd::Double2, 2> out;
+    for (std::size_t h = 0; h < 2; ++h) {
+      out[h] = a[0][h] * v[0] + a[1][h] * v[1] + a[2][h] * v[2] + a[3][h] * v[3];
+    }
+    return out;
+  }
+
   Matrix mixer_{};          // M (SPEC §13.2)
   Matrix inverse_mixer_{};  // M^-1
+  PairedMatrix mixer_pairs_{}, inverse_mixer_pairs_{};
   double thrust_coefficient_;
   double inverse_thrust_coefficient_;
   double min_speed_sq_, max_speed_sq_;

@@ -67,7 +67,7 @@ struct LoopOutputs {
   PerChannel measurement{};       // y; written only with a sensor (else y = q)
   TiltReferences tilt{};          // attitude mode: the phi, theta references the law used
   TiltCommand tilt_command{};     // attitude mode: phi_c, theta_c
-  RotorCommand rotor_command{};   // rotors: omega_c and which were clamped
+  RotorCommand rotor_command{};   // rotors: omega_c and f_c / k_f before the clamp
 };
 
 /// What a sampled controller holds from sample j to j+1 (SPEC §13.3): the law's
@@ -120,6 +120,7 @@ class ClosedLoop {
                                      const LoopOutputs& law, bool law_at_x) const;
 
   [[nodiscard]] const Scenario& scenario() const { return scenario_; }
+  [[nodiscard]] const RotorSet& rotors() const { return rotors_; }
   /// Ts / dt, 0 for a continuous controller.
   [[nodiscard]] long long sample_steps() const { return sample_steps_; }
 
