@@ -91,10 +91,12 @@ inline ControlFailure ClosedLoop::evaluate_law(const Exogenous& exo, const Senso
                                   outputs.attitude.cos_phi_cos_theta, outputs.control,
                                   outputs.sliding_surface);
   }
-  if (failure == ControlFailure::none && rotors_on<Layout>()) {
-    rotors_.command(mixed_part(outputs.control), outputs.rotor_command);
-  }
   return failure;
+}
+
+template <class Layout>
+inline void ClosedLoop::command_rotors(LoopOutputs& outputs) const {
+  if (rotors_on<Layout>()) rotors_.command(mixed_part(outputs.control), outputs.rotor_command);
 }
 
 template <class Layout>
@@ -165,6 +167,7 @@ StateOf<Layout> ClosedLoop::initial_state(const Exogenous& exo, const SensorMode
   if constexpr (Layout::has_rotor_lag) {
     // omega(0) = omega_c(0) (SPEC §13.2).
     evaluate_law<Layout>(exo, sensor, read_channels<Layout>(x), x, outputs);
+    command_rotors<Layout>(outputs);
     for (std::size_t i = 0; i < kRotors; ++i) {
       x[Layout::rotor_speed + i] = outputs.rotor_command.speed[i];
     }
@@ -180,6 +183,10 @@ ControlFailure ClosedLoop::derivative(const Exogenous& exo, const SensorModel& s
   const ChannelBlocks c = read_channels<Layout>(x);
   const ControlFailure failure = evaluate_law<Layout>(exo, sensor, c, x, outputs);
   if (failure != ControlFailure::none) return failure;
+  // With a lag the rotor command only sets d omega: it comes last, below. Its
+  // square roots end the loop's longest chain (they wait for U2, U3); here, in the
+  // middle of the evaluation, they held up what follows (docs/performance.md).
+  if constexpr (!L::has_rotor_lag) command_rotors<Layout>(outputs);
 
   // Plant (SPEC §2): dq = v, dv = f(q, v, U) + d, on the true attitude.
   // Without a sensor y = q: the law's attitude terms are the plant's.
@@ -230,6 +237,7 @@ ControlFailure ClosedLoop::derivative(const Exogenous& exo, const SensorModel& s
                 simd::Double2{x[L::command_filter + 3], outputs.tilt.theta.acceleration});
   }
   if constexpr (L::has_rotor_lag) {  // SPEC §13.2
+    command_rotors<Layout>(outputs);
     const RotorValues rate =
         rotors_.lag_rate(outputs.rotor_command.speed, rotor_speeds<L>(x, outputs));
     simd::store(out + L::rotor_speed, simd::Double2{rate[0], rate[1]});
@@ -245,6 +253,7 @@ ControlFailure ClosedLoop::sample(const Exogenous& exo, const SensorModel& senso
   const ChannelBlocks c = read_channels<Layout>(x);
   const ControlFailure failure = evaluate_law<Layout>(exo, sensor, c, x, held.outputs);
   if (failure != ControlFailure::none) return failure;
+  command_rotors<Layout>(held.outputs);
   held.position_estimate = c.q_hat;
   held.velocity_estimate = c.v_hat;
   held.disturbance_estimate = c.d_hat;

@@ -133,6 +133,9 @@ class ClosedLoop {
                                                      const ChannelBlocks& blocks,
                                                      const StateOf<Layout>& x,
                                                      LoopOutputs& outputs) const;
+  /// omega_c from the law's U1..U4, with rotors (SPEC §13.2).
+  template <class Layout>
+  [[gnu::always_inline]] void command_rotors(LoopOutputs& outputs) const;
   template <class Layout>
   [[nodiscard, gnu::always_inline]] MixedInputs applied_inputs(const StateOf<Layout>& x,
                                                               const LoopOutputs& law) const;
