@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -166,6 +167,20 @@ TEST(Rotors, MixerRoundTripAndClampFlags) {
       EXPECT_TRUE(rotors.clamped(too_much)[i]);
       EXPECT_EQ(too_much.speed[i], 600.0);
     }
+  }
+  // Below the lower limit (a negative thrust too), and NaN passed through unclamped.
+  config.min_speed = 50.0;
+  const RotorSet limited(config);
+  const RotorCommand too_little = limited.command({-1.0, 0.0, 0.0, 0.0});
+  for (std::size_t i = 0; i < kRotors; ++i) {
+    EXPECT_TRUE(limited.clamped(too_little)[i]);
+    EXPECT_EQ(too_little.speed[i], 50.0);
+  }
+  const RotorCommand undefined =
+      limited.command({std::numeric_limits<double>::quiet_NaN(), 0.0, 0.0, 0.0});
+  for (std::size_t i = 0; i < kRotors; ++i) {
+    EXPECT_FALSE(limited.clamped(undefined)[i]);
+    EXPECT_TRUE(std::isnan(undefined.speed[i]));
   }
 }
 

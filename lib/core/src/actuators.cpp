@@ -11,6 +11,8 @@ RotorSet::RotorSet(const ActuatorConfig& config)
       inverse_thrust_coefficient_(1.0 / config.thrust_coefficient),
       min_speed_sq_(config.min_speed * config.min_speed),
       max_speed_sq_(config.max_speed * config.max_speed),
+      min_speed_sq_pair_{min_speed_sq_, min_speed_sq_},
+      max_speed_sq_pair_{max_speed_sq_, max_speed_sq_},
       time_constant_(config.time_constant),
       inverse_time_constant_(config.time_constant > 0.0 ? 1.0 / config.time_constant : 0.0) {
   const double c = config.drag_coefficient / config.thrust_coefficient;

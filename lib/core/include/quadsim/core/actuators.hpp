@@ -44,10 +44,9 @@ class RotorSet {
     const std::array<simd::Double2, 2> thrust = multiply(inverse_mixer_pairs_, commanded);
     for (std::size_t h = 0; h < 2; ++h) {
       const simd::Double2 speed_sq = thrust[h] * inverse_thrust_coefficient_;
-      // std::clamp lane by lane (a NaN stays NaN).
-      const simd::Double2 clamped = speed_sq < min_speed_sq_   ? simd::Double2{} + min_speed_sq_
-                                    : speed_sq > max_speed_sq_ ? simd::Double2{} + max_speed_sq_
-                                                               : speed_sq;
+      // std::clamp lane by lane (a NaN stays NaN): a max, then a min.
+      const simd::Double2 raised = speed_sq < min_speed_sq_pair_ ? min_speed_sq_pair_ : speed_sq;
+      const simd::Double2 clamped = raised > max_speed_sq_pair_ ? max_speed_sq_pair_ : raised;
       simd::store(&out.demanded_sq[2 * h], speed_sq);
       simd::store(&out.speed[2 * h],
                   simd::Double2{std::sqrt(clamped[0]), std::sqrt(clamped[1])});
@@ -108,6 +107,7 @@ class RotorSet {
   double thrust_coefficient_;
   double inverse_thrust_coefficient_;
   double min_speed_sq_, max_speed_sq_;
+  simd::Double2 min_speed_sq_pair_, max_speed_sq_pair_;  // the same in both lanes
   double time_constant_;
   double inverse_time_constant_;  // 0 without a lag, when lag_rate is not asked for
 };
