@@ -261,10 +261,13 @@ RunResult run(const Scenario& scenario, const RunOptions& options, Recorder* rec
     last_good_time = t;
 
     // Record: metrics at full rate, trajectory every Nth sample and the last.
-    const Exogenous& scored = scored_signals(*exo_start, *law);
     for (std::size_t i = 0; i < kChannels; ++i) {
-      tracking_error[i] = scored.reference[i] - x[Layout::plant + position_index(i)];
+      tracking_error[i] = exo_start->reference[i] - x[Layout::plant + position_index(i)];
       d_hat[i] = sampled ? held.disturbance_estimate[i] : x[Layout::disturbance_estimate + i];
+    }
+    if constexpr (attitude) {  // the filter's phi, theta (SPEC §13.1), without the copy
+      tracking_error[0] = law->tilt.phi.value - x[Layout::plant + position_index(0)];
+      tracking_error[1] = law->tilt.theta.value - x[Layout::plant + position_index(1)];
     }
     // With delta = d the metrics need no plant view, only the records do.
     if (lumped_is_disturbance) {
@@ -285,7 +288,8 @@ RunResult run(const Scenario& scenario, const RunOptions& options, Recorder* rec
           sampled ? Estimates{held.position_estimate, held.velocity_estimate,
                               held.disturbance_estimate}
                   : estimates_of<Layout>(x);
-      fill_sample<Layout>(k, t, x, scored, *law, estimates, view, sample);
+      fill_sample<Layout>(k, t, x, scored_signals(*exo_start, *law), *law, estimates, view,
+                          sample);
       recorder->record(sample);
       last_recorded = k;
     }
