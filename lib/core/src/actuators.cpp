@@ -17,35 +17,23 @@ RotorSet::RotorSet(const ActuatorConfig& config)
       inverse_time_constant_(config.time_constant > 0.0 ? 1.0 / config.time_constant : 0.0) {
   const double c = config.drag_coefficient / config.thrust_coefficient;
   const double h = 1.0 / std::sqrt(2.0);
+  Eigen::Matrix4d mixer;  // M (SPEC §13.2)
   if (config.geometry == RotorGeometry::plus) {
-    mixer_ = {{{1, 1, 1, 1}, {0, 1, 0, -1}, {-1, 0, 1, 0}, {c, -c, c, -c}}};
+    mixer << 1, 1, 1, 1, 0, 1, 0, -1, -1, 0, 1, 0, c, -c, c, -c;
   } else {
-    mixer_ = {{{1, 1, 1, 1}, {h, h, -h, -h}, {-h, h, h, -h}, {c, -c, c, -c}}};
+    mixer << 1, 1, 1, 1, h, h, -h, -h, -h, h, h, -h, c, -c, c, -c;
   }
-  Eigen::Matrix4d m;
-  for (std::size_t r = 0; r < kRotors; ++r) {
-    for (std::size_t col = 0; col < kRotors; ++col) {
-      m(static_cast<Eigen::Index>(r), static_cast<Eigen::Index>(col)) = mixer_[r][col];
+  // Each column as its rows 0-1 and 2-3, the form multiply() takes.
+  const auto paired = [](const Eigen::Matrix4d& matrix) {
+    PairedMatrix out;
+    for (Eigen::Index col = 0; col < 4; ++col) {
+      out[static_cast<std::size_t>(col)] = {simd::Double2{matrix(0, col), matrix(1, col)},
+                                            simd::Double2{matrix(2, col), matrix(3, col)}};
     }
-  }
-  const Eigen::Matrix4d inverse = m.inverse();
-  for (std::size_t r = 0; r < kRotors; ++r) {
-    for (std::size_t col = 0; col < kRotors; ++col) {
-      inverse_mixer_[r][col] =
-          inverse(static_cast<Eigen::Index>(r), static_cast<Eigen::Index>(col));
-    }
-  }
-  mixer_pairs_ = paired(mixer_);
-  inverse_mixer_pairs_ = paired(inverse_mixer_);
-}
-
-RotorSet::PairedMatrix RotorSet::paired(const Matrix& matrix) {
-  PairedMatrix out;
-  for (std::size_t col = 0; col < kRotors; ++col) {
-    out[col] = {simd::Double2{matrix[0][col], matrix[1][col]},
-                simd::Double2{matrix[2][col], matrix[3][col]}};
-  }
-  return out;
+    return out;
+  };
+  mixer_pairs_ = paired(mixer);
+  inverse_mixer_pairs_ = paired(mixer.inverse());
 }
 
 }  // namespace quadsim

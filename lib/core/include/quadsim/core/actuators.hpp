@@ -86,10 +86,8 @@ class RotorSet {
   [[nodiscard]] bool lagged() const { return time_constant_ > 0.0; }
 
  private:
-  using Matrix = std::array<std::array<double, kRotors>, kRotors>;
   /// A matrix by column, each column as its rows 0-1 and 2-3: two rows a product.
   using PairedMatrix = std::array<std::array<simd::Double2, 2>, kRotors>;
-  static PairedMatrix paired(const Matrix& matrix);
   /// A v, rows 0-1 and 2-3, summed over the columns in order as the scalar
   /// product would be.
   [[gnu::always_inline]] static std::array<simd::Double2, 2> multiply(
@@ -101,9 +99,8 @@ class RotorSet {
     return out;
   }
 
-  Matrix mixer_{};          // M (SPEC §13.2)
-  Matrix inverse_mixer_{};  // M^-1
-  PairedMatrix mixer_pairs_{}, inverse_mixer_pairs_{};
+  PairedMatrix mixer_pairs_{};          // M (SPEC §13.2)
+  PairedMatrix inverse_mixer_pairs_{};  // M^-1
   double thrust_coefficient_;
   double inverse_thrust_coefficient_;
   double min_speed_sq_, max_speed_sq_;
