@@ -185,7 +185,7 @@ ControlFailure ClosedLoop::derivative(const Exogenous& exo, const SensorModel& s
   if (failure != ControlFailure::none) return failure;
   // With a lag the rotor command only sets d omega: it comes last, below. Its
   // square roots end the loop's longest chain (they wait for U2, U3); here, in the
-  // middle of the evaluation, they held up what follows (docs/performance_attitude.md).
+  // middle of the evaluation, they held up what follows (docs/performance.md).
   if constexpr (!L::has_rotor_lag) command_rotors<Layout>(outputs);
 
   // Plant (SPEC §2): dq = v, dv = f(q, v, U) + d, on the true attitude.

@@ -2,7 +2,7 @@
 // §13.1): phi_c = asin(.) and theta_c = asin(.) at every stage, where two glibc asin
 // calls were an eighth of that loop's time though a twenty-fifth of its
 // instructions: they lie on the chain from the position law through the attitude
-// law to U2, U3 (docs/performance_attitude.md, "2026-12-22").
+// law to U2, U3 (docs/performance.md, "Attitude mode with rotors").
 //
 // Method: for |x| <= 1/2, asin x = x + x z P(z) with z = x^2, P the degree-12
 // Chebyshev interpolant of (asin sqrt(z) - sqrt(z)) / z^(3/2) on [0, 1/4]

@@ -4,8 +4,8 @@
 //
 // Besides arithmetic, the loop uses it to store two results at once: a 16-byte
 // load of two doubles that were stored one at a time cannot take them from the
-// store buffer and waits until both stores retire (docs/performance_attitude.md,
-// "2026-12-17"); the compiler makes such loads wherever it pairs two channels'
+// store buffer and waits until both stores retire (docs/performance.md,
+// "Stores the way they are loaded"); the compiler makes such loads wherever it pairs two channels'
 // work.
 #pragma once
 
