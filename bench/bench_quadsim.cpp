@@ -1,4 +1,4 @@
-// Micro-benchmarks of the pieces of a run (issue 3). Run from the build:
+// Micro-benchmarks of the pieces of a run (docs/performance.md). Run from the build:
 //   build/quadsim_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 // Whole-process timings are scripts/bench.sh's job.
 #include <benchmark/benchmark.h>

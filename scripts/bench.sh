@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Whole-process timings of quadsim (issue 3): for each run, hyperfine times one
+# Whole-process timings of quadsim (docs/performance.md): for each run, hyperfine times one
 # warm-up and then RUNS runs (default 11) of the process itself, started without
 # a shell, and reports their median, min and max; one more run under
 # /usr/bin/time -v gives the peak RSS. Prints a Markdown table and writes it to
@@ -21,7 +21,7 @@ quadsim=${QUADSIM:-build/quadsim}
 runs=${RUNS:-11}
 out_dir=$(mktemp -d)
 trap 'rm -rf "$out_dir"' EXIT
-# Issue 11: configs/sweeps/startup_grid.yaml's 20 runs as a shell loop of single
+# Start-up: configs/sweeps/startup_grid.yaml's 20 runs as a shell loop of single
 # runs, as scripts/sweep_gains.sh does it.
 startup_loop="bash $out_dir/startup_loop.sh"
 cat >"$out_dir/startup_loop.sh" <<EOF
@@ -93,10 +93,10 @@ for entry in "${cases[@]}"; do
   median_ms[$label]=$(awk -F, 'NR == 2 {printf "%.3f", $4 * 1e3}' "$out_dir/times.csv")
 done
 
-# Issue 3's trajectory target: --every 10 within 1.25x of --no-trajectory.
+# The cost of a trajectory: --every 10 against --no-trajectory (target 1.25x).
 ratio() { awk -v a="${median_ms[$1]}" -v b="${median_ms[$2]}" 'BEGIN {printf "%.2f", a / b}'; }
 ratios="--every 10 / --no-trajectory: $(ratio "case 3, --every 10 (default)" "case 3 (sign), --no-trajectory")x at 15 s, $(ratio "case 3, 150 s, --every 10" "case 3, 150 s, --no-trajectory")x at 150 s."
-# Issue 11's start-up target: the shell loop within 1.6x of the in-process sweep.
+# Start-up: the shell loop against the in-process sweep (target 1.6x).
 ratios+=$'\n'"shell loop / quadsim sweep -j 1 (20 runs of 1 s): $(ratio "20 runs of 1 s: a shell loop of processes" "20 runs of 1 s: quadsim sweep -j 1")x."
 
 machine="$(nproc) cores, $(awk -F': ' '/model name/ {print $2; exit}' /proc/cpuinfo), $(free -g | awk '/Mem:/ {print $2}') GiB"

@@ -1,5 +1,6 @@
 #!/usr/bin/python3
-"""The ratio targets of issues 12 and 14, timed in round robin.
+"""The feature rows' ratio targets (spectra, sensor noise, attitude mode with
+rotors) against case 3, timed in round robin.
 
 scripts/bench.sh times each row's runs back to back, so a machine whose speed
 drifts over seconds (a shared virtual machine) moves one row against another.

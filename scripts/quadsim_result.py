@@ -1,5 +1,5 @@
 """Opening quadsim result files from Python, refusing what cannot be trusted
-(issue 10). The plotting and report scripts read results through this module:
+(docs/results.md, "Checksums"). The plotting and report scripts read results through this module:
 
     from quadsim_result import ResultError, open_result, reading, text
 
@@ -44,7 +44,7 @@ class CorruptResult(ResultError):
 
 def text(value) -> str:
     """A string attribute as str: fixed-length strings (this layout) read as
-    bytes, variable-length ones (results before issue 10) as str."""
+    bytes, variable-length ones (the unchecked layout) as str."""
     return value.decode("utf-8") if isinstance(value, bytes) else str(value)
 
 

@@ -355,8 +355,9 @@ def findings_section(document: Document, results: dict[str, plot.Result]) -> Non
 def paper_tables_section(document: Document, results: dict[str, plot.Result]) -> None:
     document.add(Heading(2, "The paper's Tables 2–5 beside quadsim", "paper-tables"))
     document.add(Paragraph(
-        "Ratio = quadsim / paper. Why they differ (SPEC §11, README): x, y and θ start away "
-        "from their references, and with gains of 1 those initial errors dominate the "
+        "Ratio = quadsim / paper. Why they differ (docs/spec.md §11, docs/reproduction.md): "
+        "x, y and θ start away from their references, and with gains of 1 those initial "
+        "errors dominate the "
         "integrals; the paper's φ and θ rows are identical although their references differ; "
         "its ψ and z values in cases 2–4 are below what the observer's reconstruction lag "
         "allows; its case 2 ψ ISE repeats case 1's."))

@@ -20,7 +20,7 @@ quadsim_unit_test(test_metrics test_metrics.cpp)
 quadsim_unit_test(test_closed_loop test_closed_loop.cpp)
 quadsim_unit_test(test_no_allocation test_no_allocation.cpp)
 quadsim_unit_test(test_scenario_yaml test_scenario_yaml.cpp)
-# The loader's own YAML parser against yaml-cpp (issue 11), on the repository's
+# The loader's own YAML parser against yaml-cpp, on the repository's
 # YAML files and mutants of them; the check is fuzz/yaml_subset_properties.hpp's.
 quadsim_unit_test(test_yaml_subset test_yaml_subset.cpp)
 target_include_directories(test_yaml_subset PRIVATE ${PROJECT_SOURCE_DIR}/lib/io/src
@@ -69,7 +69,7 @@ foreach(suite Rebuild Psd)
   set_tests_properties(random.${suite} PROPERTIES TIMEOUT 300)
 endforeach()
 
-# Robustness (issue 6): the bad-config corpus, bad result files and the fuzzer's
+# Robustness: the bad-config corpus, bad result files and the fuzzer's
 # regression inputs; divergence, signals, full disk and read-only folders.
 quadsim_unit_test(test_bad_configs test_bad_configs.cpp)
 target_include_directories(test_bad_configs PRIVATE ${PROJECT_SOURCE_DIR}/fuzz)
@@ -77,7 +77,7 @@ add_dependencies(test_bad_configs quadsim)
 quadsim_unit_test(test_faults test_faults.cpp)
 add_dependencies(test_faults quadsim)
 
-# Parameter sweeps (issue 4): the library, and `quadsim sweep` / `collect` end to end.
+# Parameter sweeps: the library, and `quadsim sweep` / `collect` end to end.
 quadsim_unit_test(test_sweep test_sweep.cpp)
 target_link_libraries(test_sweep PRIVATE quadsim::sweep)
 add_dependencies(test_sweep quadsim)
@@ -88,18 +88,18 @@ add_test(NAME Sweep.shell_scripts
           ${CMAKE_CURRENT_BINARY_DIR}/sweep_scripts)
 set_tests_properties(Sweep.shell_scripts PROPERTIES SKIP_RETURN_CODE 77)
 
-# Monte Carlo statistics of a sweep (issue 14): Student's t, the aggregate and
+# Monte Carlo statistics of a sweep: Student's t, the aggregate and
 # paired tables on constructed summaries, their CSV and HDF5 files, and
 # `quadsim collect --statistics` of single runs.
 quadsim_unit_test(test_statistics test_statistics.cpp)
 target_link_libraries(test_statistics PRIVATE quadsim::sweep)
 add_dependencies(test_statistics quadsim)
 
-# `quadsim run --verify-step` end to end (SPEC §13.6, issue 12).
+# `quadsim run --verify-step` end to end (SPEC §13.6).
 quadsim_unit_test(test_verify_step test_verify_step.cpp)
 add_dependencies(test_verify_step quadsim)
 
-# The HTML report as a reader sees it (issue 14): built from short runs, opened in
+# The HTML report as a reader sees it: built from short runs, opened in
 # headless Chromium; every <img> loads and the screenshot is not blank. Skipped (77)
 # without Debian's chromium (.ci/run installs it and runs the script itself too).
 add_test(NAME report.chromium
@@ -110,7 +110,7 @@ set_tests_properties(report.chromium PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600 
 # runs, a beyond section): 90 s on a machine at load 14, so more than the 180 s above allows for.
 set_tests_properties(plots.ReportExtras PROPERTIES TIMEOUT 600)
 
-# Checksummed results (issue 10): test_result_file edits results through HDF5
+# Checksummed results: test_result_file edits results through HDF5
 # itself and compares the Fletcher32 checksum with HDF5's filter; the mutation
 # test (a short run here, 2000 mutants in .ci/run) runs `quadsim metrics` on
 # corrupted copies of a real result; test_sweep replays the sweep fuzzer's inputs.
@@ -123,7 +123,7 @@ add_test(NAME mutation.short
 set_tests_properties(mutation.short PROPERTIES TIMEOUT 300)
 target_include_directories(test_sweep PRIVATE ${PROJECT_SOURCE_DIR}/fuzz)
 
-# Installation (issue 13): install into a temporary prefix, build examples/ against
+# Installation: install into a temporary prefix, build examples/ against
 # that prefix alone with this build's compiler and flags, run the examples and the
 # installed CLI against the golden tables.
 if(QUADSIM_INSTALL)

@@ -1,4 +1,4 @@
-// Bad input end to end (issue 6). The corpus tests/bad_configs/ of malformed and
+// Bad input end to end (docs/reliability.md). The corpus tests/bad_configs/ of malformed and
 // hostile scenarios runs through the quadsim executable: each is refused with the
 // exit code and the message that its row of expected.tsv gives, as one short
 // line, with nothing in its folder created or changed. Also: files given to

@@ -1,5 +1,5 @@
-// SPEC §12.3 sensors and the §13 pieces: the checks issue 12 lists under
-// "Tests that can fail", each against an analytic value or a run without the piece.
+// SPEC §12.3 sensors and the §13 pieces, each checked against an analytic value or
+// a run without the piece.
 #include <gtest/gtest.h>
 
 #include <algorithm>

@@ -1,4 +1,4 @@
-// Faults end to end (issue 6, SPEC §8): a run that diverges keeps its trajectory
+// Faults end to end (SPEC §8): a run that diverges keeps its trajectory
 // up to the failure; SIGINT and SIGTERM give exit 130, leave no temporary file
 // and an older result untouched; SIGKILL leaves an older result intact and
 // readable; a full disk and a read-only folder (small tmpfs mounts) give exit 4,

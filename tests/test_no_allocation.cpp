@@ -1,4 +1,4 @@
-// The step loop allocates nothing (issue 3): a run's heap allocations are its
+// The step loop allocates nothing (docs/performance.md): a run's heap allocations are its
 // set-up only, so their count does not depend on the number of steps.
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-// Parameter sweeps (issue 4): expansion of grid, zip and random into runs, the
+// Parameter sweeps: expansion of grid, zip and random into runs, the
 // Monte Carlo draws, hashes, strict errors, shards, and `quadsim sweep` /
 // `quadsim collect` end to end (-j independence, resume, divergence,
 // interruption, merging shards, summary.h5).
@@ -319,7 +319,7 @@ TEST(SweepFile, TheRobustnessSweepReallyVariesTheAmplitude) {
 }
 
 // ---------------------------------------------------------------------------
-// Seeds and statistics (issue 14)
+// Seeds and statistics
 
 TEST(SweepFile, SeedsIsTheGridAxisSeedFastestOfTheGrid) {
   const SweepPlan plan = plan_of(
@@ -561,7 +561,7 @@ TEST_F(SweepCli, ResumeKeepsFinishedRunsAndRedoesMissingOrBrokenOnes) {
   std::sort(files.begin(), files.end());
   fs::remove(files[3]);             // missing
   fs::resize_file(files[7], 1000);  // truncated: a failed write
-  flip_bit_in(files[9], "quadsim-result");  // corrupt: a failing disk (issue 10)
+  flip_bit_in(files[9], "quadsim-result");  // corrupt: a failing disk
   fs::remove(work_ / "s" / "summary.csv");
 
   const Outcome resumed = quadsim("sweep tests/sweeps/small.yaml --resume -o " + at("s"));
@@ -618,7 +618,7 @@ TEST_F(SweepCli, ShardsCollectIntoTheTableOfTheWholeSweep) {
   EXPECT_EQ(slurp(work_ / "merged.csv"), slurp(work_ / "all" / "summary.csv"));
   EXPECT_NE(merged.err.find("6 of 6 runs"), std::string::npos) << merged.err;
 
-  // A missing shard: the table has the rest, the runs are named, exit 5 (issue 10).
+  // A missing shard: the table has the rest, the runs are named, exit 5 (SPEC §8).
   const Outcome partial =
       quadsim(fmt::format("collect {} {} -o {}", at("shard-0"), at("shard-2"), at("part.csv")));
   EXPECT_EQ(partial.exit_code, 5);
@@ -666,7 +666,7 @@ TEST_F(SweepCli, CollectTabulatesResultFilesOfSingleRuns) {
   EXPECT_NE(table.find(",completed,1.5,2,"), std::string::npos) << table;  // k1_2.0_a_1.5, last
   EXPECT_EQ(std::count(table.begin(), table.end(), '\n'), 1 + 4);
 
-  // A corrupt file is a missing run, named with the reason; exit 5 (issue 10).
+  // A corrupt file is a missing run, named with the reason; exit 5.
   const fs::path corrupt = work_ / "loop" / "k1_0.5_a_1.5.h5";
   flip_bit_in(corrupt, "quadsim-result");
   const Outcome partial = quadsim("collect " + at("loop") + " -o " + at("partial.csv"));

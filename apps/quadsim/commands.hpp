@@ -12,7 +12,7 @@
 
 namespace quadsim::cli {
 
-// SPEC §8; kRunsMissing is issue 10's, newer than SPEC.
+// SPEC §8, including kRunsMissing, `collect`'s own code.
 enum ExitCode : int {
   kSuccess = 0,
   kCheckFailed = 1,
@@ -32,8 +32,8 @@ Command add_run_options(CLI::App& command);
 Command add_validate_options(CLI::App& command);
 Command add_metrics_options(CLI::App& command);
 Command add_check_options(CLI::App& command);
-Command add_sweep_options(CLI::App& command);    // sweep_command.cpp (issue 4)
-Command add_collect_options(CLI::App& command);  // sweep_command.cpp (issue 4)
+Command add_sweep_options(CLI::App& command);    // sweep_command.cpp
+Command add_collect_options(CLI::App& command);  // sweep_command.cpp
 
 /// SIGINT and SIGTERM only set a flag that the simulation loops poll
 /// (RunOptions::should_stop), so a run ends through its normal path and its

@@ -68,7 +68,7 @@ int main_checked(int argc, char** argv) {
     words.insert(words.begin(), "run");
   }
   // Only the subcommand named first gets its options, the others are listed
-  // for --help (issue 11: their options cost ~0.2 M instructions a run); with
+  // for --help (their options cost ~0.2 M instructions of start-up a run); with
   // no subcommand first (--help, --version) every one gets them.
   const bool named = !words.empty() && is_subcommand(words.front());
   std::vector<Command> commands;
@@ -115,7 +115,7 @@ int main(int argc, char** argv) {
   return code;  // LeakSanitizer checks at exit
 #else
   // Every file is closed and every thread joined by now: skip the exit handlers,
-  // which only free memory (HDF5's H5close, ~1 M instructions; issue 11).
+  // which only free memory (HDF5's H5close, ~1 M instructions of a short run).
   std::fflush(stdout);
   std::fflush(stderr);
   std::_Exit(code);

@@ -173,7 +173,7 @@ int finish_with_step_check(const RunArguments& args, const Scenario& half_step,
   return report_written(args, result, output);
 }
 
-/// Maps the heap that every run touches in one call (issue 11): on this
+/// Maps the heap that every run touches in one call (start-up): on this
 /// project's virtual machine the kernel maps a range of fresh pages for about
 /// half of what faulting them in one at a time costs (1.7 against 3.6 us a page,
 /// MADV_POPULATE_WRITE against first touch). About 0.46 MiB of it are the

@@ -1,4 +1,4 @@
-// `quadsim sweep` and `quadsim collect` (issue 4).
+// `quadsim sweep` and `quadsim collect` (docs/sweeps.md).
 #include <fmt/format.h>
 #include <unistd.h>
 

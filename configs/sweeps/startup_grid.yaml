@@ -1,5 +1,5 @@
 # 20 one-second runs of case 3 (a 5 x 4 grid over k1 and k2) to compare a shell
-# loop of single `quadsim` processes with one in-process sweep (issue 11,
+# loop of single `quadsim` processes with one in-process sweep (start-up,
 # scripts/bench.sh):
 #
 #   build/quadsim sweep configs/sweeps/startup_grid.yaml --metrics-only -j 1 -q -o /tmp/grid

@@ -1,5 +1,5 @@
 #!/bin/bash
-# `quadsim sweep` as a Slurm array job (issue 4): array task K of N runs shard
+# `quadsim sweep` as a Slurm array job: array task K of N runs shard
 # K/N of the sweep (runs r with r mod N = K) into OUT/shard-K; after the array,
 # `quadsim collect OUT/shard-*` gives the table of the whole sweep, identical to
 # one `quadsim sweep` on one machine. See scripts/slurm/README.md.

@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Mutation test of quadsim's result reader (issue 10).
+"""Mutation test of quadsim's result reader (docs/reliability.md, "Corrupt results").
 
     tests/mutation/mutate_results.py QUADSIM [--mutants N] [--seed S] [-j JOBS]
                                      [--keep-failures DIR] [--result FILE]
@@ -14,7 +14,7 @@ The mutants, in turn:
                      group and chunk indexes, attributes, heaps)
     flip_metrics     a bit flip inside the bytes of a /metrics table
     flip_attribute   a bit flip inside the text of a root string attribute
-    bytes_20k        20 random bytes in the first 20 kB changed (issue 10's trial)
+    bytes_20k        20 random bytes in the first 20 kB changed
     truncate         the file cut at a random length
     zero_page        a 4096-byte page zeroed
     foreign          a file written by h5py (another HDF5 program), some of them

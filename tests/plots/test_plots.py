@@ -560,7 +560,7 @@ class SweepTest(ImageChecks):
 
 class SweepStatisticsTest(ImageChecks):
     """Means with their confidence bands from statistics.csv and paired.csv of a
-    seeded sweep, and heat maps whose title and cell labels fit (issues 14, 10)."""
+    seeded sweep, and heat maps whose title and cell labels fit."""
 
     LONG_X = "disturbance.all.sines.0.amplitude"
     LONG_Y = "observer.filter_tau_of_the_super_twisting_observer_per_channel"

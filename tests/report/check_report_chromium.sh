@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The HTML report as a reader sees it (issue 14): build it from short runs, open
+# The HTML report as a reader sees it: build it from short runs, open
 # OUT/index.html in headless Chromium, check that every <img> loaded
 # (naturalWidth > 0) and that a screenshot of the page is not blank.
 #

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # A real single-node Slurm cluster on localhost runs scripts/slurm/sweep.sbatch
 # as an array job, and the collected table must equal the table of the same
-# sweep run locally (issue 4).
+# sweep run locally.
 #
 #   tests/slurm/run_slurm_test.sh build/quadsim
 #

@@ -1,4 +1,4 @@
-# Seeds and statistics (issue 14): compensation x offset x 3 seeds = 12 short
+# Seeds and statistics: compensation x offset x 3 seeds = 12 short
 # runs; the 50 rad/s^2 offset diverges (SPEC §5.3) with and without
 # compensation, so those groups have no completed run and no pair. Paired
 # along compensation, baseline true.
