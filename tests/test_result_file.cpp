@@ -703,7 +703,7 @@ TEST_F(ResultFile, ResultsOfTheEarlierUncheckedLayoutStillRead) {
   // Written by quadsim before issue 10 (variable-length strings, contiguous
   // /metrics, v1 B-tree chunk index): case 3 over 0.01 s, its metrics beside it.
   const fs::path fixtures = fs::path(QUADSIM_SOURCE_DIR) / "tests" / "mutation" / "fixtures";
-  const StoredResult stored = read_result(fixtures / "case3_before_issue10.h5");
+  const StoredResult stored = read_result(fixtures / "case3_unchecked_layout.h5");
   EXPECT_EQ(stored.scenario_name, "case3");
   EXPECT_EQ(stored.status, "completed");
   EXPECT_TRUE(stored.scenario_yaml.starts_with("name: \"case3\"\n")) << stored.scenario_yaml;
@@ -712,13 +712,13 @@ TEST_F(ResultFile, ResultsOfTheEarlierUncheckedLayoutStillRead) {
     if (row.metric.ends_with("_lumped")) continue;  // SPEC §13.7 came later
     csv += fmt::format("{},{},{},{}\n", row.table, row.name, row.metric, csv_number(row.value));
   }
-  EXPECT_EQ(csv, file_contents(fixtures / "case3_before_issue10.csv"));
+  EXPECT_EQ(csv, file_contents(fixtures / "case3_unchecked_layout.csv"));
   // Before §13.7 there was no mismatch or rotor model: the lumped disturbance was d.
   for (const DisturbanceMetrics& row : stored.metrics.disturbance) {
     EXPECT_EQ(row.FIT_lumped, row.FIT);
     EXPECT_EQ(row.RMSE_lumped, row.RMSE);
   }
-  const StoredDataset state = read_trajectory_dataset(fixtures / "case3_before_issue10.h5", "state");
+  const StoredDataset state = read_trajectory_dataset(fixtures / "case3_unchecked_layout.h5", "state");
   EXPECT_EQ(state.rows, 11U);
   EXPECT_FALSE(state.fletcher32);
 }
