@@ -135,3 +135,8 @@ if(QUADSIM_INSTALL)
             "-DCMAKE_CXX_COMPILER_LAUNCHER=${CMAKE_CXX_COMPILER_LAUNCHER}")
   set_tests_properties(install.examples PROPERTIES TIMEOUT 300)
 endif()
+
+# The notices file (packaging/copyright) as DEP-5, one paragraph a library.
+add_test(NAME packaging.copyright
+  COMMAND ${QUADSIM_PLOT_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/packaging/check_copyright.py
+          ${PROJECT_SOURCE_DIR}/packaging/copyright)
