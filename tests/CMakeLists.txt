@@ -140,3 +140,15 @@ endif()
 add_test(NAME packaging.copyright
   COMMAND ${QUADSIM_PLOT_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/packaging/check_copyright.py
           ${PROJECT_SOURCE_DIR}/packaging/copyright)
+# The man page and the bash completion (packaging/) against the program's own
+# --help: every subcommand and option it prints is documented and completed.
+# scripts/check_deb.sh runs both on the installed package too.
+if(QUADSIM_INSTALL)
+  add_test(NAME packaging.man_page
+    COMMAND ${QUADSIM_PLOT_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/packaging/check_man_page.py
+            $<TARGET_FILE:quadsim> ${PROJECT_BINARY_DIR}/packaging/quadsim.1)
+  add_test(NAME packaging.bash_completion
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/packaging/check_completion.sh $<TARGET_FILE:quadsim>
+            ${PROJECT_SOURCE_DIR}/packaging/quadsim.bash-completion
+            ${CMAKE_CURRENT_BINARY_DIR}/packaging_completion)
+endif()
