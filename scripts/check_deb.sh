@@ -1,10 +1,18 @@
 #!/usr/bin/env bash
-# Builds the Debian packages (CPack) from build/, installs them with apt-get, runs
-# the installed quadsim on /usr/share/quadsim/configs/case3.yaml (checked against
-# the golden table), builds /usr/share/quadsim/examples against the installed
-# quadsim-dev and runs them, then removes both packages again. Root only; refuses
-# to run when a quadsim package is already installed, so that the machine ends as
-# it began.
+# Builds the Debian packages (CPack) from build/ and checks them:
+#  - lintian, Debian's package checker, on both: any error fails, and so does any
+#    warning that the package's lintian overrides do not cover; each override in
+#    /usr/share/lintian/overrides/<package> needs a comment line above it that
+#    gives the reason;
+#  - installs them with apt-get, then: `man quadsim` finds the installed man page
+#    and it documents every option of every subcommand; bash-completion loads the
+#    installed completion and it completes (tests/packaging/check_completion.sh);
+#    the installed quadsim runs /usr/share/quadsim/configs/case3.yaml (checked
+#    against the golden table); /usr/share/quadsim/examples builds against the
+#    installed quadsim-dev and runs;
+#  - removes both packages again.
+# Root only; refuses to run when a quadsim package is already installed, so that
+# the machine ends as it began.
 #
 #   scripts/check_deb.sh            (after scripts/setup.sh)
 #   BUILD_DIR=other scripts/check_deb.sh
@@ -18,6 +26,9 @@ for package in quadsim quadsim-dev; do
   if dpkg-query -W -f='${Status}' "$package" 2>/dev/null | grep -q 'install ok installed'; then
     fail "$package is already installed; remove it first (apt-get remove -y $package)"
   fi
+done
+for tool in lintian man; do
+  command -v "$tool" >/dev/null || fail "$tool is missing: scripts/setup.sh installs it"
 done
 
 rm -f "$build_dir"/quadsim_*.deb "$build_dir"/quadsim-dev_*.deb
@@ -36,10 +47,58 @@ remove() {
 }
 trap remove EXIT
 
+# lintian: overridden tags are listed as O: with their reasons (N:), and any
+# E: or W: line fails. (With --show-overrides, lintian's own --fail-on counts
+# the overridden tags too.)
+for deb in "$runtime_deb" "$dev_deb"; do
+  package=$(dpkg-deb -f "$deb" Package)
+  echo "check_deb: lintian $(basename "$deb")"
+  lintian --fail-on none --show-overrides "$deb" 2>&1 | sed '/^running with root privileges/d' |
+    tee "$work/lintian.txt"
+  if grep -q '^[EW]: ' "$work/lintian.txt"; then
+    fail "lintian: errors or warnings without an override in $(basename "$deb")"
+  fi
+  echo "check_deb: lintian: 0 errors, 0 warnings, $(grep -c '^O: ' "$work/lintian.txt") overridden"
+  overrides=$work/$package.overrides
+  dpkg-deb --fsys-tarfile "$deb" | tar -xO "./usr/share/lintian/overrides/$package" >"$overrides" 2>/dev/null ||
+    : >"$overrides"
+  awk -v file="/usr/share/lintian/overrides/$package" '
+    /^[[:space:]]*$/ { comment = 0; next }
+    /^#/ { comment = 1; next }
+    !comment { printf "check_deb: %s: override without a comment above it: %s\n", file, $0; bad = 1 }
+    { comment = 0 }
+    END { exit bad }' "$overrides" || fail "lintian overrides need their reasons"
+done
+
+# Docker's and other minimal images tell dpkg to leave /usr/share/man out
+# (path-exclude in /etc/dpkg/dpkg.cfg.d/); the man page is then included by name,
+# as an administrator of such an image would.
+dpkg_options=()
+if grep -hqs '^path-exclude=/usr/share/man' /etc/dpkg/dpkg.cfg.d/*; then
+  echo "check_deb: dpkg excludes /usr/share/man here; including quadsim.1.gz by --path-include"
+  dpkg_options=(-o "DPkg::Options::=--path-include=/usr/share/man/man1/quadsim.1.gz")
+fi
+
 export DEBIAN_FRONTEND=noninteractive
-apt-get install -y -qq "$runtime_deb" >/dev/null
+apt-get install -y -qq "${dpkg_options[@]}" "$runtime_deb" >/dev/null
 [[ $(command -v quadsim) == /usr/bin/quadsim ]] || fail "quadsim on PATH is $(command -v quadsim)"
 quadsim --version
+
+man_page=$(man -w quadsim) || fail "man -w quadsim finds no page"
+[[ $man_page == /usr/share/man/man1/quadsim.1.gz ]] || fail "man -w quadsim is $man_page"
+MANPAGER=cat MANWIDTH=80 man quadsim 2>/dev/null | grep -q '^EXIT STATUS' ||
+  fail "man quadsim shows no EXIT STATUS section"
+gzip -dc "$man_page" >"$work/quadsim.1"
+/usr/bin/python3 tests/packaging/check_man_page.py /usr/bin/quadsim "$work/quadsim.1"
+
+completion=/usr/share/bash-completion/completions/quadsim
+[[ -f $completion ]] || fail "$completion is not installed"
+# bash-completion finds it by the command's name, as at a prompt.
+bash -c 'source /usr/share/bash-completion/bash_completion && __load_completion quadsim &&
+         complete -p quadsim' | grep -q -- '-F _quadsim quadsim$' ||
+  fail "bash-completion does not load $completion for quadsim"
+bash tests/packaging/check_completion.sh /usr/bin/quadsim "$completion" "$work/completion"
+
 status=0
 (cd "$work" && quadsim /usr/share/quadsim/configs/case3.yaml -o "$work/case3.h5" >/dev/null) || status=$?
 [[ $status -eq 0 ]] || fail "quadsim /usr/share/quadsim/configs/case3.yaml exited $status"
