@@ -17,13 +17,9 @@ option(QUADSIM_STATIC_DEPENDENCIES "Link HDF5 and yaml-cpp statically" ON)
 # relocations were ~150 of the ~300 pages that `quadsim --version` touched
 # (docs/performance.md). fmt then is used header-only: Debian ships no libfmt.a.
 # The sanitizers' runtimes need the dynamic loader (scripts/sanitize.sh).
-if(QUADSIM_STATIC_DEPENDENCIES AND NOT CMAKE_CXX_FLAGS MATCHES "-fsanitize")
-  set(quadsim_static_executable_default ON)
-else()
-  set(quadsim_static_executable_default OFF)
-endif()
-option(QUADSIM_STATIC_EXECUTABLE "Link build/quadsim as a static executable"
-       ${quadsim_static_executable_default})
+# The core links SLEEF (docs/design.md, "Elementary functions"), which Debian
+# ships as a shared library only: a static executable needs a static SLEEF.
+option(QUADSIM_STATIC_EXECUTABLE "Link build/quadsim as a static executable" OFF)
 if(QUADSIM_STATIC_EXECUTABLE AND NOT QUADSIM_STATIC_DEPENDENCIES)
   message(FATAL_ERROR "QUADSIM_STATIC_EXECUTABLE needs QUADSIM_STATIC_DEPENDENCIES")
 endif()

@@ -4,16 +4,22 @@
 #include <benchmark/benchmark.h>
 
 #include <array>
+#include <cmath>
+#include <cstdint>
 #include <cstring>
 
 #include <filesystem>
 #include <string>
 
+#include "quadsim/core/arcsine.hpp"
 #include "quadsim/core/closed_loop.hpp"
+#include "quadsim/core/controller.hpp"
+#include "quadsim/core/elementary.hpp"
 #include "quadsim/core/exogenous.hpp"
 #include "quadsim/core/integrator.hpp"
 #include "quadsim/core/metrics.hpp"
 #include "quadsim/core/simulation.hpp"
+#include "quadsim/core/sincos.hpp"
 #include "quadsim/io/result_file.hpp"
 #include "quadsim/io/scenario_yaml.hpp"
 
@@ -146,6 +152,62 @@ void BM_MetricsAccumulate(benchmark::State& state) {
   benchmark::DoNotOptimize(metrics.finish());
 }
 BENCHMARK(BM_MetricsAccumulate);
+
+// The elementary functions of the loop (docs/design.md, "Elementary functions"):
+// the project's sin_cos, arcsine and fast_tanh against SLEEF's deterministic
+// functions with the same guarantee (a value independent of the lane), per pair of
+// values, on the arguments attitude mode and the tanh law meet.
+/// 1024 pairs of angles and tilt sines, |x| < 0.5.
+std::array<simd::Double2, 1024> small_pairs() {
+  std::array<simd::Double2, 1024> out;
+  for (std::size_t k = 0; k < out.size(); ++k) {
+    const double t = static_cast<double>(k);
+    out[k] = simd::Double2{0.45 * std::sin(0.01 * t), 0.45 * std::cos(0.013 * t)};
+  }
+  return out;
+}
+
+template <class F>
+void run_pairs(benchmark::State& state, F f) {
+  const auto x = small_pairs();
+  for (auto _ : state) {
+    simd::Double2 sum{};
+    for (const simd::Double2& pair : x) sum += f(pair);
+    benchmark::DoNotOptimize(sum);
+  }
+  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * x.size()));
+}
+
+void BM_PairSinCosProject(benchmark::State& state) {
+  run_pairs(state, [](simd::Double2 x) {
+    const SinCos2 r = sin_cos(x);
+    return r.sin + r.cos;
+  });
+}
+BENCHMARK(BM_PairSinCosProject);
+void BM_PairSinCosSleef(benchmark::State& state) {
+  run_pairs(state, [](simd::Double2 x) {
+    const Sleef___m128d_2 r = Sleef_cinz_sincosd2_u10sse2(x);
+    return simd::Double2(r.x) + simd::Double2(r.y);
+  });
+}
+BENCHMARK(BM_PairSinCosSleef);
+void BM_PairArcsineProject(benchmark::State& state) {
+  run_pairs(state, [](simd::Double2 x) { return arcsine(x); });
+}
+BENCHMARK(BM_PairArcsineProject);
+void BM_PairArcsineSleef(benchmark::State& state) {
+  run_pairs(state, [](simd::Double2 x) { return simd::Double2(Sleef_cinz_asind2_u10sse2(x)); });
+}
+BENCHMARK(BM_PairArcsineSleef);
+void BM_PairTanhProject(benchmark::State& state) {
+  run_pairs(state, [](simd::Double2 x) { return fast_tanh(x); });
+}
+BENCHMARK(BM_PairTanhProject);
+void BM_PairTanhSleef(benchmark::State& state) {
+  run_pairs(state, [](simd::Double2 x) { return simd::Double2(Sleef_cinz_tanhd2_u10sse2(x)); });
+}
+BENCHMARK(BM_PairTanhSleef);
 
 void BM_Hdf5RowWriting(benchmark::State& state) {
   // 15001 rows: case 3 at the default output.every = 10, written and renamed.

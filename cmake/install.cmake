@@ -98,9 +98,9 @@ else()
   # The packages of the executable's NEEDED libraries on Debian 12 (bookworm),
   # with HDF5 and yaml-cpp linked in; scripts/setup.sh installs dpkg-dev.
   message(STATUS "dpkg-shlibdeps not found (package dpkg-dev): the .deb lists Debian 12's packages")
-  set(CPACK_DEBIAN_RUNTIME_PACKAGE_DEPENDS "libc6, libfmt9, libgcc-s1, libstdc++6, libsz2, zlib1g")
+  set(CPACK_DEBIAN_RUNTIME_PACKAGE_DEPENDS "libc6, libfmt9, libgcc-s1, libsleef3, libstdc++6, libsz2, zlib1g")
 endif()
 # The headers' dependencies, and the files libquadsim_io.a's link interface names.
 set(CPACK_DEBIAN_DEVELOPMENT_PACKAGE_DEPENDS
-  "quadsim (= ${PROJECT_VERSION}), libeigen3-dev, libfmt-dev, libhdf5-dev, libyaml-cpp-dev, zlib1g-dev")
+  "quadsim (= ${PROJECT_VERSION}), libeigen3-dev, libfmt-dev, libhdf5-dev, libsleef-dev, libyaml-cpp-dev, zlib1g-dev")
 include(CPack)

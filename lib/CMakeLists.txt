@@ -1,5 +1,5 @@
 # Core: model, observer, controller, signals, integrators, simulation loop, metrics.
-# Depends on Eigen and fmt only; no YAML or HDF5 types.
+# Depends on Eigen, fmt and SLEEF only; no YAML or HDF5 types.
 add_library(quadsim_core
   core/src/signal.cpp
   core/src/spectrum.cpp
@@ -23,6 +23,17 @@ target_compile_definitions(quadsim_core PUBLIC QUADSIM_VERSION="${PROJECT_VERSIO
 # The loop never reads errno, and without it sqrt is one instruction with no
 # branch to a library call for negative arguments: the same values, bit for bit.
 target_compile_options(quadsim_core PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-fno-math-errno>)
+# The loop's bits must not depend on the instruction set (docs/design.md,
+# "Elementary functions"): no a b + c contracted into an FMA, in the core and in
+# whatever compiles its inline headers.
+target_compile_options(quadsim_core PUBLIC $<$<CXX_COMPILER_ID:GNU,Clang>:-ffp-contract=off>)
+# SLEEF's deterministic elementary functions (elementary.hpp); Debian ships it
+# as a shared library only.
+find_path(QUADSIM_SLEEF_INCLUDE_DIR sleef.h REQUIRED)
+find_library(QUADSIM_SLEEF_LIBRARY sleef REQUIRED)
+target_include_directories(quadsim_core SYSTEM PUBLIC $<BUILD_INTERFACE:${QUADSIM_SLEEF_INCLUDE_DIR}>)
+target_link_libraries(quadsim_core PUBLIC $<BUILD_INTERFACE:${QUADSIM_SLEEF_LIBRARY}>
+  $<INSTALL_INTERFACE:sleef>)
 
 # IO: scenario YAML in and out, HDF5 results, metric tables as text/CSV/JSON,
 # golden-table comparison.

@@ -16,6 +16,19 @@ quadsim_unit_test(test_random test_random.cpp)
 quadsim_unit_test(test_integrator test_integrator.cpp)
 quadsim_unit_test(test_sincos test_sincos.cpp)
 quadsim_unit_test(test_arcsine test_arcsine.cpp)
+# SLEEF's four- and eight-lane variants from translation units of their own
+# instruction sets (tests/elementary_isa.hpp); the test calls each only on a CPU
+# that has it.
+add_library(quadsim_test_elementary_avx OBJECT elementary_isa.cpp)
+target_compile_options(quadsim_test_elementary_avx PRIVATE -mavx)
+add_library(quadsim_test_elementary_avx512 OBJECT elementary_isa.cpp)
+target_compile_options(quadsim_test_elementary_avx512 PRIVATE -mavx512f)
+target_compile_definitions(quadsim_test_elementary_avx512 PRIVATE QUADSIM_TEST_AVX512)
+foreach(isa avx avx512)
+  target_include_directories(quadsim_test_elementary_${isa} PRIVATE ${QUADSIM_SLEEF_INCLUDE_DIR})
+endforeach()
+quadsim_unit_test(test_elementary test_elementary.cpp
+  $<TARGET_OBJECTS:quadsim_test_elementary_avx> $<TARGET_OBJECTS:quadsim_test_elementary_avx512>)
 quadsim_unit_test(test_metrics test_metrics.cpp)
 quadsim_unit_test(test_closed_loop test_closed_loop.cpp)
 quadsim_unit_test(test_no_allocation test_no_allocation.cpp)

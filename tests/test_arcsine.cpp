@@ -1,6 +1,6 @@
 // arcsine (lib/core/include/quadsim/core/arcsine.hpp), attitude mode's tilt
 // arcsines: within 1 ulp of the exact value on |x| <= 1/2, also when the square
-// comes from a quotient as tilt_command passes it; std::asin beyond, and for NaN;
+// comes from a quotient as tilt_command passes it; SLEEF's asin beyond, and for NaN;
 // a lane's value does not depend on the other lane; the tilt commands keep SPEC
 // §5.4's formula to within rounding.
 #include "quadsim/core/arcsine.hpp"
@@ -82,15 +82,17 @@ TEST(Arcsine, WideArgumentsAndNaNTakeTheLibraryLaneByLane) {
     const double large = k % 2 == 0 ? wide(generator) : -wide(generator);
     const double small = narrow(generator);
     const Double2 mixed = arcsine(Double2{small, large});
-    EXPECT_EQ(mixed[1], std::asin(large)) << large;
+    EXPECT_EQ(mixed[1], elementary::asin(large)) << large;
+    EXPECT_LT(ulp_error(mixed[1], asinl(static_cast<long double>(large))), 1.0) << large;
     // The small lane is the same beside a large one as beside another small one.
     ASSERT_EQ(std::bit_cast<std::uint64_t>(mixed[0]),
               std::bit_cast<std::uint64_t>(arcsine(Double2{small, 0.1})[0]))
         << small;
   }
   const Double2 ends = arcsine(Double2{1.0, -1.0});
-  EXPECT_EQ(ends[0], std::asin(1.0));
-  EXPECT_EQ(ends[1], std::asin(-1.0));
+  EXPECT_EQ(ends[0], elementary::asin(1.0));
+  EXPECT_EQ(ends[1], elementary::asin(-1.0));
+  EXPECT_EQ(ends[0], std::asin(1.0));  // pi/2 rounded, as glibc gives it
   const Double2 nan = arcsine(Double2{std::numeric_limits<double>::quiet_NaN(), 0.3});
   EXPECT_TRUE(std::isnan(nan[0]));
   EXPECT_LT(ulp_error(nan[1], asinl(0.3L)), 1.0);

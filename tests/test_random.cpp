@@ -64,8 +64,14 @@ TEST(Random, NormalIsBoxMullerOfTwoUniformsFirstDrawnFirst) {
   for (int i = 0; i < 8; ++i) {
     const double u1 = uniforms.uniform();
     const double u2 = uniforms.uniform();
-    const double expected = std::sqrt(-2.0 * std::log(1.0 - u1)) * std::cos(2.0 * M_PI * u2);
-    EXPECT_EQ(normals.normal(), expected);
+    // ln and cos from the loop's own functions (SLEEF's log, sincos.hpp's cos), whose
+    // values do not depend on the lane; glibc's agree to rounding.
+    const double expected =
+        std::sqrt(-2.0 * elementary::log(1.0 - u1)) * cosine(2.0 * M_PI * u2);
+    const double got = normals.normal();
+    EXPECT_EQ(got, expected);
+    EXPECT_NEAR(got, std::sqrt(-2.0 * std::log(1.0 - u1)) * std::cos(2.0 * M_PI * u2),
+                1e-15 * (1.0 + std::abs(got)));
   }
 }
 

@@ -1,7 +1,8 @@
-// sin_cos (lib/core/include/quadsim/core/sincos.hpp), attitude mode's sines and
+// sin_cos (lib/core/include/quadsim/core/sincos.hpp), the loop's sines and
 // cosines: within 1 ulp of the exact value, on the path without reduction and on
-// the reducing one; a lane's value does not depend on the other lanes; NaN,
-// infinities and huge angles take std::sin and std::cos.
+// the reducing one; a lane's value does not depend on the other lanes (so that it
+// is the same at any lane count); NaN, infinities and huge angles take SLEEF's
+// sincos.
 #include "quadsim/core/sincos.hpp"
 
 #include <gtest/gtest.h>
@@ -75,19 +76,28 @@ TEST(SinCos, NearMultiplesOfHalfPiStayAccurate) {
 }
 
 TEST(SinCos, ALaneDoesNotDependOnTheOthers) {
-  // The loop puts psi_d beside phi, theta, psi: whether a neighbour needs the
-  // reduction must not move a small angle's result by a bit.
+  // Whether a neighbour needs the reduction, or the library, must not move an
+  // angle's result by a bit: the one-angle form is the reference.
   std::mt19937_64 generator(3);
-  std::uniform_real_distribution<double> small(-0.785, 0.785);
-  for (int k = 0; k < 20000; ++k) {
-    const double x = small(generator);
-    if (x == 0.0) continue;
-    const SinCos4 alone = sin_cos({x, 0.1, 0.2, 0.3});
-    const SinCos4 beside_large = sin_cos({x, 0.1, 0.2, 40.0});
-    ASSERT_EQ(std::bit_cast<std::uint64_t>(alone.sin[0]),
-              std::bit_cast<std::uint64_t>(beside_large.sin[0])) << x;
-    ASSERT_EQ(std::bit_cast<std::uint64_t>(alone.cos[0]),
-              std::bit_cast<std::uint64_t>(beside_large.cos[0])) << x;
+  std::uniform_real_distribution<double> small(-0.785, 0.785), wide(-1e7, 1e7);
+  const double neighbours[] = {0.1, -0.3, 40.0, -2e6, 1e300,
+                               std::numeric_limits<double>::quiet_NaN()};
+  for (int k = 0; k < 40000; ++k) {
+    const double x = k == 0 ? -0.0 : k % 2 == 0 ? small(generator) : wide(generator);
+    const elementary::SinCos alone = sin_cos(x);
+    for (const double neighbour : neighbours) {
+      const SinCos2 first = sin_cos(simd::Double2{x, neighbour});
+      const SinCos2 second = sin_cos(simd::Double2{neighbour, x});
+      const SinCos4 four = sin_cos({neighbour, neighbour, x, neighbour});
+      for (const double got : {first.sin[0], second.sin[1], four.sin[2]}) {
+        ASSERT_EQ(std::bit_cast<std::uint64_t>(got), std::bit_cast<std::uint64_t>(alone.sin))
+            << x << " beside " << neighbour;
+      }
+      for (const double got : {first.cos[0], second.cos[1], four.cos[2]}) {
+        ASSERT_EQ(std::bit_cast<std::uint64_t>(got), std::bit_cast<std::uint64_t>(alone.cos))
+            << x << " beside " << neighbour;
+      }
+    }
   }
 }
 
@@ -106,12 +116,12 @@ TEST(SinCos, NonFiniteAndHugeAnglesTakeTheLibrary) {
   const double inf = std::numeric_limits<double>::infinity();
   const std::array<double, 4> x = {0.3, nan, inf, 1e300};
   const SinCos4 got = sin_cos(x);
-  EXPECT_EQ(got.sin[0], std::sin(0.3));
-  EXPECT_EQ(got.cos[0], std::cos(0.3));
+  EXPECT_LT(ulp_error(got.sin[0], sinl(0.3L)), 1.0);
+  EXPECT_LT(ulp_error(got.cos[0], cosl(0.3L)), 1.0);
   EXPECT_TRUE(std::isnan(got.sin[1]) && std::isnan(got.cos[1]));
   EXPECT_TRUE(std::isnan(got.sin[2]) && std::isnan(got.cos[2]));
-  EXPECT_EQ(got.sin[3], std::sin(1e300));
-  EXPECT_EQ(got.cos[3], std::cos(1e300));
+  EXPECT_EQ(got.sin[3], elementary::sin_cos(1e300).sin);
+  EXPECT_EQ(got.cos[3], elementary::sin_cos(1e300).cos);
 }
 
 }  // namespace

@@ -6,6 +6,9 @@
 #include <cstring>
 #include <stdexcept>
 
+#include "quadsim/core/simd.hpp"
+#include "quadsim/core/sincos.hpp"
+
 namespace quadsim {
 
 namespace {
@@ -146,10 +149,10 @@ void ExogenousSource::add_signal(std::size_t index, const Signal& signal, std::u
   slope_[index] = signal.slope;
   for (const SineTerm& sine : signal.sines) {
     if (sine.amplitude == 0.0) continue;
-    const double half = 0.5 * sine.omega * dt_, full = sine.omega * dt_;
+    const SinCos4 turn = sin_cos({0.5 * sine.omega * dt_, sine.omega * dt_, 0.0, 0.0});
     terms_.push_back({index, sine.amplitude, sine.amplitude * sine.omega,
                       sine.amplitude * sine.omega * sine.omega, sine.omega, sine.phase,
-                      std::cos(half), std::sin(half), std::cos(full), std::sin(full)});
+                      turn.cos[0], turn.sin[0], turn.cos[1], turn.sin[1]});
   }
   for (const StepTerm& step : signal.steps) steps_.push_back({index, step});
   for (const GustTerm& gust : signal.gusts) gusts_.push_back({index, gust});
@@ -158,13 +161,13 @@ void ExogenousSource::add_signal(std::size_t index, const Signal& signal, std::u
   SpectrumBlock& block = spectrum_;
   const std::size_t begin = block.omega.size();
   const auto add_component = [&](double omega, double amplitude, double phase) {
-    const double half = 0.5 * omega * dt_, full = omega * dt_;
+    const SinCos2 turn = sin_cos(simd::Double2{0.5 * omega * dt_, omega * dt_});
     block.omega.push_back(omega);
     block.amplitude.push_back(amplitude);
     block.phase.push_back(phase);
-    block.midpoint_weight.push_back(0.5 / std::cos(half));  // cos(half) > 0: w < pi / dt
-    block.cos_full.push_back(std::cos(full));
-    block.sin_full.push_back(std::sin(full));
+    block.midpoint_weight.push_back(0.5 / turn.cos[0]);  // cos(half) > 0: w < pi / dt
+    block.cos_full.push_back(turn.cos[1]);
+    block.sin_full.push_back(turn.sin[1]);
   };
   for (std::size_t j = 0; j < signal.spectra.size(); ++j) {
     const SpectrumTerm& term = signal.spectra[j];
@@ -195,18 +198,23 @@ void ExogenousSource::seek(long long k) {
 void ExogenousSource::resync() {
   const double t = time();
   for (std::size_t j = 0; j < terms_.size(); ++j) {
-    const double angle = terms_[j].omega * t + terms_[j].phase;
-    phasors_[j] = {std::sin(angle), std::cos(angle)};
+    const auto [sin, cos] = sin_cos(terms_[j].omega * t + terms_[j].phase);
+    phasors_[j] = {sin, cos};
   }
 }
 
 void ExogenousSource::resync_spectra() {
   SpectrumBlock& block = spectrum_;
   const double t = time();
-  for (std::size_t i = 0; i < block.omega.size(); ++i) {
-    const double angle = block.omega[i] * t + block.phase[i];
-    block.sin[i] = block.amplitude[i] * std::sin(angle);
-    block.cos[i] = block.amplitude[i] * std::cos(angle);
+  // Two components an evaluation: each segment has a whole number of SIMD lanes.
+  static_assert(kLanes % 2 == 0);
+  for (std::size_t i = 0; i < block.omega.size(); i += 2) {
+    const SinCos2 phasor = sin_cos(simd::Double2{block.omega[i] * t + block.phase[i],
+                                                 block.omega[i + 1] * t + block.phase[i + 1]});
+    for (std::size_t k = 0; k < 2; ++k) {
+      block.sin[i + k] = block.amplitude[i + k] * phasor.sin[k];
+      block.cos[i + k] = block.amplitude[i + k] * phasor.cos[k];
+    }
   }
   for (std::size_t g = 0; g < block.segments.size(); ++g) {
     const SpectrumSegment& segment = block.segments[g];

@@ -3,7 +3,6 @@
 #include <fmt/format.h>
 
 #include <algorithm>
-#include <numbers>
 
 namespace quadsim {
 
@@ -38,42 +37,15 @@ void SensorModel::draw() {
 }
 
 void SensorModel::draw_block() {
-  // Box-Muller (SPEC §12.1) in passes. The angles 2 pi u2 are uniform, and glibc's
-  // cos takes a different path per range and quadrant of its argument: in draw
-  // order its branches are mispredicted (a micro-benchmark: ~20 ns a cosine, ~11.5
-  // ns in the order of a counting sort by angle). So first every stream's (radius,
-  // angle) in draw order, then the cosines in the order of kAngleBuckets, then
-  // sigma (radius cos) as sigma * normal() computes it: bit for bit the same draws.
-  constexpr std::size_t kAngleBuckets = 32;
-  constexpr double kBucketsPerRadian = kAngleBuckets / (2.0 * std::numbers::pi);
-  constexpr std::size_t kDraws = kBlockDraws * kChannels;  // index c kBlockDraws + j
-  std::array<double, kDraws> radius, angle, cosine;
-  std::array<std::uint8_t, kDraws> bucket;
-  std::array<std::uint16_t, kAngleBuckets + 1> bucket_start{};
-  const std::size_t drawn = noisy_channels_ * kBlockDraws;
-  for (std::size_t c = 0; c < noisy_channels_; ++c) {
-    RandomStream& stream = streams_[noisy_[c]];
-    for (std::size_t j = 0; j < kBlockDraws; ++j) {
-      const std::size_t d = c * kBlockDraws + j;
-      const RandomStream::Polar p = stream.polar();
-      radius[d] = p.radius;
-      angle[d] = p.angle;
-      bucket[d] = static_cast<std::uint8_t>(
-          std::min(static_cast<std::size_t>(p.angle * kBucketsPerRadian), kAngleBuckets - 1));
-      ++bucket_start[bucket[d] + 1];
-    }
-  }
-  for (std::size_t b = 0; b < kAngleBuckets; ++b) bucket_start[b + 1] += bucket_start[b];
-  std::array<std::uint16_t, kDraws> by_angle;
-  for (std::size_t d = 0; d < drawn; ++d) {
-    by_angle[bucket_start[bucket[d]]++] = static_cast<std::uint16_t>(d);
-  }
-  for (std::size_t k = 0; k < drawn; ++k) cosine[by_angle[k]] = std::cos(angle[by_angle[k]]);
+  // Box-Muller (SPEC §12.1), each stream's draws in its order, two at a time:
+  // sigma (radius cos) as sigma * normal() computes it, bit for bit.
+  static_assert(kBlockDraws % 2 == 0);
   for (std::size_t c = 0; c < noisy_channels_; ++c) {
     const std::size_t i = noisy_[c];
-    for (std::size_t j = 0; j < kBlockDraws; ++j) {
-      const std::size_t d = c * kBlockDraws + j;
-      block_noise_[j][i] = sigma_[i] * (radius[d] * cosine[d]);
+    for (std::size_t j = 0; j < kBlockDraws; j += 2) {
+      const simd::Double2 normal = streams_[i].normals();
+      block_noise_[j][i] = sigma_[i] * normal[0];
+      block_noise_[j + 1][i] = sigma_[i] * normal[1];
     }
   }
   next_draw_ = 0;

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <numbers>
 
+#include "quadsim/core/sincos.hpp"
+
 namespace quadsim {
 
 namespace {
@@ -11,8 +13,7 @@ namespace {
 // s += a sin(w t + p); ds += a w cos(.); dds -= a w^2 sin(.)  (SPEC §4)
 void add_sine(double amplitude, double omega, double phase, double t, SignalValue& out) {
   const double angle = omega * t + phase;
-  const double s = std::sin(angle);
-  const double c = std::cos(angle);
+  const auto [s, c] = sin_cos(angle);
   out.value += amplitude * s;
   out.rate += amplitude * omega * c;
   out.acceleration -= amplitude * omega * omega * s;
@@ -27,9 +28,9 @@ bool all_zero(const std::vector<double>& values) {
 void GustTerm::add_to(double t, SignalValue& out) const {
   if (t < start || t > start + length) return;
   const double angle = 2.0 * std::numbers::pi * (t - start) / length;
-  const double c = std::cos(angle);
+  const auto [s, c] = sin_cos(angle);
   out.value += 0.5 * amplitude * (1.0 - c);
-  out.rate += amplitude * std::numbers::pi / length * std::sin(angle);
+  out.rate += amplitude * std::numbers::pi / length * s;
   out.acceleration += 2.0 * amplitude * std::numbers::pi * std::numbers::pi / (length * length) * c;
 }
 

@@ -9,13 +9,14 @@
 // (scripts/fit_arcsine.py prints its coefficients; its own error is below 2e-17),
 // in Estrin's scheme. The correction x z P(z) is under 5 % of x, so the result is
 // within 1 ulp of the exact value (tests/test_arcsine.cpp). A lane with z > 1/4,
-// or NaN, takes std::asin; each lane's value depends on its own argument only.
-// Plain IEEE arithmetic in a fixed order, lane by lane on SSE2 (or NEON) vectors,
-// so that one build gives one result on every machine.
+// or NaN, takes SLEEF's asin (elementary.hpp); each lane's value depends on its own
+// argument only. Plain IEEE arithmetic in a fixed order (-ffp-contract=off), lane
+// by lane on SSE2 (or NEON) vectors, so that every build on every machine gives one
+// result. Kept rather than SLEEF's asin everywhere: under a quarter of its cost
+// (docs/design.md, "Elementary functions").
 #pragma once
 
-#include <cmath>
-
+#include "quadsim/core/elementary.hpp"
 #include "quadsim/core/simd.hpp"
 
 namespace quadsim {
@@ -43,7 +44,7 @@ namespace quadsim {
   Double2 out = x + x * z * p;
   // z <= 1/4 is false for |x| > 1/2 (up to x_sq's rounding) and for NaN.
   for (int lane = 0; lane < 2; ++lane) {
-    if (!(z[lane] <= 0.25)) out[lane] = std::asin(x[lane]);
+    if (!(z[lane] <= 0.25)) out[lane] = elementary::asin(x[lane]);
   }
   return out;
 }

@@ -7,9 +7,11 @@
 #include <type_traits>
 
 #include "quadsim/core/command_filter.hpp"
+#include "quadsim/core/elementary.hpp"
 #include "quadsim/core/model.hpp"
 #include "quadsim/core/observer.hpp"
 #include "quadsim/core/scenario.hpp"
+#include "quadsim/core/simd.hpp"
 #include "quadsim/core/types.hpp"
 
 namespace quadsim {
@@ -28,22 +30,27 @@ enum class ControlFailure { none, singular_attitude, zero_thrust };
 inline constexpr double kMinCosPhiCosTheta = 1e-6;
 inline constexpr double kMinThrust = 1e-9;  // [N]
 
-/// tanh x = 1 - 2 / (exp(2x) + 1): one exp instead of std::tanh's expm1 path, a
-/// third of the cost (the tanh law evaluates it 24 times a step). Its error is a
-/// few 1e-16 absolute, which is what the law needs: sigma enters a_i as k1 sigma.
-/// Saturates cleanly: exp overflow gives 1, underflow -1.
-inline double fast_tanh(double x) { return 1.0 - 2.0 / (std::exp(2.0 * x) + 1.0); }
+/// tanh x = 1 - 2 / (exp(2x) + 1) of both lanes: one exp (SLEEF's, elementary.hpp)
+/// and a division, a quarter of the cost of SLEEF's tanh (docs/design.md,
+/// "Elementary functions"; the tanh law evaluates it 24 times a step), with its
+/// guarantee: plain IEEE arithmetic around an exp whose value does not depend on
+/// the lane. Its error is a few 1e-16 absolute, which is what the law needs: sigma
+/// enters a_i as k1 sigma. Saturates cleanly: exp overflow gives 1, underflow -1.
+inline simd::Double2 fast_tanh(simd::Double2 x) {
+  return 1.0 - 2.0 / (elementary::exp(2.0 * x) + 1.0);
+}
 
-/// sigma(s) of SPEC §5.1, chosen at compile time so that the per-channel loop of
-/// the law carries no branch on the kind.
+/// sigma(s) of SPEC §5.1 for two channels, chosen at compile time so that the law
+/// carries no branch on the kind.
 template <Switching kKind>
-inline double switching_function(double s, double inverse_boundary_layer) {
+inline simd::Double2 switching_function(simd::Double2 s, double inverse_boundary_layer) {
   if constexpr (kKind == Switching::sign) {
-    return sign_of(s);
+    return simd::Double2{sign_of(s[0]), sign_of(s[1])};
   } else if constexpr (kKind == Switching::tanh) {
     return fast_tanh(s * inverse_boundary_layer);
   } else {
-    return std::clamp(s * inverse_boundary_layer, -1.0, 1.0);
+    const simd::Double2 z = s * inverse_boundary_layer;
+    return simd::Double2{std::clamp(z[0], -1.0, 1.0), std::clamp(z[1], -1.0, 1.0)};
   }
 }
 
@@ -99,23 +106,42 @@ class SlidingModeController {
   }
 
  private:
-  /// a_i = ddr_i - c_i e2_i - k1_i sigma(s_i) - k2_i s_i - w d_hat_i   (SPEC §5.1)
+  /// r, dr, ddr of channel i's signals.
+  [[gnu::always_inline]] static ChannelReference signal_reference(const Exogenous& exo,
+                                                                  std::size_t i) {
+    return {exo.reference[i], exo.reference_rate[i], exo.reference_acceleration[i]};
+  }
+
+  /// Channels i and i + 1 of SPEC §5.1, one switching evaluation for both:
+  ///   s_i = e2_i + c_i e1_i,  a_i = ddr_i - c_i e2_i - k1_i sigma(s_i) - k2_i s_i - w d_hat_i
   /// kLateAcceleration: ddr is added last, for the tilt channels of attitude mode,
   /// whose ddr (the filter's) is the last term to be known.
   template <Switching kKind, bool kLateAcceleration = false>
-  [[gnu::always_inline]] double channel_law(std::size_t i, double q, double v_bar, double d_hat,
-                                            double r, double dr, double ddr, double& s) const {
-    const double e1 = q - r;
-    const double e2 = v_bar - dr;
-    s = e2 + config_.lambda[i] * e1;
-    if constexpr (kLateAcceleration) {
-      return -config_.lambda[i] * e2 -
-             config_.k1[i] * switching_function<kKind>(s, inverse_boundary_layer_) -
-             config_.k2[i] * s - compensation_weight_ * d_hat + ddr;
-    } else {
-      return ddr - config_.lambda[i] * e2 -
-             config_.k1[i] * switching_function<kKind>(s, inverse_boundary_layer_) -
-             config_.k2[i] * s - compensation_weight_ * d_hat;
+  [[gnu::always_inline]] void channel_pair(std::size_t i, const PerChannel& q,
+                                           const PerChannel& v_bar, const PerChannel& d_hat,
+                                           const ChannelReference& first,
+                                           const ChannelReference& second, PerChannel& a,
+                                           PerChannel& s) const {
+    const ChannelReference* const reference[2] = {&first, &second};
+    double e2[2];
+    for (std::size_t k = 0; k < 2; ++k) {
+      const std::size_t c = i + k;
+      const double e1 = q[c] - reference[k]->value;
+      e2[k] = v_bar[c] - reference[k]->rate;
+      s[c] = e2[k] + config_.lambda[c] * e1;
+    }
+    const simd::Double2 sigma =
+        switching_function<kKind>(simd::Double2{s[i], s[i + 1]}, inverse_boundary_layer_);
+    for (std::size_t k = 0; k < 2; ++k) {
+      const std::size_t c = i + k;
+      const double ddr = reference[k]->acceleration;
+      if constexpr (kLateAcceleration) {
+        a[c] = -config_.lambda[c] * e2[k] - config_.k1[c] * sigma[k] - config_.k2[c] * s[c] -
+               compensation_weight_ * d_hat[c] + ddr;
+      } else {
+        a[c] = ddr - config_.lambda[c] * e2[k] - config_.k1[c] * sigma[k] -
+               config_.k2[c] * s[c] - compensation_weight_ * d_hat[c];
+      }
     }
   }
 
@@ -126,11 +152,11 @@ class SlidingModeController {
                                                      PerChannel& s, Tilt& tilt) const {
     constexpr bool kSignalTilt = std::is_same_v<std::remove_cvref_t<Tilt>, SignalTiltReferences>;
     PerChannel a;  // every channel is set below before it is read
-    // The paper's setting: every reference is a signal, one loop over the channels.
-    // Attitude mode: the translational channels first, as their ux, uy set the tilt.
-    for (std::size_t i = kSignalTilt ? 0 : 3; i < kChannels; ++i) {
-      a[i] = channel_law<kKind>(i, q[i], v_bar[i], d_hat[i], exo.reference[i],
-                                exo.reference_rate[i], exo.reference_acceleration[i], s[i]);
+    // The paper's setting: every reference is a signal. Attitude mode: the yaw and
+    // translational channels first, as ux, uy set the tilt.
+    for (std::size_t i = kSignalTilt ? 0 : 2; i < kChannels; i += 2) {
+      channel_pair<kKind>(i, q, v_bar, d_hat, signal_reference(exo, i),
+                          signal_reference(exo, i + 1), a, s);
     }
     // Inversion into inputs with v_bar in the coupling terms (SPEC §5.2).
     if (!(cos_phi_cos_theta > kMinCosPhiCosTheta)) return ControlFailure::singular_attitude;
@@ -150,12 +176,7 @@ class SlidingModeController {
           {exo.reference[0], exo.reference_rate[0], exo.reference_acceleration[0]},
           {exo.reference[1], exo.reference_rate[1], exo.reference_acceleration[1]}};
       tilt(u[kUx], u[kUy], references);
-      a[0] = channel_law<kKind, true>(0, q[0], v_bar[0], d_hat[0], references.phi.value,
-                                      references.phi.rate, references.phi.acceleration, s[0]);
-      a[1] = channel_law<kKind, true>(1, q[1], v_bar[1], d_hat[1], references.theta.value,
-                                      references.theta.rate, references.theta.acceleration, s[1]);
-      a[2] = channel_law<kKind>(2, q[2], v_bar[2], d_hat[2], exo.reference[2],
-                                exo.reference_rate[2], exo.reference_acceleration[2], s[2]);
+      channel_pair<kKind, true>(0, q, v_bar, d_hat, references.phi, references.theta, a, s);
     }
     const auto& c = model_.coupling;
     const auto& inverse_b = inverse_input_gain_;

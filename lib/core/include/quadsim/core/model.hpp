@@ -3,7 +3,6 @@
 #pragma once
 
 #include <array>
-#include <cmath>
 
 #include "quadsim/core/scenario.hpp"
 #include "quadsim/core/simd.hpp"
@@ -83,12 +82,13 @@ inline AttitudeTerms attitude_terms(const SinCos4& trig) {
   return {c_phi * c_theta,
           {c_phi * s_theta * c_psi + s_phi * s_psi, c_phi * s_theta * s_psi - s_phi * c_psi}};
 }
-/// The paper's cos(phi) cos(theta) (glibc's cos, which the golden tables hold), or
-/// with kThrustDirection all of attitude mode's terms.
+/// The paper's cos(phi) cos(theta), both cosines in one evaluation, or with
+/// kThrustDirection all of attitude mode's terms.
 template <bool kThrustDirection>
 inline AttitudeTerms attitude_terms(const PerChannel& q) {
   if constexpr (!kThrustDirection) {
-    return {std::cos(q[0]) * std::cos(q[1]), {}};
+    const SinCos2 tilt = sin_cos(simd::Double2{q[0], q[1]});
+    return {tilt.cos[0] * tilt.cos[1], {}};
   } else {
     return attitude_terms(sin_cos({q[0], q[1], q[2], 0.0}));
   }

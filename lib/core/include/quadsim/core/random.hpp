@@ -14,6 +14,10 @@
 #include <numbers>
 #include <string_view>
 
+#include "quadsim/core/elementary.hpp"
+#include "quadsim/core/simd.hpp"
+#include "quadsim/core/sincos.hpp"
+
 namespace quadsim {
 
 /// FNV-1a, 64-bit, over the bytes of `key` (UTF-8).
@@ -45,22 +49,25 @@ class RandomStream {
   /// (next() >> 11) 2^-53, in [0, 1).
   constexpr double uniform() { return static_cast<double>(next() >> 11) * 0x1.0p-53; }
 
-  /// Box-Muller's two factors before the cosine: normal() = radius cos(angle).
-  struct Polar {
-    double radius = 0.0;  // sqrt(-2 ln(1 - u1))
-    double angle = 0.0;   // 2 pi u2, in [0, 2 pi)
-  };
-  /// Draws u1 then u2 (1 - u1 > 0, so the log is finite).
-  Polar polar() {
+  /// sqrt(-2 ln(1 - u1)) cos(2 pi u2), u1 drawn first (1 - u1 > 0, so the log is
+  /// finite). ln and cos are elementary.hpp's and sincos.hpp's, whose values do not
+  /// depend on the lane they are computed in.
+  double normal() {
     const double u1 = uniform();
     const double u2 = uniform();
-    return {std::sqrt(-2.0 * std::log(1.0 - u1)), 2.0 * std::numbers::pi * u2};
+    return std::sqrt(-2.0 * elementary::log(1.0 - u1)) * cosine(2.0 * std::numbers::pi * u2);
   }
 
-  /// sqrt(-2 ln(1 - u1)) cos(2 pi u2), u1 drawn first.
-  double normal() {
-    const Polar p = polar();
-    return p.radius * std::cos(p.angle);
+  /// The next two normal() draws, their logarithms and cosines evaluated together:
+  /// the same bits as two calls.
+  simd::Double2 normals() {
+    const double u1 = uniform();
+    const double u2 = uniform();
+    const double next_u1 = uniform();
+    const double next_u2 = uniform();
+    const simd::Double2 log = elementary::log(simd::Double2{1.0 - u1, 1.0 - next_u1});
+    const simd::Double2 radius{std::sqrt(-2.0 * log[0]), std::sqrt(-2.0 * log[1])};
+    return radius * sin_cos(2.0 * std::numbers::pi * simd::Double2{u2, next_u2}).cos;
   }
 
  private:

@@ -19,8 +19,8 @@ namespace quadsim {
 
 class SensorModel {
  public:
-  /// Draws made at once, per stream: a block's Box-Muller cosines are evaluated in
-  /// the order of their angles (see draw_block).
+  /// Draws made at once, per stream, so that their logarithms and cosines are
+  /// evaluated two at a time (see draw_block).
   static constexpr std::size_t kBlockDraws = 64;
 
   SensorModel(const SensorConfig& config, std::uint64_t seed);

@@ -1,18 +1,20 @@
-// Sines and cosines of four angles in one evaluation, for attitude mode (SPEC §5.4,
-// §13.1): the plant, the law and the observer need sin and cos of phi, theta, psi
-// and psi_d at every stage, where four glibc sincos calls were a fifth of that
-// loop's time and the start of its longest chain of dependent operations. The
-// paper's path keeps glibc's cos, which its golden tables hold.
+// Sines and cosines for the whole loop (SPEC §4, §5.4, §12, §13.1): attitude mode's
+// four angles at every stage, the paper's cos(phi) cos(theta), the signals' phasors
+// and gusts, the sensor's Box-Muller cosines. SLEEF's deterministic sincos
+// (elementary.hpp) gives the same guarantee at about 3.7 times the cost
+// (docs/design.md, "Elementary functions"), so this is kept.
 //
 // Method: x = n pi/2 + r with n = round(x 2/pi) and r + r_lo by Cody-Waite (pi/2 in
 // three parts, n P1 and n P2 exact for |n| < 2^20); sin r and cos r from their
 // Taylor series to r^17 and r^16 (the first omitted term is below 1e-19 on |r| <=
 // pi/4), in Estrin's scheme; the quadrant n mod 4 picks and signs them. When every
-// |x| <= pi/4 (attitude mode's usual case) there is nothing to reduce. Error: below
-// 1 ulp of the exact value for |x| < 2^20 pi/2 (tests/test_sincos.cpp); beyond that,
-// and for NaN and infinities, all four come from std::sin and std::cos. Plain IEEE
-// arithmetic in a fixed order, lane by lane on SSE2 (or NEON) vectors, so that one
-// build gives one result on every machine.
+// |x| <= pi/4 (attitude mode's usual case) there is nothing to reduce, and reducing
+// would give the same bits. Error: below 1 ulp of the exact value for |x| < 2^20
+// pi/2 (tests/test_sincos.cpp); a lane beyond that, NaN or an infinity takes
+// SLEEF's sincos. Plain IEEE arithmetic in a fixed order (no FMA contraction: the
+// core builds with -ffp-contract=off), lane by lane on SSE2 (or NEON) vectors, so
+// that a value depends on its own argument only: not on the other lanes, the
+// machine or how many scenarios run together.
 #pragma once
 
 #include <array>
@@ -20,6 +22,7 @@
 #include <cmath>
 #include <cstdint>
 
+#include "quadsim/core/elementary.hpp"
 #include "quadsim/core/simd.hpp"
 
 namespace quadsim {
@@ -107,39 +110,50 @@ template <bool kLowPart>
 
 }  // namespace detail
 
-[[gnu::always_inline]] inline SinCos4 sin_cos(const std::array<double, 4>& angle) {
+/// sin and cos of both lanes of x.
+struct SinCos2 {
+  simd::Double2 sin;
+  simd::Double2 cos;
+};
+[[gnu::always_inline]] inline SinCos2 sin_cos(simd::Double2 x) {
   using detail::Double2;
   constexpr double kPiOver4 = 0x1.921fb54442d18p-1;  // pi/4 rounded down
   constexpr double kReducible = 0x1p20 * 1.5707963267948966;
-  double largest = 0.0;
-  bool reducible = true;  // false for NaN too
-  for (double x : angle) {
-    const double magnitude = std::abs(x);
-    reducible = reducible && magnitude < kReducible;
-    largest = magnitude > largest ? magnitude : largest;
-  }
-  SinCos4 out;
-  if (!reducible) {
-    for (std::size_t i = 0; i < 4; ++i) {
-      out.sin[i] = std::sin(angle[i]);
-      out.cos[i] = std::cos(angle[i]);
-    }
+  const double magnitude[2] = {std::abs(x[0]), std::abs(x[1])};
+  SinCos2 out;
+  if (magnitude[0] <= kPiOver4 && magnitude[1] <= kPiOver4) {
+    detail::sin_cos_reduced<false>(x, Double2{}, out.sin, out.cos);
     return out;
   }
-  // The two halves built from registers: a vector loaded across two just-stored
-  // doubles would wait for the stores to retire.
-  const Double2 halves[2] = {Double2{angle[0], angle[1]}, Double2{angle[2], angle[3]}};
-  Double2 sin_x[2], cos_x[2];
-  for (std::size_t h = 0; h < 2; ++h) {
-    if (largest <= kPiOver4) {
-      detail::sin_cos_reduced<false>(halves[h], Double2{}, sin_x[h], cos_x[h]);
-    } else {
-      detail::sin_cos_reducing(halves[h], sin_x[h], cos_x[h]);
+  detail::sin_cos_reducing(x, out.sin, out.cos);
+  for (int lane = 0; lane < 2; ++lane) {
+    if (!(magnitude[lane] < kReducible)) {  // NaN too
+      const elementary::SinCos library = elementary::sin_cos(x[lane]);
+      out.sin[lane] = library.sin;
+      out.cos[lane] = library.cos;
     }
   }
-  out.sin = {sin_x[0][0], sin_x[0][1], sin_x[1][0], sin_x[1][1]};
-  out.cos = {cos_x[0][0], cos_x[0][1], cos_x[1][0], cos_x[1][1]};
   return out;
 }
+
+/// sin and cos of four angles.
+[[gnu::always_inline]] inline SinCos4 sin_cos(const std::array<double, 4>& angle) {
+  // The two halves built from registers: a vector loaded across two just-stored
+  // doubles would wait for the stores to retire.
+  const SinCos2 low = sin_cos(simd::Double2{angle[0], angle[1]});
+  const SinCos2 high = sin_cos(simd::Double2{angle[2], angle[3]});
+  SinCos4 out;
+  out.sin = {low.sin[0], low.sin[1], high.sin[0], high.sin[1]};
+  out.cos = {low.cos[0], low.cos[1], high.cos[0], high.cos[1]};
+  return out;
+}
+
+/// sin and cos of one angle (the same bits as in any lane of the forms above).
+[[gnu::always_inline]] inline elementary::SinCos sin_cos(double angle) {
+  const SinCos2 both = sin_cos(simd::Double2{angle, angle});
+  return {both.sin[0], both.cos[0]};
+}
+[[nodiscard]] inline double sine(double angle) { return sin_cos(angle).sin; }
+[[nodiscard]] inline double cosine(double angle) { return sin_cos(angle).cos; }
 
 }  // namespace quadsim
