@@ -15,6 +15,7 @@
 #include "quadsim/core/closed_loop.hpp"
 #include "quadsim/core/controller.hpp"
 #include "quadsim/core/elementary.hpp"
+#include "quadsim/core/exponential.hpp"
 #include "quadsim/core/exogenous.hpp"
 #include "quadsim/core/integrator.hpp"
 #include "quadsim/core/metrics.hpp"
@@ -154,7 +155,7 @@ void BM_MetricsAccumulate(benchmark::State& state) {
 BENCHMARK(BM_MetricsAccumulate);
 
 // The elementary functions of the loop (docs/design.md, "Elementary functions"):
-// the project's sin_cos, arcsine and fast_tanh against SLEEF's deterministic
+// the project's sin_cos, arcsine, exponential and fast_tanh against SLEEF's deterministic
 // functions with the same guarantee (a value independent of the lane), per pair of
 // values, on the arguments attitude mode and the tanh law meet.
 /// 1024 pairs of angles and tilt sines, |x| < 0.5.
@@ -200,6 +201,14 @@ void BM_PairArcsineSleef(benchmark::State& state) {
   run_pairs(state, [](simd::Double2 x) { return simd::Double2(Sleef_cinz_asind2_u10sse2(x)); });
 }
 BENCHMARK(BM_PairArcsineSleef);
+void BM_PairExpProject(benchmark::State& state) {
+  run_pairs(state, [](simd::Double2 x) { return exponential(x); });
+}
+BENCHMARK(BM_PairExpProject);
+void BM_PairExpSleef(benchmark::State& state) {
+  run_pairs(state, [](simd::Double2 x) { return simd::Double2(Sleef_cinz_expd2_u10sse2(x)); });
+}
+BENCHMARK(BM_PairExpSleef);
 void BM_PairTanhProject(benchmark::State& state) {
   run_pairs(state, [](simd::Double2 x) { return fast_tanh(x); });
 }

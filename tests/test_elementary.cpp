@@ -2,8 +2,9 @@
 // (lib/core/include/quadsim/core/elementary.hpp, docs/design.md "Elementary
 // functions"): SLEEF's deterministic functions at 1, 2, 4 and 8 lanes and on every
 // instruction set this CPU has (pure C, SSE2, SSE4.1, AVX, AVX-512F) give the same
-// bits (any NaN for a NaN); the forms the loop calls (one value, a pair) agree with them; fast_tanh is
-// tanh to a few 1e-16; two normals drawn together are two normal() draws.
+// bits (any NaN for a NaN); the forms the loop calls (one value, a pair) agree with
+// them; exponential (exponential.hpp) is within 1 ulp and lane by lane; fast_tanh
+// is tanh to a few 1e-16; two normals drawn together are two normal() draws.
 #include "quadsim/core/elementary.hpp"
 
 #include <gtest/gtest.h>
@@ -18,6 +19,7 @@
 
 #include "elementary_isa.hpp"
 #include "quadsim/core/controller.hpp"
+#include "quadsim/core/exponential.hpp"
 #include "quadsim/core/random.hpp"
 
 namespace quadsim {
@@ -151,22 +153,69 @@ INSTANTIATE_TEST_SUITE_P(Functions, SleefLanes,
                                            Elementary::sin, Elementary::cos));
 
 TEST(Elementary, TheLoopsFormsAreSleefsOneLaneValues) {
-  for (const Elementary f : {Elementary::exp, Elementary::log}) {
-    const std::vector<double> x = arguments(f);
-    for (std::size_t k = 0; k < x.size(); k += 2) {
-      const Double2 pair = f == Elementary::exp ? elementary::exp(Double2{x[k], x[k + 1]})
-                                                : elementary::log(Double2{x[k], x[k + 1]});
-      for (std::size_t lane = 0; lane < 2; ++lane) {
-        const double scalar = f == Elementary::exp ? elementary::exp(x[k + lane])
-                                                   : elementary::log(x[k + lane]);
-        ASSERT_EQ(bits(scalar), bits(one_lane(f, x[k + lane]))) << x[k + lane];
-        ASSERT_EQ(bits(pair[lane]), bits(scalar)) << x[k + lane];
-      }
+  const std::vector<double> x = arguments(Elementary::log);
+  for (std::size_t k = 0; k < x.size(); k += 2) {
+    const Double2 pair = elementary::log(Double2{x[k], x[k + 1]});
+    for (std::size_t lane = 0; lane < 2; ++lane) {
+      const double scalar = elementary::log(x[k + lane]);
+      ASSERT_EQ(bits(scalar), bits(one_lane(Elementary::log, x[k + lane]))) << x[k + lane];
+      ASSERT_EQ(bits(pair[lane]), bits(scalar)) << x[k + lane];
     }
   }
-  for (const double x : arguments(Elementary::asin)) {
-    ASSERT_EQ(bits(elementary::asin(x)), bits(one_lane(Elementary::asin, x))) << x;
+  for (const Elementary f : {Elementary::exp, Elementary::asin}) {
+    for (const double value : arguments(f)) {
+      const double got = f == Elementary::exp ? elementary::exp(value) : elementary::asin(value);
+      ASSERT_EQ(bits(got), bits(one_lane(f, value))) << value;
+    }
   }
+}
+
+/// |got - exact| in units of the last place of the exact value rounded to double,
+/// with long double's expl (64-bit significand) as the exact value.
+double ulp_error(double got, long double exact) {
+  const double magnitude = std::abs(static_cast<double>(exact));
+  const double ulp = std::nextafter(magnitude, kInf) - magnitude;
+  return static_cast<double>(std::fabs(static_cast<long double>(got) - exact) / ulp);
+}
+
+TEST(Exponential, WithinOneUlp) {
+  std::mt19937_64 generator(5);
+  for (const double range : {1e-3, 1.0, 20.0, 708.0}) {
+    std::uniform_real_distribution<double> argument(-range, range);
+    double worst = 0.0;
+    for (int k = 0; k < 200000; ++k) {
+      const Double2 x{argument(generator), argument(generator)};
+      const Double2 got = exponential(x);
+      for (int lane = 0; lane < 2; ++lane) {
+        worst = std::max(worst, ulp_error(got[lane], expl(static_cast<long double>(x[lane]))));
+      }
+    }
+    EXPECT_LT(worst, 1.0) << "arguments up to " << range;
+  }
+  EXPECT_EQ(exponential(0.0), 1.0);
+  EXPECT_EQ(exponential(-0.0), 1.0);
+}
+
+TEST(Exponential, ALaneDoesNotDependOnTheOtherAndTheLibraryTakesTheRest) {
+  // Beyond |x| <= 708, and for NaN, a lane takes SLEEF's exp; its neighbour keeps
+  // the polynomial's bits, which the one-value form gives too.
+  std::mt19937_64 generator(6);
+  std::uniform_real_distribution<double> argument(-708.0, 708.0);
+  const double neighbours[] = {0.5, -700.0, 709.5, -745.5, 1e300, -kInf, kNaN};
+  for (int k = 0; k < 20000; ++k) {
+    const double x = argument(generator);
+    const double alone = exponential(x);
+    for (const double neighbour : neighbours) {
+      ASSERT_EQ(bits(exponential(Double2{x, neighbour})[0]), bits(alone)) << x;
+      ASSERT_EQ(bits(exponential(Double2{neighbour, x})[1]), bits(alone)) << x;
+    }
+  }
+  for (const double x : {708.5, 709.7, 710.0, -708.5, -745.0, -746.0, 1e300, kInf, -kInf}) {
+    EXPECT_EQ(bits(exponential(x)), bits(elementary::exp(x))) << x;
+  }
+  EXPECT_TRUE(std::isnan(exponential(kNaN)));
+  EXPECT_EQ(exponential(710.0), kInf);
+  EXPECT_EQ(exponential(-746.0), 0.0);
 }
 
 TEST(Elementary, FastTanhIsTanhToAFew1e16AndSaturates) {

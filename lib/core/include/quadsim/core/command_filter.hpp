@@ -8,7 +8,7 @@
 #include <cmath>
 
 #include "quadsim/core/arcsine.hpp"
-#include "quadsim/core/elementary.hpp"
+#include "quadsim/core/exponential.hpp"
 #include "quadsim/core/simd.hpp"
 
 namespace quadsim {
@@ -67,7 +67,7 @@ class CommandFilter {
                                                  double sample_time) const {
     const double eps = state.value - command;
     const double b = state.rate + omega_ * eps;
-    const double decay = elementary::exp(-omega_ * sample_time);
+    const double decay = exponential(-omega_ * sample_time);
     return {command + (eps + b * sample_time) * decay,
             (state.rate - omega_ * b * sample_time) * decay};
   }

@@ -7,7 +7,7 @@
 #include <type_traits>
 
 #include "quadsim/core/command_filter.hpp"
-#include "quadsim/core/elementary.hpp"
+#include "quadsim/core/exponential.hpp"
 #include "quadsim/core/model.hpp"
 #include "quadsim/core/observer.hpp"
 #include "quadsim/core/scenario.hpp"
@@ -30,14 +30,14 @@ enum class ControlFailure { none, singular_attitude, zero_thrust };
 inline constexpr double kMinCosPhiCosTheta = 1e-6;
 inline constexpr double kMinThrust = 1e-9;  // [N]
 
-/// tanh x = 1 - 2 / (exp(2x) + 1) of both lanes: one exp (SLEEF's, elementary.hpp)
-/// and a division, a quarter of the cost of SLEEF's tanh (docs/design.md,
-/// "Elementary functions"; the tanh law evaluates it 24 times a step), with its
-/// guarantee: plain IEEE arithmetic around an exp whose value does not depend on
-/// the lane. Its error is a few 1e-16 absolute, which is what the law needs: sigma
-/// enters a_i as k1 sigma. Saturates cleanly: exp overflow gives 1, underflow -1.
+/// tanh x = 1 - 2 / (exp(2x) + 1) of both lanes: one exp (exponential.hpp) and a
+/// division, a fifth of the cost of SLEEF's tanh (docs/design.md, "Elementary
+/// functions"; the tanh law evaluates it 24 times a step), with its guarantee:
+/// plain IEEE arithmetic whose value does not depend on the lane. Its error is a
+/// few 1e-16 absolute, which is what the law needs: sigma enters a_i as k1 sigma.
+/// Saturates cleanly: exp overflow gives 1, underflow -1.
 inline simd::Double2 fast_tanh(simd::Double2 x) {
-  return 1.0 - 2.0 / (elementary::exp(2.0 * x) + 1.0);
+  return 1.0 - 2.0 / (exponential(2.0 * x) + 1.0);
 }
 
 /// sigma(s) of SPEC §5.1 for two channels, chosen at compile time so that the law

@@ -1,5 +1,5 @@
-// The exponential, the logarithm, and sin, cos and asin beyond the ranges of the
-// project's own polynomials (sincos.hpp, arcsine.hpp), from SLEEF's deterministic
+// The logarithm, and exp, sin, cos and asin beyond the ranges of the project's own
+// polynomials (exponential.hpp, sincos.hpp, arcsine.hpp), from SLEEF's deterministic
 // no-FMA functions `Sleef_cinz_*_u10` (within 1 ulp). Their result for an argument
 // is the same whether one, two, four or eight values are evaluated at once and
 // whichever instruction set the variant uses (pure C, SSE2, AVX, AVX-512): glibc's
@@ -33,10 +33,8 @@ struct SinCos {
 // Two lanes: SSE2 is x86-64's baseline, and its variant costs less a value than
 // two pure-C calls (docs/design.md).
 #if defined(__SSE2__)
-[[nodiscard]] inline Double2 exp(Double2 x) { return Sleef_cinz_expd2_u10sse2(x); }
 [[nodiscard]] inline Double2 log(Double2 x) { return Sleef_cinz_logd2_u10sse2(x); }
 #else
-[[nodiscard]] inline Double2 exp(Double2 x) { return Double2{exp(x[0]), exp(x[1])}; }
 [[nodiscard]] inline Double2 log(Double2 x) { return Double2{log(x[0]), log(x[1])}; }
 #endif
 
