@@ -146,5 +146,5 @@ set(CPACK_PROJECT_CONFIG_FILE ${PROJECT_SOURCE_DIR}/packaging/cpack_project.cmak
 set(CPACK_QUADSIM_STATIC_EXECUTABLE ${QUADSIM_STATIC_EXECUTABLE})
 # The headers' dependencies, and the files libquadsim_io.a's link interface names.
 set(CPACK_DEBIAN_DEVELOPMENT_PACKAGE_DEPENDS
-  "quadsim (= ${PROJECT_VERSION}), libeigen3-dev, libfmt-dev, libhdf5-dev, libyaml-cpp-dev, zlib1g-dev")
+  "quadsim (= ${PROJECT_VERSION}), libeigen3-dev, libfmt-dev, libhdf5-dev, libsleef-dev, libyaml-cpp-dev, zlib1g-dev")
 include(CPack)
