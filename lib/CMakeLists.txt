@@ -63,6 +63,7 @@ target_compile_definitions(quadsim_io PRIVATE ${HDF5_DEFINITIONS})
 # (CSV and HDF5), the manifest, and collecting shards.
 add_library(quadsim_sweep
   sweep/src/sweep_file.cpp
+  sweep/src/yaml_reader.cpp
   sweep/src/yaml_text.cpp
   sweep/src/plan.cpp
   sweep/src/summary.cpp

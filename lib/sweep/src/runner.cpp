@@ -10,6 +10,7 @@
 #include <chrono>
 #include <condition_variable>
 #include <deque>
+#include <exception>
 #include <fstream>
 #include <functional>
 #include <iterator>
@@ -238,6 +239,14 @@ class ResultFileThread {
   std::thread thread_;  // last: started once everything above exists
 };
 
+RunOptions options_for(const Scenario& scenario, bool (*should_stop)()) {
+  RunOptions run_options;
+  run_options.every = scenario.output.every;
+  run_options.record = scenario.output.trajectory;
+  run_options.should_stop = should_stop;
+  return run_options;
+}
+
 /// Runs (or, with --resume, keeps) the run at `position`. A run with a
 /// trajectory streams into its file as it goes and ends here; a metrics-only run
 /// hands its result to `files` and ends when that writes it (nullopt here).
@@ -252,10 +261,7 @@ std::optional<RunRecord> run_one(const Resolver& resolver, std::size_t position,
     Scenario scenario = resolver.scenario(resolver.plan.point(run));
     scenario.output.file = file.string();
     if (options.metrics_only) scenario.output.trajectory = false;
-    RunOptions run_options;
-    run_options.every = scenario.output.every;
-    run_options.record = scenario.output.trajectory;
-    run_options.should_stop = options.should_stop;
+    const RunOptions run_options = options_for(scenario, options.should_stop);
     if (!scenario.output.trajectory) {
       RunResult result = simulate(scenario, run_options, nullptr);
       if (result.status == RunStatus::interrupted) return RunRecord{};
@@ -312,6 +318,32 @@ unsigned available_cpus() {
     return static_cast<unsigned>(CPU_COUNT(&set));
   }
   return std::max(1u, std::thread::hardware_concurrency());
+}
+
+std::vector<ScenarioRun> run_scenarios(std::span<const Scenario> scenarios, unsigned jobs,
+                                       bool (*should_stop)()) {
+  std::vector<ScenarioRun> runs(scenarios.size());
+  const unsigned threads = static_cast<unsigned>(std::clamp<std::size_t>(
+      jobs == 0 ? available_cpus() : jobs, 1, std::max<std::size_t>(1, scenarios.size())));
+  // Exceptions stay on their thread; the one of the lowest run is rethrown.
+  std::vector<std::exception_ptr> errors(scenarios.size());
+  parallel_for(
+      scenarios.size(), threads,
+      [&](std::size_t i) {
+        try {
+          RunOptions metrics_only = options_for(scenarios[i], should_stop);
+          metrics_only.record = false;
+          RunResult result = simulate(scenarios[i], metrics_only, nullptr);
+          runs[i] = {result.status, std::move(result.status_detail), result.metrics};
+        } catch (...) {
+          errors[i] = std::current_exception();
+        }
+      },
+      [&] { return should_stop == nullptr || !should_stop(); });
+  for (const std::exception_ptr& error : errors) {
+    if (error) std::rethrow_exception(error);
+  }
+  return runs;
 }
 
 fs::path run_file(std::size_t run, std::size_t runs_total, std::uint64_t hash) {

@@ -15,9 +15,12 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <span>
 #include <string>
 #include <vector>
 
+#include "quadsim/core/scenario.hpp"
+#include "quadsim/core/simulation.hpp"
 #include "quadsim/sweep/plan.hpp"
 
 namespace quadsim::sweep {
@@ -66,6 +69,23 @@ using ProgressCallback = std::function<void(const SweepProgress&)>;
 /// a run that does not resolve or a folder that holds another sweep (nothing is
 /// written then), io::ResultFileError when the folder cannot be written.
 SweepOutcome run_sweep(const SweepOptions& options, const ProgressCallback& on_progress);
+
+/// One run of run_scenarios: completed, diverged or (stopped) interrupted, and
+/// its metric tables (SPEC §7).
+struct ScenarioRun {
+  RunStatus status = RunStatus::interrupted;
+  std::string status_detail;
+  MetricTables metrics;
+};
+
+/// Runs already resolved scenarios, metrics only, on `jobs` threads (0:
+/// available_cpus()), as a sweep runs its runs, and writes nothing: for callers
+/// that hand the runner batches of runs themselves (`quadsim tune`). Results are
+/// in the order of `scenarios` and do not depend on `jobs`. `should_stop` (may
+/// be null) is polled between runs and inside them; the runs it stops, and
+/// those not started, are `interrupted`.
+std::vector<ScenarioRun> run_scenarios(std::span<const Scenario> scenarios, unsigned jobs,
+                                       bool (*should_stop)());
 
 /// CPUs this process may run on (its affinity mask, as Slurm and taskset set it).
 unsigned available_cpus();
