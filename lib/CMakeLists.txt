@@ -88,3 +88,22 @@ target_link_libraries(quadsim_sweep
   PUBLIC quadsim::io quadsim::core
   PRIVATE ${QUADSIM_YAML_CPP} ${HDF5_C_LIBRARIES} Threads::Threads quadsim_warnings)
 target_compile_definitions(quadsim_sweep PRIVATE ${HDF5_DEFINITIONS})
+
+# Tune: `quadsim tune` (SPEC §14) — the tuning file, pagmo2's algorithms over the
+# unit cube of the parameters, candidates evaluated through the sweep runner,
+# the tuning folder. Like quadsim::sweep, it stays inside the CLI.
+add_library(quadsim_tune
+  tune/src/tune_file.cpp
+  tune/src/ranking.cpp
+  tune/src/output.cpp
+  tune/src/search.cpp
+)
+add_library(quadsim::tune ALIAS quadsim_tune)
+target_compile_features(quadsim_tune PUBLIC cxx_std_20)
+target_include_directories(quadsim_tune PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/tune/include>)
+target_include_directories(quadsim_tune PRIVATE
+  $<TARGET_PROPERTY:yaml-cpp,INTERFACE_INCLUDE_DIRECTORIES>)
+target_link_libraries(quadsim_tune
+  PUBLIC quadsim::sweep
+  PRIVATE Pagmo::pagmo ${QUADSIM_YAML_CPP} quadsim_warnings)
