@@ -4,5 +4,6 @@ add_executable(quadsim
   quadsim/verify_step.cpp
   quadsim/result_commands.cpp
   quadsim/sweep_command.cpp
+  quadsim/tune_command.cpp
 )
-target_link_libraries(quadsim PRIVATE quadsim::core quadsim::io quadsim::sweep CLI11::CLI11 ${QUADSIM_FMT} quadsim_warnings)
+target_link_libraries(quadsim PRIVATE quadsim::core quadsim::io quadsim::sweep quadsim::tune CLI11::CLI11 ${QUADSIM_FMT} quadsim_warnings)

@@ -32,3 +32,9 @@ add_executable(fuzz_sweep_file fuzz_sweep_file.cpp)
 target_link_libraries(fuzz_sweep_file PRIVATE quadsim::sweep quadsim_warnings)
 target_compile_definitions(fuzz_sweep_file PRIVATE QUADSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}/..")
 target_link_options(fuzz_sweep_file PRIVATE -fsanitize=fuzzer)
+
+# The tuning-file reader (SPEC §14.1); its inputs name base scenarios in configs/.
+add_executable(fuzz_tune_file fuzz_tune_file.cpp)
+target_link_libraries(fuzz_tune_file PRIVATE quadsim::tune quadsim_warnings)
+target_compile_definitions(fuzz_tune_file PRIVATE QUADSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}/..")
+target_link_options(fuzz_tune_file PRIVATE -fsanitize=fuzzer)

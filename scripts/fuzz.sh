@@ -5,20 +5,23 @@
 #             fuzz/regressions/, with fuzz/scenario.dict;
 #   sweep     the sweep-file reader and its plan (sweep::parse_sweep, SweepPlan),
 #             seeded from fuzz/regressions_sweep/ and the shipped sweeps, with
-#             fuzz/sweep.dict.
+#             fuzz/sweep.dict;
+#   tune      the tuning-file reader (tune::parse_tune), seeded from
+#             fuzz/regressions_tune/ and configs/tune/, with fuzz/tune.dict.
 # Builds fuzz/ with clang into build-fuzz/, and copies every input that breaks a
 # target (crash, leak, sanitizer report, timeout, broken property) into its
-# regressions folder (fuzz/regressions/, fuzz/regressions_sweep/), where the unit
+# regressions folder (fuzz/regressions/, fuzz/regressions_sweep/,
+# fuzz/regressions_tune/), where the unit
 # tests replay it; the run then exits non-zero.
 #
-#   scripts/fuzz.sh [SECONDS] [scenario|sweep]...    (default: both)
+#   scripts/fuzz.sh [SECONDS] [scenario|sweep|tune]...    (default: all three)
 #   FUZZ_BUILD_DIR=other scripts/fuzz.sh 600 sweep
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 seconds=${1:-60}
 shift || true
 targets=("$@")
-((${#targets[@]})) || targets=(scenario sweep)
+((${#targets[@]})) || targets=(scenario sweep tune)
 build_dir=${FUZZ_BUILD_DIR:-build-fuzz}
 if ! command -v clang++ >/dev/null; then
   echo "fuzz: clang++ not found; libFuzzer needs the Debian packages clang and libclang-rt-dev" >&2
@@ -64,8 +67,10 @@ for target in "${targets[@]}"; do
     sweep)
       fuzz sweep fuzz_sweep_file fuzz/regressions_sweep fuzz/sweep.dict \
         configs/sweeps tests/sweeps ;;
+    tune)
+      fuzz tune fuzz_tune_file fuzz/regressions_tune fuzz/tune.dict configs/tune ;;
     *)
-      echo "fuzz: unknown target '$target' (scenario or sweep)" >&2
+      echo "fuzz: unknown target '$target' (scenario, sweep or tune)" >&2
       exit 2 ;;
   esac
 done

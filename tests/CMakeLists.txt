@@ -95,6 +95,14 @@ quadsim_unit_test(test_statistics test_statistics.cpp)
 target_link_libraries(test_statistics PRIVATE quadsim::sweep)
 add_dependencies(test_statistics quadsim)
 
+# `quadsim tune` (SPEC §14): the tuning file and the ranking, and the command end
+# to end on short runs (CMA-ES against a grid, NSGA-II's front, -j, SIGINT and
+# --resume, nothing feasible, the bad tuning files of tests/bad_tunes/).
+quadsim_unit_test(test_tune test_tune.cpp)
+target_link_libraries(test_tune PRIVATE quadsim::tune quadsim::sweep)
+target_include_directories(test_tune PRIVATE ${PROJECT_SOURCE_DIR}/fuzz)
+add_dependencies(test_tune quadsim)
+
 # `quadsim run --verify-step` end to end (SPEC §13.6, issue 12).
 quadsim_unit_test(test_verify_step test_verify_step.cpp)
 add_dependencies(test_verify_step quadsim)

@@ -34,12 +34,16 @@ Command add_metrics_options(CLI::App& command);
 Command add_check_options(CLI::App& command);
 Command add_sweep_options(CLI::App& command);    // sweep_command.cpp (issue 4)
 Command add_collect_options(CLI::App& command);  // sweep_command.cpp (issue 4)
+Command add_tune_options(CLI::App& command);     // tune_command.cpp (SPEC §14)
 
 /// SIGINT and SIGTERM only set a flag that the simulation loops poll
 /// (RunOptions::should_stop), so a run ends through its normal path and its
 /// writer removes the temporary file (exit 130).
 void install_stop_handlers();
 bool stop_requested();
+
+/// A duration as m:ss, or h:mm:ss from an hour, for progress lines.
+std::string clock_time(double seconds);
 
 /// "quadsim: error: <message>" on stderr.
 void print_error(const std::string& message);

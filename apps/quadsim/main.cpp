@@ -6,6 +6,7 @@
 //   quadsim check RESULT.h5 GOLDEN.csv     compare metrics with a golden table
 //   quadsim sweep SWEEP.yaml               run a parameter sweep into one table
 //   quadsim collect DIR...                 merge sweep shards into one table
+//   quadsim tune TUNE.yaml                 search gains with pagmo2 (SPEC §14)
 //
 // Exit codes (SPEC §8): 0 success, 1 check found a difference, 2 usage or
 // configuration error, 3 diverged, 4 I/O error, 130 interrupted.
@@ -31,7 +32,7 @@ struct Subcommand {
   Command (*add_options)(CLI::App&);
 };
 
-const std::array<Subcommand, 6> kSubcommands = {{
+const std::array<Subcommand, 7> kSubcommands = {{
     {"run", "Run one scenario, print its metric tables and write an HDF5 result", add_run_options},
     {"validate", "Parse and check a scenario; run nothing", add_validate_options},
     {"metrics", "Print the metric tables of a result", add_metrics_options},
@@ -45,6 +46,10 @@ const std::array<Subcommand, 6> kSubcommands = {{
      "Merge sweep folders (shards) into one table sorted by run, or tabulate folders of "
      "result files; exit 5 when runs are missing or failed",
      add_collect_options},
+    {"tune",
+     "Search numeric scenario keys within bounds for the values that minimise or maximise a "
+     "metric, or trade two off (a Pareto front), with pagmo2; exit 3 when nothing was feasible",
+     add_tune_options},
 }};
 
 int main_checked(int argc, char** argv) {

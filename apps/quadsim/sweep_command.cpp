@@ -18,17 +18,17 @@
 
 namespace quadsim::cli {
 
-namespace {
-
-namespace fs = std::filesystem;
-using Clock = std::chrono::steady_clock;
-
 std::string clock_time(double seconds) {
   const auto total = static_cast<long long>(seconds + 0.5);
   if (total >= 3600)
     return fmt::format("{}:{:02}:{:02}", total / 3600, total / 60 % 60, total % 60);
   return fmt::format("{}:{:02}", total / 60, total % 60);
 }
+
+namespace {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
 
 /// Runs per second over the runs actually run (kept ones cost nothing).
 double run_rate(const sweep::SweepProgress& progress) {

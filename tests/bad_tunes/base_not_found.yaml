@@ -1,0 +1,3 @@
+base: no_such_scenario.yaml
+parameters: {controller.k1: [0.1, 4]}
+objective: tracking.z.ISE

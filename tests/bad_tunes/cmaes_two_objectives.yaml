@@ -1,0 +1,4 @@
+base: ../../configs/case3.yaml
+parameters: {controller.k1: [0.1, 4]}
+objectives: [tracking.z.ISE, control.U1.total_variation]
+algorithm: {name: cmaes}

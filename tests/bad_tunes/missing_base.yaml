@@ -1,0 +1,2 @@
+parameters: {controller.k1: [0.1, 4]}
+objective: tracking.z.ISE

@@ -1,0 +1,2 @@
+base: ../../configs/case3.yaml
+objective: tracking.z.ISE

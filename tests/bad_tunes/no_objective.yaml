@@ -1,0 +1,2 @@
+base: ../../configs/case3.yaml
+parameters: {controller.k1: [0.1, 4]}

@@ -1,0 +1,3 @@
+base: ../../configs/case3.yaml
+parameters: {}
+objective: tracking.z.ISE
