@@ -72,7 +72,7 @@ std::string evaluations_csv(const TuneSpec& spec, const std::vector<Evaluation>&
 }
 
 void write_evaluations_h5(const std::filesystem::path& path, const TuneSpec& spec,
-                          const std::vector<Evaluation>& evaluations) {
+                          std::span<const Evaluation> evaluations) {
   const std::vector<std::string> names = evaluation_columns(spec);
   std::vector<std::int64_t> generation, index, diverged, rank;
   std::vector<std::string> status;
@@ -181,9 +181,14 @@ std::string manifest_yaml(const TuneManifest& manifest) {
   out << YAML::Key << "evaluations" << YAML::Value << manifest.evaluations;
   out << YAML::Key << "last_generation" << YAML::Value << manifest.last_generation;
   out << YAML::Key << "complete" << YAML::Value << manifest.complete;
-  out << YAML::Key << "tune" << YAML::Value << YAML::Load(manifest.resolved);
   out << YAML::EndMap;
-  return std::string(out.c_str()) + "\n";
+  // The resolved file indented under `tune:` as it is, not parsed and emitted
+  // again: the manifest is written after every generation.
+  std::string text = std::string(out.c_str()) + "\ntune:\n";
+  for (const std::string& line : split(manifest.resolved, '\n')) {
+    if (!line.empty()) text += "  " + line + "\n";
+  }
+  return text;
 }
 
 TuneManifest read_manifest(const std::filesystem::path& path) {

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <filesystem>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -22,7 +23,7 @@ std::string evaluations_csv(const TuneSpec& spec, const std::vector<Evaluation>&
 
 /// evaluations.h5: the same table as the compound dataset /evaluations.
 void write_evaluations_h5(const std::filesystem::path& path, const TuneSpec& spec,
-                          const std::vector<Evaluation>& evaluations);
+                          std::span<const Evaluation> evaluations);
 
 /// Reads evaluations_csv() text back (rank is recomputed by the caller).
 /// Throws io::ResultFileError naming `source_name` and the line.

@@ -350,18 +350,22 @@ class TuneFolder {
   TuneFolder(fs::path dir, const TuneSpec& spec, detail::TuneManifest manifest)
       : dir_(std::move(dir)), spec_(spec), manifest_(std::move(manifest)) {}
 
+  /// After each generation: evaluations.csv, which --resume reads, and the
+  /// manifest. evaluations.h5 only with write_h5(), when the tune ends or stops:
+  /// creating an HDF5 file costs more than a generation's rows.
   void checkpoint(const std::vector<Evaluation>& evaluations, unsigned last_generation,
                   bool complete) {
     sweep::write_file_atomically(dir_ / "evaluations.csv",
                                  detail::evaluations_csv(spec_, evaluations));
-    detail::write_evaluations_h5(dir_ / "evaluations.h5", spec_, evaluations);
     manifest_.evaluations = evaluations.size();
     manifest_.last_generation = last_generation;
     manifest_.complete = complete;
     sweep::write_file_atomically(dir_ / "manifest.yaml", detail::manifest_yaml(manifest_));
   }
 
-  [[nodiscard]] const fs::path& dir() const { return dir_; }
+  void write_h5(std::span<const Evaluation> evaluations) const {
+    detail::write_evaluations_h5(dir_ / "evaluations.h5", spec_, evaluations);
+  }
 
  private:
   fs::path dir_;
@@ -507,8 +511,9 @@ TuneOutcome run_tune(const TuneOptions& options,
   } catch (const Interrupted&) {
     outcome.interrupted = true;
   }
-  if (outcome.interrupted) return outcome;
   const std::vector<Evaluation>& evaluations = evaluator.evaluations();
+  folder.write_h5(std::span(evaluations).first(outcome.evaluations));
+  if (outcome.interrupted) return outcome;
   outcome.feasible = static_cast<std::size_t>(std::count_if(
       evaluations.begin(), evaluations.end(), [](const Evaluation& e) { return e.feasible(); }));
 
