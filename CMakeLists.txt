@@ -11,14 +11,23 @@ option(QUADSIM_BUILD_BENCHMARKS "Build the Google Benchmark harness" OFF)
 # (for its S3 driver), which costs ~10 ms at every process start; a sweep starts
 # thousands. The static archives, linked with --as-needed, bring in none of them.
 option(QUADSIM_STATIC_DEPENDENCIES "Link HDF5 and yaml-cpp statically" ON)
-# A static executable (a static PIE, below) maps no shared libraries and
-# relocates nothing at start-up (docs/performance.md). `quadsim tune` (SPEC §14)
-# links pagmo, which needs TBB and Boost.Serialization, and Debian ships TBB and
-# pagmo as shared libraries only: so by default quadsim links libc, libstdc++,
-# pagmo, TBB and Boost.Serialization shared, and HDF5, yaml-cpp and fmt (header-
-# only: Debian ships no libfmt.a) static. The price, measured in docs/tuning.md:
-# a few milliseconds a process. ON needs static archives of all of them.
-option(QUADSIM_STATIC_EXECUTABLE "Link build/quadsim as a static executable" OFF)
+# A process that starts with no dynamic loader maps no shared libraries and
+# relocates nothing; on this project's virtual machine every page a process
+# touches first costs microseconds, and the loader, libstdc++ and the
+# relocations were ~150 of the ~300 pages that `quadsim --version` touched
+# (docs/performance.md). So build/quadsim is a static PIE. quadsim-tune, which
+# runs `quadsim tune` (apps/quadsim/tune_forward.cpp), links pagmo2, TBB and
+# Boost.Serialization, which Debian ships as shared libraries only: it links
+# them, libc and libstdc++ shared, HDF5 and yaml-cpp static. fmt is used
+# header-only with static dependencies: Debian ships no libfmt.a. The
+# sanitizers' runtimes need the dynamic loader (scripts/sanitize.sh).
+if(QUADSIM_STATIC_DEPENDENCIES AND NOT CMAKE_CXX_FLAGS MATCHES "-fsanitize")
+  set(quadsim_static_executable_default ON)
+else()
+  set(quadsim_static_executable_default OFF)
+endif()
+option(QUADSIM_STATIC_EXECUTABLE "Link build/quadsim as a static executable"
+       ${quadsim_static_executable_default})
 if(QUADSIM_STATIC_EXECUTABLE AND NOT QUADSIM_STATIC_DEPENDENCIES)
   message(FATAL_ERROR "QUADSIM_STATIC_EXECUTABLE needs QUADSIM_STATIC_DEPENDENCIES")
 endif()
@@ -31,8 +40,9 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(fmt REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(CLI11 REQUIRED)
-# pagmo2's algorithms for `quadsim tune` (lib/tune); it brings Eigen's include
-# path and Boost.Serialization, and its shared library loads TBB.
+# pagmo2's algorithms for `quadsim tune` (lib/tune, linked into quadsim-tune);
+# it brings Eigen's include path and Boost.Serialization, and its shared
+# library loads TBB.
 find_package(pagmo REQUIRED)
 if(QUADSIM_STATIC_DEPENDENCIES)
   set(QUADSIM_FMT fmt::fmt-header-only)

@@ -1,9 +1,21 @@
-add_executable(quadsim
+# Every command but `tune`'s search, shared by quadsim and quadsim-tune.
+add_library(quadsim_commands OBJECT
   quadsim/main.cpp
   quadsim/run_command.cpp
   quadsim/verify_step.cpp
   quadsim/result_commands.cpp
   quadsim/sweep_command.cpp
-  quadsim/tune_command.cpp
+  quadsim/tune_options.cpp
 )
-target_link_libraries(quadsim PRIVATE quadsim::core quadsim::io quadsim::sweep quadsim::tune CLI11::CLI11 ${QUADSIM_FMT} quadsim_warnings)
+target_link_libraries(quadsim_commands PUBLIC quadsim::core quadsim::io quadsim::sweep CLI11::CLI11
+  ${QUADSIM_FMT} PRIVATE quadsim_warnings)
+
+add_executable(quadsim quadsim/tune_forward.cpp)
+target_link_libraries(quadsim PRIVATE quadsim_commands quadsim_warnings)
+
+# quadsim-tune: the same commands, and `tune` run here with pagmo2 (shared, with
+# TBB and Boost.Serialization), which quadsim does not load (tune_forward.cpp).
+add_executable(quadsim_tune_command quadsim/tune_command.cpp)
+set_target_properties(quadsim_tune_command PROPERTIES OUTPUT_NAME quadsim-tune)
+target_link_libraries(quadsim_tune_command PRIVATE quadsim_commands quadsim::tune quadsim_warnings)
+add_dependencies(quadsim quadsim_tune_command)

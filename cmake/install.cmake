@@ -15,7 +15,7 @@ set(QUADSIM_INSTALL_CMAKEDIR ${CMAKE_INSTALL_LIBDIR}/cmake/quadsim)
 
 # Two components, one Debian package each: `runtime` is what a cluster node needs,
 # `development` what a program built against the library needs.
-install(TARGETS quadsim RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT runtime)
+install(TARGETS quadsim quadsim_tune_command RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT runtime)
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/configs/
   DESTINATION ${CMAKE_INSTALL_DATADIR}/quadsim/configs COMPONENT runtime)
 install(PROGRAMS ${PROJECT_SOURCE_DIR}/scripts/slurm/sweep.sbatch

@@ -34,7 +34,18 @@ Command add_metrics_options(CLI::App& command);
 Command add_check_options(CLI::App& command);
 Command add_sweep_options(CLI::App& command);    // sweep_command.cpp (issue 4)
 Command add_collect_options(CLI::App& command);  // sweep_command.cpp (issue 4)
-Command add_tune_options(CLI::App& command);     // tune_command.cpp (SPEC §14)
+Command add_tune_options(CLI::App& command);     // tune_options.cpp (SPEC §14)
+
+/// `quadsim tune`'s arguments and what runs them: tune_command.cpp in
+/// quadsim-tune, tune_forward.cpp (hands them to quadsim-tune) in quadsim.
+struct TuneArguments {
+  std::string tune_file;
+  std::string output;
+  unsigned jobs = 0;
+  bool resume = false;
+  bool quiet = false;
+};
+int run_tune(const TuneArguments& args);
 
 /// SIGINT and SIGTERM only set a flag that the simulation loops poll
 /// (RunOptions::should_stop), so a run ends through its normal path and its

@@ -1,8 +1,8 @@
-// `quadsim tune` (SPEC §14): gains found by search.
+// `quadsim tune` (SPEC §14): gains found by search. Linked into quadsim-tune
+// only, which links pagmo2 (tune_forward.cpp says why).
 #include <fmt/format.h>
 
 #include <cstdio>
-#include <memory>
 #include <string>
 
 #include "commands.hpp"
@@ -11,14 +11,6 @@
 namespace quadsim::cli {
 
 namespace {
-
-struct TuneArguments {
-  std::string tune_file;
-  std::string output;
-  unsigned jobs = 0;
-  bool resume = false;
-  bool quiet = false;
-};
 
 /// One line per generation on stderr: best so far (or the front's size),
 /// feasible count, evaluations/s and ETA.
@@ -38,7 +30,9 @@ void print_generation(const tune::GenerationProgress& progress) {
   std::fflush(stderr);
 }
 
-int run_tune_command(const TuneArguments& args) {
+}  // namespace
+
+int run_tune(const TuneArguments& args) {
   tune::TuneOptions options;
   options.tune_file = args.tune_file;
   options.output_dir = args.output;
@@ -68,22 +62,6 @@ int run_tune_command(const TuneArguments& args) {
     return kDiverged;  // SPEC §14.4
   }
   return kSuccess;
-}
-
-}  // namespace
-
-Command add_tune_options(CLI::App& tune) {
-  auto args = std::make_shared<TuneArguments>();
-  tune.add_option("tune", args->tune_file, "Tuning YAML file")->required();
-  tune.add_option("-o,--output", args->output,
-                  "Tuning folder (default: results/tune-<tuning file name>)");
-  tune.add_option("-j,--jobs", args->jobs, "Runs at once (default: the CPUs available)")
-      ->check(CLI::PositiveNumber);
-  tune.add_flag("--resume", args->resume,
-                "Continue an interrupted tune in the folder: its completed generations are "
-                "replayed, not run again");
-  tune.add_flag("-q,--quiet", args->quiet, "No progress lines and no summary line on success");
-  return {&tune, [args] { return run_tune_command(*args); }};
 }
 
 }  // namespace quadsim::cli
