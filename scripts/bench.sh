@@ -54,6 +54,7 @@ cases=(
   "sweep throughput.yaml -j 1 (100 runs of 15 s)|15000000|sweep configs/sweeps/throughput.yaml --metrics-only -j 1|sweep"
   "20 runs of 1 s: quadsim sweep -j 1|200000|sweep configs/sweeps/startup_grid.yaml --metrics-only -j 1|sweep"
   "20 runs of 1 s: a shell loop of processes|200000|$startup_loop|command"
+  "tune bench_case3.yaml -j 1 (cmaes 16 x 10 generations, 176 runs of 3 s)|5280000|tune configs/tune/bench_case3.yaml -j 1|sweep"
   "case 3 + 6 x 256-component flat spectra, --no-trajectory|150000|configs/beyond/spectrum_bench.yaml --no-trajectory"
   "case 3 with sensor noise on all six channels, --no-trajectory|150000|configs/case3.yaml --no-trajectory --set sensors.noise=0.001"
   "case 3 in attitude mode with rotors, --no-trajectory|150000|configs/beyond/helix_attitude.yaml --no-trajectory --set actuators.model=rotors"

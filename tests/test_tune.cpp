@@ -20,6 +20,7 @@
 #include "quadsim/io/scenario_yaml.hpp"
 #include "quadsim/sweep/runner.hpp"
 #include "quadsim/sweep/summary.hpp"
+#include "quadsim/sweep/sweep_file.hpp"
 #include "quadsim/tune/tune.hpp"
 #include "tune_properties.hpp"
 
@@ -466,6 +467,21 @@ TEST(BadTuneCorpus, EveryFileHasOneRow) {
   std::sort(files.begin(), files.end());
   std::sort(rows.begin(), rows.end());
   EXPECT_EQ(rows, files);
+}
+
+// The shipped tuning files read, and the sweep that checks turbulence_robust's
+// gains on fresh seeds is a sweep file.
+TEST(TuneConfigs, EveryShippedFileReads) {
+  std::size_t tunes = 0;
+  for (const fs::directory_entry& entry : fs::directory_iterator(kSource / "configs" / "tune")) {
+    if (entry.path().stem().string().ends_with("_check")) {
+      EXPECT_NO_THROW((void)sweep::load_sweep_file(entry.path())) << entry.path();
+      continue;
+    }
+    EXPECT_NO_THROW((void)tune::load_tune_file(entry.path())) << entry.path();
+    ++tunes;
+  }
+  EXPECT_GE(tunes, 5U);
 }
 
 // The tune fuzzer's saved inputs (fuzz/regressions_tune/, scripts/fuzz.sh) keep
