@@ -107,3 +107,11 @@ target_include_directories(quadsim_tune PRIVATE
 target_link_libraries(quadsim_tune
   PUBLIC quadsim::sweep
   PRIVATE Pagmo::pagmo ${QUADSIM_YAML_CPP} quadsim_warnings)
+# libpagmo.so, built without AddressSanitizer, allocates its Eigen matrices with
+# malloc (Eigen trusts glibc's 16-byte alignment); under ASan Eigen stops
+# trusting it, and pagmo's inline destructors compiled here would free those
+# matrices as Eigen's own aligned blocks. Only search.cpp includes pagmo (and
+# Eigen's dynamic matrices); it trusts malloc as the library does.
+if(CMAKE_CXX_FLAGS MATCHES "-fsanitize=[^ ]*address")
+  target_compile_definitions(quadsim_tune PRIVATE EIGEN_MALLOC_ALREADY_ALIGNED=1)
+endif()
