@@ -11,15 +11,17 @@ option(QUADSIM_BUILD_BENCHMARKS "Build the Google Benchmark harness" OFF)
 # (for its S3 driver), which costs ~10 ms at every process start; a sweep starts
 # thousands. The static archives, linked with --as-needed, bring in none of them.
 option(QUADSIM_STATIC_DEPENDENCIES "Link HDF5 and yaml-cpp statically" ON)
-# Issue 11: a process that starts with no dynamic loader maps no shared
-# libraries and relocates nothing; on this project's virtual machine every page
-# a process touches first costs microseconds, and the loader, libstdc++ and the
-# relocations were ~150 of the ~300 pages that `quadsim --version` touched
-# (docs/performance.md). fmt then is used header-only: Debian ships no libfmt.a.
-# The sanitizers' runtimes need the dynamic loader (scripts/sanitize.sh).
-# The core links SLEEF (docs/design.md, "Elementary functions"), which Debian
-# ships as a shared library only: a static executable needs a static SLEEF.
-option(QUADSIM_STATIC_EXECUTABLE "Link build/quadsim as a static executable" OFF)
+# A static PIE starts with no dynamic loader: it maps no shared libraries and
+# relocates nothing, ~3 M instructions less per process (docs/performance.md,
+# "Start-up"). But the core links SLEEF (docs/design.md, "Elementary
+# functions"), which Debian ships as a shared library only, so build/quadsim is
+# a dynamic PIE by default, with HDF5 and yaml-cpp static and fmt header-only
+# (Debian ships no libfmt.a). quadsim-tune, which runs `quadsim tune`
+# (apps/quadsim/tune_forward.cpp), also links pagmo2, TBB and
+# Boost.Serialization, shared only too; they stay out of build/quadsim, whose
+# every start they would cost ~21 M instructions (docs/tuning.md). The
+# sanitizers' runtimes need the dynamic loader (scripts/sanitize.sh).
+option(QUADSIM_STATIC_EXECUTABLE "Link build/quadsim as a static executable (needs a static SLEEF)" OFF)
 if(QUADSIM_STATIC_EXECUTABLE AND NOT QUADSIM_STATIC_DEPENDENCIES)
   message(FATAL_ERROR "QUADSIM_STATIC_EXECUTABLE needs QUADSIM_STATIC_DEPENDENCIES")
 endif()
@@ -32,7 +34,11 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(fmt REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(CLI11 REQUIRED)
-if(QUADSIM_STATIC_EXECUTABLE)
+# pagmo2's algorithms for `quadsim tune` (lib/tune, linked into quadsim-tune);
+# it brings Eigen's include path and Boost.Serialization, and its shared
+# library loads TBB.
+find_package(pagmo REQUIRED)
+if(QUADSIM_STATIC_DEPENDENCIES)
   set(QUADSIM_FMT fmt::fmt-header-only)
 else()
   set(QUADSIM_FMT fmt::fmt)
