@@ -23,8 +23,6 @@ add_subdirectory(.. quadsim EXCLUDE_FROM_ALL)
 
 add_executable(fuzz_scenario_yaml fuzz_scenario_yaml.cpp)
 target_link_libraries(fuzz_scenario_yaml PRIVATE quadsim::io quadsim_warnings)
-# The subset parser (lib/io/src/yaml_subset.hpp) is internal to quadsim_io.
-target_include_directories(fuzz_scenario_yaml PRIVATE ${PROJECT_SOURCE_DIR}/../lib/io/src)
 target_link_options(fuzz_scenario_yaml PRIVATE -fsanitize=fuzzer)
 
 # The sweep-file reader (issue 10); its inputs name base scenarios in configs/.

@@ -30,7 +30,6 @@ add_library(quadsim_io
   io/src/scenario_yaml.cpp
   io/src/scenario_writer.cpp
   io/src/yaml_document.cpp
-  io/src/yaml_subset.cpp
   io/src/result_writer.cpp
   io/src/spectra_group.cpp
   io/src/result_reader.cpp

@@ -20,12 +20,6 @@ quadsim_unit_test(test_metrics test_metrics.cpp)
 quadsim_unit_test(test_closed_loop test_closed_loop.cpp)
 quadsim_unit_test(test_no_allocation test_no_allocation.cpp)
 quadsim_unit_test(test_scenario_yaml test_scenario_yaml.cpp)
-# The loader's own YAML parser against yaml-cpp (issue 11), on the repository's
-# YAML files and mutants of them; the check is fuzz/yaml_subset_properties.hpp's.
-quadsim_unit_test(test_yaml_subset test_yaml_subset.cpp)
-target_include_directories(test_yaml_subset PRIVATE ${PROJECT_SOURCE_DIR}/lib/io/src
-  ${PROJECT_SOURCE_DIR}/fuzz $<TARGET_PROPERTY:yaml-cpp,INTERFACE_INCLUDE_DIRECTORIES>)
-target_link_libraries(test_yaml_subset PRIVATE ${QUADSIM_YAML_CPP})
 quadsim_unit_test(test_result_file test_result_file.cpp)
 quadsim_unit_test(test_plane_deflate test_plane_deflate.cpp)
 target_link_libraries(test_plane_deflate PRIVATE ZLIB::ZLIB)

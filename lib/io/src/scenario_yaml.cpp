@@ -33,7 +33,6 @@ namespace {
 
 using detail::describe_scenario;
 using detail::describe_signal;
-using detail::parse_document;
 using detail::parse_screened;
 using detail::Presence;
 using detail::YamlRejection;
@@ -803,7 +802,7 @@ Scenario load(std::string_view yaml, std::string source_name,
   if (yaml.size() > kMaxScenarioBytes) fail(locator.source_name(), "", too_large());
   YAML::Node root;
   try {
-    root = parse_document(yaml);
+    root = parse_screened(yaml);
   } catch (const YamlRejection& rejection) {
     fail(locator.at_mark(rejection.mark), "",
          rejection.syntax_error ? fmt::format("YAML syntax error: {}", rejection.message)

@@ -20,10 +20,4 @@ struct YamlRejection {
 /// kMaxNesting, a scalar longer than kMaxScalarLength, or yaml-cpp's syntax error.
 YAML::Node parse_screened(std::string_view text);
 
-/// parse_screened(); where yaml-cpp would parse `text`, on a copy without the
-/// words of its comments where that is sure to leave the document as it was
-/// (issue 11: yaml-cpp scans a comment at ~500 instructions a character); the
-/// error of a rejected document is that of `text` as written.
-YAML::Node parse_document(std::string_view text);
-
 }  // namespace quadsim::io::detail
