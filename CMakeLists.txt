@@ -51,38 +51,6 @@ if(QUADSIM_STATIC_DEPENDENCIES)
   find_library(QUADSIM_YAML_CPP_STATIC NAMES libyaml-cpp.a REQUIRED)
   set(QUADSIM_YAML_CPP ${QUADSIM_YAML_CPP_STATIC})
   add_link_options(LINKER:--as-needed)
-  # HDF5's C++ wrappers build their constants in static initialisers, which start
-  # the HDF5 library in every process (issue 11). This copy of their archive has
-  # those initialisers in a section of their own, which io::detail::start_hdf5()
-  # (lib/io/src/hdf5_start.cpp) runs before the first HDF5 object is made, and
-  # H5PredType.o's (~190 type copies) in another, which only the reader runs.
-  set(hdf5_cpp_archive ${HDF5_CXX_LIBRARIES})
-  list(FILTER hdf5_cpp_archive INCLUDE REGEX "/libhdf5(_serial)?_cpp[.]a$")
-  if(NOT hdf5_cpp_archive)
-    message(FATAL_ERROR "no static HDF5 C++ archive in HDF5_CXX_LIBRARIES: ${HDF5_CXX_LIBRARIES}")
-  endif()
-  set(QUADSIM_HDF5_CPP_DEFERRED ${CMAKE_BINARY_DIR}/libhdf5_cpp_deferred.a)
-  set(hdf5_cpp_types_dir ${CMAKE_BINARY_DIR}/hdf5_cpp_types)
-  file(MAKE_DIRECTORY ${hdf5_cpp_types_dir})
-  add_custom_command(OUTPUT ${QUADSIM_HDF5_CPP_DEFERRED}
-    COMMAND ${CMAKE_OBJCOPY} --rename-section .init_array=quadsim_hdf5_cpp_init
-            ${hdf5_cpp_archive} ${QUADSIM_HDF5_CPP_DEFERRED}
-    COMMAND ${CMAKE_AR} x ${QUADSIM_HDF5_CPP_DEFERRED} H5PredType.o
-    COMMAND ${CMAKE_OBJCOPY} --rename-section quadsim_hdf5_cpp_init=quadsim_hdf5_cpp_types_init
-            H5PredType.o
-    COMMAND ${CMAKE_AR} r ${QUADSIM_HDF5_CPP_DEFERRED} H5PredType.o
-    WORKING_DIRECTORY ${hdf5_cpp_types_dir}
-    DEPENDS ${hdf5_cpp_archive}
-    COMMENT "Deferring the static initialisers of ${hdf5_cpp_archive}")
-  add_custom_target(quadsim_hdf5_cpp_deferred DEPENDS ${QUADSIM_HDF5_CPP_DEFERRED})
-  # An installed quadsim::io links the copy installed beside it (cmake/install.cmake).
-  include(GNUInstallDirs)
-  set(hdf5_cpp_deferred_installed
-      "$<INSTALL_PREFIX>/${CMAKE_INSTALL_LIBDIR}/libquadsim_hdf5_cpp_deferred.a")
-  foreach(hdf5_list HDF5_LIBRARIES HDF5_CXX_LIBRARIES)
-    list(TRANSFORM ${hdf5_list} REPLACE "^${hdf5_cpp_archive}$"
-         "$<BUILD_INTERFACE:${QUADSIM_HDF5_CPP_DEFERRED}>;$<INSTALL_INTERFACE:${hdf5_cpp_deferred_installed}>")
-  endforeach()
 else()
   set(QUADSIM_YAML_CPP yaml-cpp)
 endif()
@@ -112,11 +80,6 @@ target_compile_options(quadsim_warnings INTERFACE
   $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion>)
 
 add_subdirectory(lib)
-if(QUADSIM_STATIC_DEPENDENCIES)
-  add_dependencies(quadsim_io quadsim_hdf5_cpp_deferred)
-  set_property(SOURCE lib/io/src/hdf5_start.cpp DIRECTORY lib APPEND
-               PROPERTY COMPILE_DEFINITIONS QUADSIM_HDF5_CPP_DEFERRED=1)
-endif()
 add_subdirectory(apps)
 if(QUADSIM_STATIC_EXECUTABLE)
   # A static PIE, not -static: GCC links a non-PIE static executable without

@@ -26,12 +26,6 @@ set_target_properties(quadsim_io PROPERTIES EXPORT_NAME io)
 install(TARGETS quadsim_core quadsim_io EXPORT quadsimTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT development
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT development)
-# The HDF5 C++ archive whose static initialisers quadsim::io runs on first use
-# (issue 11, CMakeLists.txt): an installed quadsim::io links this copy.
-if(QUADSIM_HDF5_CPP_DEFERRED)
-  install(FILES ${QUADSIM_HDF5_CPP_DEFERRED} DESTINATION ${CMAKE_INSTALL_LIBDIR}
-    RENAME libquadsim_hdf5_cpp_deferred.a COMPONENT development)
-endif()
 # Every core header is API. Of io's, the chunk encoder is the writer's detail.
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/lib/core/include/
   DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} COMPONENT development)

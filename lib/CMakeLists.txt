@@ -39,7 +39,6 @@ add_library(quadsim_io
   io/src/fletcher32.cpp
   io/src/metrics_format.cpp
   io/src/golden.cpp
-  io/src/hdf5_start.cpp
 )
 add_library(quadsim::io ALIAS quadsim_io)
 target_compile_features(quadsim_io PUBLIC cxx_std_20)

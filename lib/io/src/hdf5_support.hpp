@@ -48,15 +48,6 @@ inline constexpr std::string_view kFormatName = "quadsim-result";
 
 inline std::string quoted(const fs::path& path) { return fmt::format("'{}'", path.string()); }
 
-/// Starts HDF5's C++ wrappers (hdf5_start.cpp); call before the first H5:: object.
-/// H5::PredType's constants are not among them: see start_hdf5_predefined_types().
-void start_hdf5();
-
-/// start_hdf5(), and also builds H5::PredType's ~190 constants (0.45 M
-/// instructions and ~20 fresh pages, issue 11); for the reader. The writer names
-/// HDF5's types by their C ids instead (copy_of).
-void start_hdf5_predefined_types();
-
 /// A copy of HDF5's predefined type `predefined` (H5T_IEEE_F64LE, ...) as a
 /// wrapper object, as an H5::PredType constant holds one.
 template <class Type = H5::DataType>

@@ -26,7 +26,6 @@ using namespace detail;
 /// Opens `path` read-only after checking that it is a quadsim result this build
 /// can read: a readable HDF5 file, format "quadsim-result", format_version <= ours.
 H5::H5File open_result(const fs::path& path) {
-  start_hdf5_predefined_types();
   const int descriptor = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
   if (descriptor < 0) {
     throw ResultFileError(

@@ -368,7 +368,6 @@ struct ResultWriter::Impl {
 ResultWriter::ResultWriter(const fs::path& path, const Scenario& scenario,
                            const std::string& scenario_yaml, bool trajectory)
     : impl_(std::make_unique<Impl>()) {
-  start_hdf5();
   H5::Exception::dontPrint();
   Impl& impl = *impl_;
   impl.destination = path;
