@@ -56,7 +56,7 @@ target_link_libraries(quadsim_io
           $<BUILD_INTERFACE:quadsim_warnings>)
 target_compile_definitions(quadsim_io PRIVATE ${HDF5_DEFINITIONS})
 
-# Sweep: parameter sweeps over scenarios (issue 4) — the sweep file, its
+# Sweep: parameter sweeps over scenarios — the sweep file, its
 # expansion into runs, the thread pool that runs them, the aggregate table
 # (CSV and HDF5), the manifest, and collecting shards.
 add_library(quadsim_sweep
@@ -81,7 +81,9 @@ endif()
 target_include_directories(quadsim_sweep PRIVATE ${HDF5_INCLUDE_DIRS}
   $<TARGET_PROPERTY:yaml-cpp,INTERFACE_INCLUDE_DIRECTORIES>)
 find_package(Threads REQUIRED)
+# Boost.Math's Student's t for the confidence intervals (header-only).
+find_package(Boost 1.74 REQUIRED CONFIG)
 target_link_libraries(quadsim_sweep
   PUBLIC quadsim::io quadsim::core
-  PRIVATE ${QUADSIM_YAML_CPP} ${HDF5_C_LIBRARIES} Threads::Threads quadsim_warnings)
+  PRIVATE ${QUADSIM_YAML_CPP} ${HDF5_C_LIBRARIES} Threads::Threads Boost::headers quadsim_warnings)
 target_compile_definitions(quadsim_sweep PRIVATE ${HDF5_DEFINITIONS})

@@ -13,7 +13,7 @@ build_dir=${BUILD_DIR:-build}
 packages=(
   g++ cmake make pkg-config dpkg-dev
   libeigen3-dev libyaml-cpp-dev libcli11-dev libfmt-dev libhdf5-dev
-  libgtest-dev libgmock-dev libbenchmark-dev
+  libgtest-dev libgmock-dev libbenchmark-dev libboost-math-dev
   python3-numpy python3-h5py python3-matplotlib python3-yaml time hyperfine
   parallel clang libclang-rt-dev
 )

@@ -1,7 +1,8 @@
 // Monte Carlo statistics of a sweep: the aggregate table over seeds, the paired
-// comparison along one key, and Student's t for their intervals (issue 14).
+// comparison along one key, and Student's t for their intervals.
 #include "quadsim/sweep/statistics.hpp"
 
+#include <boost/math/distributions/students_t.hpp>
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -28,77 +29,11 @@ constexpr double kConfidenceQuantile = 0.975;
 const std::vector<std::string> kStatisticColumns = {"runs", "n",   "excluded", "mean",   "sd",
                                                     "min",  "max", "ci_low",   "ci_high"};
 
-// ---------------------------------------------------------------------------
-// Student's t
-
-/// The continued fraction of I_x(a, b) (modified Lentz), good for x < (a+1)/(a+b+2).
-double incomplete_beta_fraction(double a, double b, double x) {
-  constexpr double kTiny = 1e-300;
-  constexpr double kEpsilon = 1e-16;
-  // Converges in O(sqrt(max(a, b))) terms; the bound covers df up to about 1e10.
-  constexpr int kMaxTerms = 1'000'000;
-  double c = 1.0;
-  double d = 1.0 - (a + b) * x / (a + 1.0);
-  if (std::abs(d) < kTiny) d = kTiny;
-  d = 1.0 / d;
-  double fraction = d;
-  // One term of the fraction: coefficient / (1 + ...), folded into c, d.
-  const auto step = [&](double coefficient) {
-    d = 1.0 + coefficient * d;
-    if (std::abs(d) < kTiny) d = kTiny;
-    c = 1.0 + coefficient / c;
-    if (std::abs(c) < kTiny) c = kTiny;
-    d = 1.0 / d;
-    fraction *= d * c;
-    return d * c;
-  };
-  for (int m = 1; m <= kMaxTerms; ++m) {
-    const double dm = m;
-    step(dm * (b - dm) * x / ((a + 2 * dm - 1) * (a + 2 * dm)));  // d_{2m}
-    const double change =
-        step(-(a + dm) * (a + b + dm) * x / ((a + 2 * dm) * (a + 2 * dm + 1)));  // d_{2m+1}
-    if (std::abs(change - 1.0) < kEpsilon) break;
-  }
-  return fraction;
-}
-
 }  // namespace
-
-double regularized_incomplete_beta(double a, double b, double x) {
-  if (!(a > 0.0) || !(b > 0.0) || !(x >= 0.0) || !(x <= 1.0)) return kNaN;
-  if (x == 0.0 || x == 1.0) return x;
-  // x^a (1-x)^b / B(a, b), in logs.
-  const double front = std::exp(std::lgamma(a + b) - std::lgamma(a) - std::lgamma(b) +
-                                a * std::log(x) + b * std::log1p(-x));
-  if (x < (a + 1.0) / (a + b + 2.0)) return front * incomplete_beta_fraction(a, b, x) / a;
-  return 1.0 - front * incomplete_beta_fraction(b, a, 1.0 - x) / b;
-}
-
-double student_t_cdf(double t, double df) {
-  if (std::isnan(t) || !(df > 0.0)) return kNaN;
-  if (std::isinf(t)) return t > 0.0 ? 1.0 : 0.0;
-  // P(|T| > |t|) = I_{df/(df+t²)}(df/2, 1/2).
-  const double tail = 0.5 * regularized_incomplete_beta(0.5 * df, 0.5, df / (df + t * t));
-  return t > 0.0 ? 1.0 - tail : tail;
-}
 
 double student_t_quantile(double p, double df) {
   if (!(p > 0.0) || !(p < 1.0) || !(df > 0.0)) return kNaN;
-  if (p == 0.5) return 0.0;
-  if (p < 0.5) return -student_t_quantile(1.0 - p, df);
-  double low = 0.0;
-  double high = 1.0;
-  while (student_t_cdf(high, df) < p) {
-    low = high;
-    high *= 2.0;
-  }
-  // Bisection until the bracket is two neighbouring doubles.
-  for (;;) {
-    const double middle = low + 0.5 * (high - low);
-    if (middle <= low || middle >= high) break;
-    (student_t_cdf(middle, df) < p ? low : high) = middle;
-  }
-  return high;
+  return boost::math::quantile(boost::math::students_t_distribution<double>(df), p);
 }
 
 SampleStatistics describe_sample(const std::vector<double>& sample, std::size_t runs) {

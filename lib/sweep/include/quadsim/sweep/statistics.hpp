@@ -1,4 +1,4 @@
-// Monte Carlo statistics of a sweep (issue 14): the aggregate table over seeds
+// Monte Carlo statistics of a sweep: the aggregate table over seeds
 // and the paired comparison along one key, from the rows of a SummaryTable, so
 // `quadsim sweep` and `quadsim collect` (shards) give the same numbers.
 //
@@ -114,17 +114,8 @@ void write_sweep_statistics(const std::filesystem::path& dir, const SweepSpec& s
 /// Removes the statistics files an earlier sweep left in DIR.
 void remove_sweep_statistics(const std::filesystem::path& dir);
 
-// Student's t (for the intervals); exposed for their tests.
-
-/// I_x(a, b), the regularized incomplete beta function, a, b > 0, 0 <= x <= 1:
-/// its continued fraction (modified Lentz), on the side of x where it converges.
-double regularized_incomplete_beta(double a, double b, double x);
-
-/// P(T <= t) for Student's t with `df` > 0 degrees of freedom.
-double student_t_cdf(double t, double df);
-
-/// The p quantile of Student's t (0 < p < 1): the t at which student_t_cdf = p,
-/// by bisection to the last bit.
+/// The p quantile of Student's t with `df` > 0 degrees of freedom (0 < p < 1),
+/// by Boost.Math; NaN outside those ranges. Exposed for its tests.
 double student_t_quantile(double p, double df);
 
 }  // namespace quadsim::sweep
