@@ -1,13 +1,14 @@
-# Installation, the CMake package and the Debian packages (issue 13).
+# Installation, the CMake package and the Debian packages.
 #
 #   cmake --install build --prefix P      P/bin/quadsim, P/share/quadsim/{configs,slurm},
 #                                         the headers, archives, CMake package, examples
 #   cmake --build build --target package  build/quadsim_<version>_<arch>.deb (the CLI
 #                                         and configs) and quadsim-dev_... (the library)
 #
-# The library API is quadsim::core and quadsim::io. quadsim_sweep stays inside the
-# CLI: its interface is the sweep file and `quadsim sweep`, and its headers (run
-# plans, the thread pool, shard folders) are machinery that will keep changing.
+# The library API is quadsim::core, quadsim::scenario and quadsim::results
+# (quadsim::io: both). quadsim_sweep stays inside the CLI: its interface is the
+# sweep file and `quadsim sweep`, and its headers (run plans, the thread pool,
+# shard folders) are machinery that will keep changing.
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 
@@ -21,32 +22,38 @@ install(DIRECTORY ${PROJECT_SOURCE_DIR}/configs/
 install(PROGRAMS ${PROJECT_SOURCE_DIR}/scripts/slurm/sweep.sbatch
   DESTINATION ${CMAKE_INSTALL_DATADIR}/quadsim/slurm COMPONENT runtime)
 
-set_target_properties(quadsim_core PROPERTIES EXPORT_NAME core)
-set_target_properties(quadsim_io PROPERTIES EXPORT_NAME io)
-install(TARGETS quadsim_core quadsim_io EXPORT quadsimTargets
+# quadsim::io is an interface target: quadsim::scenario and quadsim::results.
+foreach(library core scenario results io)
+  set_target_properties(quadsim_${library} PROPERTIES EXPORT_NAME ${library})
+endforeach()
+install(TARGETS quadsim_core quadsim_scenario quadsim_results quadsim_io EXPORT quadsimTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT development
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT development)
-# Every core header is API. Of io's, the chunk encoder is the writer's detail.
-install(DIRECTORY ${PROJECT_SOURCE_DIR}/lib/core/include/
+# Every core and scenario header is API; scenario's and results' both go to
+# include/quadsim/io/. Of results', the chunk encoder is the writer's detail.
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/lib/core/include/ ${PROJECT_SOURCE_DIR}/lib/scenario/include/
   DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} COMPONENT development)
-install(DIRECTORY ${PROJECT_SOURCE_DIR}/lib/io/include/
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/lib/results/include/
   DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} COMPONENT development
   PATTERN plane_deflate.hpp EXCLUDE)
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/examples/
   DESTINATION ${CMAKE_INSTALL_DATADIR}/quadsim/examples COMPONENT development)
 
-# libquadsim_io.a leaves its HDF5, yaml-cpp and zlib symbols to the program that
-# links it: CMake exports these PRIVATE dependencies of a static library in its
-# link interface, targets as $<LINK_ONLY:...> and files as they were found
-# (absolute paths to Debian's archives and libraries).
+# libquadsim_scenario.a leaves its yaml-cpp symbols, libquadsim_results.a its
+# HDF5 and zlib symbols to the program that links them: CMake exports these
+# PRIVATE dependencies of a static library in its link interface, targets as
+# $<LINK_ONLY:...> and files as they were found (absolute paths to Debian's
+# archives and libraries).
 # The package config checks that those files exist, so that a missing -dev
 # package is a find_package error that names the file rather than a link error.
-get_target_property(quadsim_io_links quadsim_io LINK_LIBRARIES)
 set(QUADSIM_IO_LINKED_FILES "")
-foreach(item IN LISTS quadsim_io_links)
-  if(IS_ABSOLUTE "${item}")
-    list(APPEND QUADSIM_IO_LINKED_FILES "${item}")
-  endif()
+foreach(library quadsim_scenario quadsim_results)
+  get_target_property(links ${library} LINK_LIBRARIES)
+  foreach(item IN LISTS links)
+    if(IS_ABSOLUTE "${item}")
+      list(APPEND QUADSIM_IO_LINKED_FILES "${item}")
+    endif()
+  endforeach()
 endforeach()
 list(REMOVE_DUPLICATES QUADSIM_IO_LINKED_FILES)
 

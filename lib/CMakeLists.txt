@@ -1,6 +1,17 @@
+# quadsim_library(NAME SOURCE...): the static library quadsim_NAME, also
+# quadsim::NAME, in C++20, with the public headers of NAME/include.
+function(quadsim_library name)
+  add_library(quadsim_${name} ${ARGN})
+  add_library(quadsim::${name} ALIAS quadsim_${name})
+  target_compile_features(quadsim_${name} PUBLIC cxx_std_20)
+  target_include_directories(quadsim_${name} PUBLIC
+    $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/${name}/include>
+    $<INSTALL_INTERFACE:include>)
+endfunction()
+
 # Core: model, observer, controller, signals, integrators, simulation loop, metrics.
 # Depends on Eigen and fmt only; no YAML or HDF5 types.
-add_library(quadsim_core
+quadsim_library(core
   core/src/signal.cpp
   core/src/spectrum.cpp
   core/src/scenario.cpp
@@ -11,11 +22,6 @@ add_library(quadsim_core
   core/src/sensor.cpp
   core/src/actuators.cpp
 )
-add_library(quadsim::core ALIAS quadsim_core)
-target_compile_features(quadsim_core PUBLIC cxx_std_20)
-target_include_directories(quadsim_core PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/core/include>
-  $<INSTALL_INTERFACE:include>)
 # Warnings are this build's business: an installed target does not carry them.
 target_link_libraries(quadsim_core PUBLIC Eigen3::Eigen ${QUADSIM_FMT}
   PRIVATE $<BUILD_INTERFACE:quadsim_warnings>)
@@ -24,42 +30,51 @@ target_compile_definitions(quadsim_core PUBLIC QUADSIM_VERSION="${PROJECT_VERSIO
 # branch to a library call for negative arguments: the same values, bit for bit.
 target_compile_options(quadsim_core PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-fno-math-errno>)
 
-# IO: scenario YAML in and out, HDF5 results, metric tables as text/CSV/JSON,
-# golden-table comparison.
-add_library(quadsim_io
-  io/src/scenario_yaml.cpp
-  io/src/scenario_writer.cpp
-  io/src/yaml_document.cpp
-  io/src/result_writer.cpp
-  io/src/spectra_group.cpp
-  io/src/result_reader.cpp
-  io/src/trajectory_layout.cpp
-  io/src/metric_tables.cpp
-  io/src/plane_deflate.cpp
-  io/src/fletcher32.cpp
-  io/src/metrics_format.cpp
-  io/src/golden.cpp
+# Scenario: YAML in, bounded and strict (SPEC §10), the schema, the --set
+# overrides, and the resolved scenario written back as YAML (yaml-cpp).
+quadsim_library(scenario
+  scenario/src/scenario_yaml.cpp
+  scenario/src/scenario_writer.cpp
+  scenario/src/yaml_document.cpp
 )
-add_library(quadsim::io ALIAS quadsim_io)
-target_compile_features(quadsim_io PUBLIC cxx_std_20)
-target_include_directories(quadsim_io PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/io/include>
-  $<INSTALL_INTERFACE:include>)
-target_include_directories(quadsim_io PRIVATE ${HDF5_INCLUDE_DIRS})
 if(QUADSIM_STATIC_DEPENDENCIES)
   # The yaml-cpp headers come with the static archive's package.
-  target_include_directories(quadsim_io PRIVATE $<TARGET_PROPERTY:yaml-cpp,INTERFACE_INCLUDE_DIRECTORIES>)
+  target_include_directories(quadsim_scenario PRIVATE
+    $<TARGET_PROPERTY:yaml-cpp,INTERFACE_INCLUDE_DIRECTORIES>)
 endif()
-target_link_libraries(quadsim_io
+target_link_libraries(quadsim_scenario
   PUBLIC quadsim::core
-  PRIVATE ${QUADSIM_YAML_CPP} ${HDF5_CXX_LIBRARIES} ${HDF5_LIBRARIES} ZLIB::ZLIB Threads::Threads
+  PRIVATE ${QUADSIM_YAML_CPP} $<BUILD_INTERFACE:quadsim_warnings>)
+
+# Results: HDF5 out and in (SPEC §9), the trajectory layout, the chunk encoder
+# and its checksums, the metric tables as text/CSV/JSON, golden-table comparison.
+quadsim_library(results
+  results/src/result_writer.cpp
+  results/src/spectra_group.cpp
+  results/src/result_reader.cpp
+  results/src/trajectory_layout.cpp
+  results/src/metric_tables.cpp
+  results/src/plane_deflate.cpp
+  results/src/fletcher32.cpp
+  results/src/metrics_format.cpp
+  results/src/golden.cpp
+)
+target_include_directories(quadsim_results PRIVATE ${HDF5_INCLUDE_DIRS})
+target_link_libraries(quadsim_results
+  PUBLIC quadsim::core
+  PRIVATE ${HDF5_CXX_LIBRARIES} ${HDF5_LIBRARIES} ZLIB::ZLIB Threads::Threads
           $<BUILD_INTERFACE:quadsim_warnings>)
-target_compile_definitions(quadsim_io PRIVATE ${HDF5_DEFINITIONS})
+target_compile_definitions(quadsim_results PRIVATE ${HDF5_DEFINITIONS})
+
+# quadsim::io, both of them: what programs written before the split link.
+add_library(quadsim_io INTERFACE)
+add_library(quadsim::io ALIAS quadsim_io)
+target_link_libraries(quadsim_io INTERFACE quadsim::scenario quadsim::results)
 
 # Sweep: parameter sweeps over scenarios — the sweep file, its
 # expansion into runs, the thread pool that runs them, the aggregate table
 # (CSV and HDF5), the manifest, and collecting shards.
-add_library(quadsim_sweep
+quadsim_library(sweep
   sweep/src/sweep_file.cpp
   sweep/src/yaml_text.cpp
   sweep/src/plan.cpp
@@ -69,12 +84,7 @@ add_library(quadsim_sweep
   sweep/src/runner.cpp
   sweep/src/collect.cpp
 )
-add_library(quadsim::sweep ALIAS quadsim_sweep)
-target_compile_features(quadsim_sweep PUBLIC cxx_std_20)
-target_include_directories(quadsim_sweep PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/sweep/include>
-  $<INSTALL_INTERFACE:include>)
-# yaml-cpp as quadsim_io links it (the static archive with QUADSIM_STATIC_DEPENDENCIES).
+# yaml-cpp as quadsim_scenario links it (the static archive with QUADSIM_STATIC_DEPENDENCIES).
 if(NOT DEFINED QUADSIM_YAML_CPP)
   set(QUADSIM_YAML_CPP yaml-cpp)
 endif()
@@ -84,6 +94,6 @@ find_package(Threads REQUIRED)
 # Boost.Math's Student's t for the confidence intervals (header-only).
 find_package(Boost 1.74 REQUIRED CONFIG)
 target_link_libraries(quadsim_sweep
-  PUBLIC quadsim::io quadsim::core
+  PUBLIC quadsim::scenario quadsim::results quadsim::core
   PRIVATE ${QUADSIM_YAML_CPP} ${HDF5_C_LIBRARIES} Threads::Threads Boost::headers quadsim_warnings)
 target_compile_definitions(quadsim_sweep PRIVATE ${HDF5_DEFINITIONS})

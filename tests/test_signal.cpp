@@ -439,7 +439,7 @@ TEST(RandomRuns, ControllerSettingsDoNotChangeTheDisturbance) {
   EXPECT_NE(first_ise(a), first_ise(b));
 }
 
-// --- The YAML form (lib/io) -------------------------------------------------
+// --- The YAML form (lib/scenario) -------------------------------------------
 
 TEST(SignalYaml, EveryNewKeySurvivesTheResolvedYaml) {
   const std::string yaml =

@@ -25,6 +25,9 @@ for file in bin/quadsim include/quadsim/core/simulation.hpp include/quadsim/io/r
             share/quadsim/examples/CMakeLists.txt; do
   [[ -e $prefix/$file ]] || fail "$file was not installed"
 done
+for archive in core scenario results; do
+  [[ -e $prefix/lib/libquadsim_$archive.a ]] || fail "lib/libquadsim_$archive.a was not installed"
+done
 [[ ! -e $prefix/include/quadsim/io/plane_deflate.hpp ]] || fail "an internal header was installed"
 [[ ! -e $prefix/include/quadsim/sweep ]] || fail "quadsim::sweep's headers were installed"
 if grep -rlF -e "$source_dir" -e "$build_dir" "$prefix/include" "$prefix/lib/cmake"; then
@@ -52,6 +55,38 @@ found=$(sed -n 's/^quadsim_DIR:PATH=//p' "$work/examples/CMakeCache.txt")
 cmake --build "$work/examples" -j 2 >/dev/null
 if grep -F -e "$source_dir" -e "$build_dir" "$work/examples/compile_commands.json"; then
   fail "the examples were compiled with the source or build tree's headers"
+fi
+
+# quadsim::scenario on its own: a program that reads a scenario links neither
+# HDF5 nor quadsim::results; and quadsim::io is both libraries.
+mkdir -p "$work/scenario_only"
+cat >"$work/scenario_only/CMakeLists.txt" <<'EOF'
+cmake_minimum_required(VERSION 3.20)
+project(scenario_only LANGUAGES CXX)
+find_package(quadsim 0.1 REQUIRED)
+get_target_property(io_links quadsim::io INTERFACE_LINK_LIBRARIES)
+if(NOT io_links STREQUAL "quadsim::scenario;quadsim::results")
+  message(FATAL_ERROR "quadsim::io links '${io_links}'")
+endif()
+add_executable(scenario_only main.cpp)
+target_link_libraries(scenario_only PRIVATE quadsim::scenario)
+EOF
+cat >"$work/scenario_only/main.cpp" <<'EOF'
+#include <cstdio>
+#include <quadsim/io/scenario_yaml.hpp>
+int main(int, char** argv) {
+  const quadsim::Scenario scenario = quadsim::io::load_scenario_file(argv[1]);
+  std::printf("%s %g\n", scenario.name.c_str(), scenario.simulation.duration);
+}
+EOF
+env -u quadsim_DIR -u CMAKE_PREFIX_PATH cmake -S "$work/scenario_only" -B "$work/scenario_only/build" \
+  -DCMAKE_PREFIX_PATH="$prefix" -DCMAKE_FIND_USE_PACKAGE_REGISTRY=OFF "$@" >/dev/null ||
+  fail "a program linking quadsim::scenario alone does not configure"
+cmake --build "$work/scenario_only/build" >/dev/null || fail "quadsim::scenario alone does not link"
+loaded=$("$work/scenario_only/build/scenario_only" "$prefix/share/quadsim/configs/case3.yaml")
+[[ $loaded == "case3 15" ]] || fail "quadsim::scenario alone read case 3 as '$loaded'"
+if nm "$work/scenario_only/build/scenario_only" | grep -q H5open; then
+  fail "a program linking quadsim::scenario alone holds HDF5"
 fi
 
 cd "$work"

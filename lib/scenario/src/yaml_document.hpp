@@ -1,4 +1,4 @@
-// One scenario document from YAML text, bounded (SPEC §10). Internal to quadsim_io.
+// One scenario document from YAML text, bounded (SPEC §10). Internal to quadsim_scenario.
 #pragma once
 
 #include <yaml-cpp/yaml.h>

@@ -1,7 +1,7 @@
 // One scenario document from YAML text, bounded (SPEC §10): the parser's events
 // are screened before a tree is built, so that nesting, size and aliases are
 // refused before yaml-cpp's own recursion or any walk of the tree can grow with
-// them. Internal to quadsim_io.
+// them. Internal to quadsim_scenario.
 #include "yaml_document.hpp"
 
 #include <fmt/format.h>

@@ -3,7 +3,7 @@
 // a Scenario through it into YAML text, and the keys each map declares here are
 // the only valid keys. Archive is Reader or Writer; S is Scenario or const
 // Scenario, Sig is Signal or const Signal, Term a SpectrumTerm. Internal to
-// quadsim_io.
+// quadsim_scenario.
 #pragma once
 
 #include <array>

@@ -1,6 +1,6 @@
 // HDF5 helpers shared by the result writer and reader (SPEC §9): error text,
 // UTF-8 string types, scalar attributes, and the checksum policy. Internal to
-// quadsim_io.
+// quadsim_results.
 //
 // Checksum policy (issue 10): every byte a reader of a result interprets is under
 // a checksum that HDF5 verifies whenever it reads it, so a corrupt file is

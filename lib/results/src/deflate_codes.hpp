@@ -1,7 +1,7 @@
 // Deflate's codes (RFC 1951 §3.2.2, §3.2.7) for the trajectory chunk encoder
 // (plane_deflate.cpp): the alphabets, sets of their symbols, length-limited
 // Huffman code lengths, canonical codes, and the run-length coding of the code
-// lengths. Internal to quadsim_io.
+// lengths. Internal to quadsim_results.
 #pragma once
 
 #include <algorithm>

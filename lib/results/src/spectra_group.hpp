@@ -1,5 +1,5 @@
 // /spectra (SPEC §12.4): each spectrum term's realisation, so that d(t) can be
-// rebuilt from the result alone. Internal to quadsim_io.
+// rebuilt from the result alone. Internal to quadsim_results.
 #pragma once
 
 #include <H5Cpp.h>

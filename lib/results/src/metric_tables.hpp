@@ -1,4 +1,4 @@
-// The /metrics compound tables of a result (SPEC §9). Internal to quadsim_io.
+// The /metrics compound tables of a result (SPEC §9). Internal to quadsim_results.
 #pragma once
 
 #include <H5Cpp.h>

@@ -1,5 +1,5 @@
 // The /trajectory datasets of a result (SPEC §9): which Sample members each holds,
-// their column names and units, and how they are chunked. Internal to quadsim_io.
+// their column names and units, and how they are chunked. Internal to quadsim_results.
 #pragma once
 
 #include <H5Cpp.h>
