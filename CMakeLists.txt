@@ -11,7 +11,7 @@ option(QUADSIM_BUILD_BENCHMARKS "Build the Google Benchmark harness" OFF)
 # (for its S3 driver), which costs ~10 ms at every process start; a sweep starts
 # thousands. The static archives, linked with --as-needed, bring in none of them.
 option(QUADSIM_STATIC_DEPENDENCIES "Link HDF5 and yaml-cpp statically" ON)
-# Issue 11: a process that starts with no dynamic loader maps no shared
+# Start-up: a process that starts with no dynamic loader maps no shared
 # libraries and relocates nothing; on this project's virtual machine every page
 # a process touches first costs microseconds, and the loader, libstdc++ and the
 # relocations were ~150 of the ~300 pages that `quadsim --version` touched
@@ -90,7 +90,7 @@ if(QUADSIM_STATIC_EXECUTABLE)
   # the built-in shuffle and deflate filters.
   # pack-relative-relocs (DT_RELR, applied by glibc >= 2.36's static-PIE start)
   # packs the ~6,200 relative relocations into 1.5 KiB instead of 150 KiB of
-  # .rela.dyn, which every start reads (issue 11).
+  # .rela.dyn, which every start reads.
   target_link_options(quadsim PRIVATE -static-pie LINKER:--gc-sections
                       LINKER:-z,pack-relative-relocs)
 endif()

@@ -1,6 +1,7 @@
-# The libFuzzer target for the scenario loader (issue 6), in a build of its own:
+# The libFuzzer targets for the scenario loader and the sweep file, in a build
+# of their own:
 #   CC=clang CXX=clang++ cmake -S fuzz -B build-fuzz && cmake --build build-fuzz
-# scripts/fuzz.sh builds and runs it. quadsim's libraries are compiled here with
+# scripts/fuzz.sh builds and runs them. quadsim's libraries are compiled here with
 # the same sanitizers and coverage, so a finding inside them shows where it is.
 cmake_minimum_required(VERSION 3.20)
 project(quadsim_fuzz LANGUAGES C CXX)
@@ -25,7 +26,7 @@ add_executable(fuzz_scenario_yaml fuzz_scenario_yaml.cpp)
 target_link_libraries(fuzz_scenario_yaml PRIVATE quadsim::io quadsim_warnings)
 target_link_options(fuzz_scenario_yaml PRIVATE -fsanitize=fuzzer)
 
-# The sweep-file reader (issue 10); its inputs name base scenarios in configs/.
+# The sweep-file reader; its inputs name base scenarios in configs/.
 add_executable(fuzz_sweep_file fuzz_sweep_file.cpp)
 target_link_libraries(fuzz_sweep_file PRIVATE quadsim::sweep quadsim_warnings)
 target_compile_definitions(fuzz_sweep_file PRIVATE QUADSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}/..")

@@ -1,4 +1,4 @@
-// libFuzzer target for the sweep-file reader (issue 10): sweep::parse_sweep and
+// libFuzzer target for the sweep-file reader: sweep::parse_sweep and
 // the plan it expands to must keep the properties of sweep_properties.hpp; an
 // input that breaks them, crashes, leaks, or trips ASan or UBSan is a finding.
 // Built and run by scripts/fuzz.sh.

@@ -140,8 +140,8 @@ TEST(PlaneDeflate, ShuffledTrajectoryLikeDoublesRoundTrip) {
 }
 
 // ---------------------------------------------------------------------------
-// Byte identity: result files must not change with the encoder's speed-ups
-// (issue 11). Each test feeds the encoder thousands of planes and pins the
+// Byte identity: result files must not change with the encoder's speed-ups.
+// Each test feeds the encoder thousands of planes and pins the
 // CRC-32 of all its streams. The digests are those of the encoder before the
 // speed-ups (1ee4c7c), which the encoder since gives too; an intended change of
 // the output must say so and take new ones. The inputs come from std::mt19937's

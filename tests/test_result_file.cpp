@@ -586,7 +586,7 @@ print("ok")
 
 
 // ---------------------------------------------------------------------------
-// Checksums (issue 10)
+// Checksums
 
 /// The raw bytes HDF5's own Fletcher32 filter stores for a one-chunk dataset of
 /// `data` (uint8), read back unfiltered with H5Dread_chunk.
@@ -700,7 +700,7 @@ TEST_F(ResultFile, ALongScenarioYamlRoundTripsAndIsChecked) {
 }
 
 TEST_F(ResultFile, ResultsOfTheEarlierUncheckedLayoutStillRead) {
-  // Written by quadsim before issue 10 (variable-length strings, contiguous
+  // Written by quadsim before the checksum policy (variable-length strings, contiguous
   // /metrics, v1 B-tree chunk index): case 3 over 0.01 s, its metrics beside it.
   const fs::path fixtures = fs::path(QUADSIM_SOURCE_DIR) / "tests" / "mutation" / "fixtures";
   const StoredResult stored = read_result(fixtures / "case3_before_issue10.h5");

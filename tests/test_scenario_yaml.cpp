@@ -180,8 +180,7 @@ TEST(ScenarioYaml, LoadsAFileWithEveryForm) {
   EXPECT_EQ(s.disturbance[5].offset, -0.2);
 }
 
-// The loader parses a copy without its comments' words (issue 11): a '#' in a
-// quoted scalar or a block scalar is text, and every position is as written.
+// A '#' in a quoted scalar or a block scalar is text, not a comment.
 TEST(ScenarioYaml, HashInAQuotedOrBlockScalarIsText) {
   EXPECT_EQ(load("name: q\ndescription: \"a # b\"   # it's {[\n").description, "a # b");
   EXPECT_EQ(load("name: q\ndescription: |\n  line one\n  # not a comment\n").description,
@@ -196,7 +195,7 @@ TEST(ScenarioYamlErrors, PositionsAfterCommentsAreAsWritten) {
       "simulation:    # how long\n"
       "  dt: -1.0     # a bad step\n",
       kNoOverrides, "case.yaml:3:7: simulation.dt = -1 must be > 0");
-  // A syntax error: yaml-cpp's own message and position, as without the change.
+  // A syntax error: yaml-cpp's own message and position.
   EXPECT_LOAD_ERROR(
       "name: x   # the name\n"
       "reference:   # where to fly\n"

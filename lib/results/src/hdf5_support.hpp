@@ -2,7 +2,7 @@
 // UTF-8 string types, scalar attributes, and the checksum policy. Internal to
 // quadsim_results.
 //
-// Checksum policy (issue 10): every byte a reader of a result interprets is under
+// Checksum policy: every byte a reader of a result interprets is under
 // a checksum that HDF5 verifies whenever it reads it, so a corrupt file is
 // refused and never read as numbers or followed as a pointer.
 // - Metadata: files are created with libver bounds [1.10, 1.10]
@@ -231,7 +231,7 @@ inline void write_attribute(H5::H5Object& object, const char* name, std::string_
 }
 
 /// A string attribute, fixed-length (this writer) or variable-length (results
-/// written before issue 10); checked against its companion checksum if it has one.
+/// written before the checksum policy); checked against its companion checksum if it has one.
 inline std::string read_string_attribute(const H5::H5Object& object, const char* name) {
   const H5::Attribute attribute = object.openAttribute(name);
   const H5::StrType type = attribute.getStrType();

@@ -94,7 +94,7 @@ struct TrajectoryBlock {
 /// first while the caller starts filling it: the caller's simulation starts at once.
 /// A trajectory of one chunk (a run of at most kMinChunkRows rows) has nothing
 /// to overlap: it fills one block and writes it in finish(), with no worker
-/// thread to start (issue 11), and the same HDF5 calls in the same order.
+/// thread to start (a cost at start-up), and the same HDF5 calls in the same order.
 class BackgroundChunkWriter {
  public:
   /// Creates /trajectory in `file` with datasets `rows` long, in chunks of
@@ -384,7 +384,7 @@ ResultWriter::ResultWriter(const fs::path& path, const Scenario& scenario,
   // words, and removed again so that HDF5 creates a new file rather than
   // truncating this one: ext4 gives a truncated file its blocks at close
   // (auto_da_alloc), and a result with blocks then costs 0.5-5 ms to remove when
-  // the next run replaces it (issue 11).
+  // the next run replaces it.
   const fs::path temporary = temporary_path_for(path);
   const int descriptor = ::open(temporary.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
   if (descriptor < 0) {

@@ -131,7 +131,7 @@ std::vector<H5::DataSet> create_trajectory_datasets(H5::Group& group,
                                                     const std::vector<TrajectoryField>& fields,
                                                     hsize_t rows, hsize_t chunk_rows) {
   // One creation property list and type for all: only the chunk's shape differs
-  // (each list and type costs HDF5 a property-list copy, issue 11).
+  // (each list and type costs HDF5 a property-list copy).
   H5::DSetCreatPropList creation;
   // In this order, which is the order the writer applies them in (and the
   // checksum policy of hdf5_support.hpp): Fletcher32 covers the deflated bytes.

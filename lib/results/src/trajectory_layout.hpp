@@ -20,7 +20,7 @@ namespace quadsim::io::detail {
 // larger ones, whose code tables and HDF5 writes cost less a row: --every 1
 // (150001 rows) took 266, 180 and 170 ms with 512, 2048 and 4096 rows (hyperfine,
 // scripts/bench.sh's machine). 2048 keeps a 150 s run's peak RSS within 5 MiB of
-// a 15 s run's (issue 3).
+// a 15 s run's.
 inline constexpr hsize_t kMinChunkRows = 512;
 inline constexpr hsize_t kMaxChunkRows = 2048;
 inline constexpr hsize_t kTargetChunks = 32;

@@ -41,7 +41,7 @@ using detail::YamlRejection;
 // Key paths, locations and suggestions.
 
 // Appended rather than formatted: a scenario's load joins ~340 paths and
-// locates ~120 nodes, ~0.25 M instructions through fmt::format (issue 11).
+// locates ~120 nodes, ~0.25 M instructions through fmt::format.
 std::string join_path(std::string_view parent, std::string_view segment) {
   std::string path;
   path.reserve(parent.size() + 1 + segment.size());

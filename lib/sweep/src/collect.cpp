@@ -1,4 +1,4 @@
-// `quadsim collect`: merging shard folders, or tabulating result files (issue 4).
+// `quadsim collect`: merging shard folders, or tabulating result files.
 #include "quadsim/sweep/collect.hpp"
 
 #include <fmt/format.h>
@@ -189,7 +189,7 @@ Collection collect_result_files(const std::vector<fs::path>& places) {
     try {
       stored = io::read_result(files[run]);
     } catch (const io::ResultFileError& error) {
-      // Corrupt, truncated or foreign (issue 10): no numbers from it.
+      // Corrupt, truncated or foreign: no numbers from it.
       collection.missing.push_back(run);
       collection.notes.push_back(fmt::format("run {} is missing: {}", run, error.what()));
       continue;

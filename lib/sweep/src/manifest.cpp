@@ -1,4 +1,4 @@
-// DIR/manifest.yaml written and read back (issue 4).
+// DIR/manifest.yaml written and read back.
 #include "quadsim/sweep/manifest.hpp"
 
 #include <fmt/format.h>

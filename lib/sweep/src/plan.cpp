@@ -1,4 +1,4 @@
-// Expanding a sweep into runs, the Monte Carlo draws and the hashes (issue 4).
+// Expanding a sweep into runs, the Monte Carlo draws and the hashes.
 #include "quadsim/sweep/plan.hpp"
 
 #include <fmt/format.h>

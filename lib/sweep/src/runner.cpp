@@ -1,4 +1,4 @@
-// Running a sweep on a pool of threads (issue 4).
+// Running a sweep on a pool of threads.
 #include "quadsim/sweep/runner.hpp"
 
 #include <fmt/format.h>
@@ -149,7 +149,7 @@ std::optional<RunRecord> reusable(const fs::path& file, std::string& refused) {
     if (stored.status != kStatusCompleted && stored.status != kStatusDiverged) return std::nullopt;
     return RunRecord{stored.status, metric_values(stored.metrics), stored.status_detail, true};
   } catch (const io::ResultFileError& unreadable) {
-    refused = unreadable.what();  // corrupt, truncated or foreign (issue 10)
+    refused = unreadable.what();  // corrupt, truncated or foreign
     return std::nullopt;
   }
 }

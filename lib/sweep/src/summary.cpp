@@ -1,4 +1,4 @@
-// The aggregate table as CSV and as an HDF5 compound dataset (issue 4).
+// The aggregate table as CSV and as an HDF5 compound dataset.
 #include "quadsim/sweep/summary.hpp"
 
 #include <fmt/format.h>

@@ -1,4 +1,4 @@
-// The sweep file (issue 4): strict reading into SweepSpec.
+// The sweep file: strict reading into SweepSpec.
 #include "quadsim/sweep/sweep_file.hpp"
 
 #include <fmt/format.h>

@@ -38,7 +38,7 @@ class ResultFileError : public std::runtime_error {
 /// does. An existing `to` is swapped out (renameat2 RENAME_EXCHANGE) and then
 /// removed, because ext4 makes a rename over an existing file first start
 /// writing the new file's data out (auto_da_alloc): 0.7-5 ms on this project's
-/// machine, for every run that replaces an earlier result (issue 11). The data
+/// machine, for every run that replaces an earlier result. The data
 /// reaches the disk later, like that of a new file.
 void replace_file(const std::filesystem::path& from, const std::filesystem::path& to,
                   std::error_code& error);

@@ -1,4 +1,4 @@
-// `quadsim collect` (issue 4): one aggregate table from several places.
+// `quadsim collect`: one aggregate table from several places.
 //
 // Sweep folders (they hold manifest.yaml, e.g. the shards of a Slurm array):
 // their summary.csv rows are merged, sorted by run, into the same table that the
@@ -10,7 +10,7 @@
 // keys whose values differ between the files (six disturbance channels that
 // always agree are one `disturbance.all...` column). A file that does not read
 // (corrupt, truncated, not a quadsim result) is a missing run, with a note
-// saying why (issue 10).
+// saying why.
 #pragma once
 
 #include <filesystem>

@@ -1,4 +1,4 @@
-// DIR/manifest.yaml (issue 4): what a sweep folder holds. Written before the
+// DIR/manifest.yaml: what a sweep folder holds. Written before the
 // first run, so that an interrupted shard still says which runs it owes.
 //
 //   format: quadsim-sweep-manifest

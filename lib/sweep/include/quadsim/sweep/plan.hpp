@@ -1,4 +1,4 @@
-// A sweep file expanded into its numbered runs (issue 4). Run r takes one value
+// A sweep file expanded into its numbered runs. Run r takes one value
 // per swept parameter: the grid is a Cartesian product with the first axis
 // varying slowest, then the zip rows, then the Monte Carlo samples fastest:
 //

@@ -1,4 +1,4 @@
-// Running a sweep (issue 4): every run of a shard, on a pool of threads, each
+// Running a sweep: every run of a shard, on a pool of threads, each
 // into its own result file DIR/runs/<run>-<hash>.h5 (written atomically by
 // io::ResultWriter), then DIR/summary.csv and DIR/summary.h5. Metrics-only runs
 // hand their results to one more thread that writes the files, so that the
@@ -55,7 +55,7 @@ struct SweepOutcome {
   std::vector<std::string> error_details;  // "run N: why", for status "error"
   std::vector<std::string> statistics_files;  // written beside the summary (statistics.hpp)
   /// "run N: why; ran it again", for files --resume found but could not keep
-  /// (corrupt, truncated, foreign: issue 10).
+  /// (corrupt, truncated, foreign).
   std::vector<std::string> rerun_details;
 };
 

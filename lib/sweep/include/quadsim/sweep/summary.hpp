@@ -1,4 +1,4 @@
-// The aggregate table of a sweep (issue 4): one row per run, as DIR/summary.csv
+// The aggregate table of a sweep: one row per run, as DIR/summary.csv
 // and as the compound dataset /summary of DIR/summary.h5. Columns:
 //
 //   run, hash, status, <each swept key>, <table>.<name>.<metric> ...

@@ -1,4 +1,4 @@
-// The sweep file (issue 4): a base scenario and the axes varied over it, each
+// The sweep file: a base scenario and the axes varied over it, each
 // axis a dotted key as `--set` takes it (SPEC §10). Parsing is strict like the
 // scenario loader's: unknown keys, wrong types and bad ranges are an
 // io::ScenarioError that names file:line:col and the key path.
