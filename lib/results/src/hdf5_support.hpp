@@ -1,8 +1,8 @@
 // HDF5 helpers shared by the result writer and reader (SPEC §9): error text,
 // UTF-8 string types, scalar attributes, and the checksum policy. Internal to
-// quadsim_io.
+// quadsim_results.
 //
-// Checksum policy (issue 10): every byte a reader of a result interprets is under
+// Checksum policy: every byte a reader of a result interprets is under
 // a checksum that HDF5 verifies whenever it reads it, so a corrupt file is
 // refused and never read as numbers or followed as a pointer.
 // - Metadata: files are created with libver bounds [1.10, 1.10]
@@ -47,15 +47,6 @@ namespace fs = std::filesystem;
 inline constexpr std::string_view kFormatName = "quadsim-result";
 
 inline std::string quoted(const fs::path& path) { return fmt::format("'{}'", path.string()); }
-
-/// Starts HDF5's C++ wrappers (hdf5_start.cpp); call before the first H5:: object.
-/// H5::PredType's constants are not among them: see start_hdf5_predefined_types().
-void start_hdf5();
-
-/// start_hdf5(), and also builds H5::PredType's ~190 constants (0.45 M
-/// instructions and ~20 fresh pages, issue 11); for the reader. The writer names
-/// HDF5's types by their C ids instead (copy_of).
-void start_hdf5_predefined_types();
 
 /// A copy of HDF5's predefined type `predefined` (H5T_IEEE_F64LE, ...) as a
 /// wrapper object, as an H5::PredType constant holds one.
@@ -240,7 +231,7 @@ inline void write_attribute(H5::H5Object& object, const char* name, std::string_
 }
 
 /// A string attribute, fixed-length (this writer) or variable-length (results
-/// written before issue 10); checked against its companion checksum if it has one.
+/// written before the checksum policy); checked against its companion checksum if it has one.
 inline std::string read_string_attribute(const H5::H5Object& object, const char* name) {
   const H5::Attribute attribute = object.openAttribute(name);
   const H5::StrType type = attribute.getStrType();
