@@ -12,6 +12,13 @@ target_link_libraries(quadsim_commands PUBLIC quadsim::core quadsim::io quadsim:
 
 add_executable(quadsim quadsim/tune_forward.cpp)
 target_link_libraries(quadsim PRIVATE quadsim_commands quadsim_warnings)
+# Where an installed quadsim finds quadsim-tune: a program of its own, not a
+# command on PATH (cmake/install.cmake). In the build tree it is beside quadsim.
+include(GNUInstallDirs)
+file(RELATIVE_PATH quadsim_tune_from_bin ${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_BINDIR}
+     ${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_LIBEXECDIR}/quadsim)
+set_property(SOURCE quadsim/tune_forward.cpp APPEND PROPERTY COMPILE_DEFINITIONS
+             QUADSIM_TUNE_FROM_BIN="${quadsim_tune_from_bin}")
 
 # quadsim-tune: the same commands, and `tune` run here with pagmo2 (shared, with
 # TBB and Boost.Serialization), which quadsim does not load (tune_forward.cpp).

@@ -17,7 +17,11 @@ set(QUADSIM_INSTALL_CMAKEDIR ${CMAKE_INSTALL_LIBDIR}/cmake/quadsim)
 
 # Two components, one Debian package each: `runtime` is what a cluster node needs,
 # `development` what a program built against the library needs.
-install(TARGETS quadsim quadsim_tune_command RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT runtime)
+install(TARGETS quadsim RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT runtime)
+# quadsim-tune runs `quadsim tune` for quadsim (apps/quadsim/tune_forward.cpp);
+# nobody types its name, so it is a program of quadsim's, not a command on PATH.
+install(TARGETS quadsim_tune_command RUNTIME DESTINATION ${CMAKE_INSTALL_LIBEXECDIR}/quadsim
+  COMPONENT runtime)
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/configs/
   DESTINATION ${CMAKE_INSTALL_DATADIR}/quadsim/configs COMPONENT runtime)
 install(PROGRAMS ${PROJECT_SOURCE_DIR}/scripts/slurm/sweep.sbatch
@@ -145,7 +149,8 @@ string(JOIN "\n" CPACK_DEBIAN_DEVELOPMENT_DESCRIPTION
 set(CPACK_DEBIAN_RUNTIME_PACKAGE_SHLIBDEPS ON)
 set(CPACK_PROJECT_CONFIG_FILE ${PROJECT_SOURCE_DIR}/packaging/cpack_project.cmake)
 set(CPACK_QUADSIM_STATIC_EXECUTABLE ${QUADSIM_STATIC_EXECUTABLE})
-# The headers' dependencies, and the files libquadsim_io.a's link interface names.
+# The headers' dependencies, and the files the link interfaces of
+# libquadsim_scenario.a and libquadsim_results.a name.
 set(CPACK_DEBIAN_DEVELOPMENT_PACKAGE_DEPENDS
   "quadsim (= ${PROJECT_VERSION}), libeigen3-dev, libfmt-dev, libhdf5-dev, libsleef-dev, libyaml-cpp-dev, zlib1g-dev")
 include(CPack)

@@ -104,6 +104,20 @@ status=0
 [[ $status -eq 0 ]] || fail "quadsim /usr/share/quadsim/configs/case3.yaml exited $status"
 quadsim check "$work/case3.h5" tests/golden/case3.csv
 
+# `quadsim tune` runs in /usr/libexec/quadsim/quadsim-tune: a short search of the
+# installed case 3 reaches it and writes its best candidate.
+[[ -x /usr/libexec/quadsim/quadsim-tune ]] || fail "/usr/libexec/quadsim/quadsim-tune is not installed"
+cat >"$work/tune.yaml" <<'EOF'
+base: /usr/share/quadsim/configs/case3.yaml
+set: {simulation.duration: 0.05}
+parameters: {controller.k1: [0.5, 2.0]}
+objective: tracking.z.ISE
+algorithm: {name: cmaes, population: 8, generations: 1, seed: 1}
+EOF
+quadsim tune "$work/tune.yaml" -o "$work/tune" -q || fail "quadsim tune exited $?"
+quadsim run "$work/tune/best.yaml" -q --no-trajectory -o "$work/best.h5" ||
+  fail "quadsim run of the tune's best.yaml exited $?"
+
 # The library package: the examples against /usr alone.
 apt-get install -y -qq "$dev_deb" >/dev/null
 cmake -S /usr/share/quadsim/examples -B "$work/examples" -DCMAKE_BUILD_TYPE=Release \

@@ -21,7 +21,11 @@ namespace quadsim::cli {
 int run_tune(const TuneArguments& args) {
   std::error_code error;
   const std::filesystem::path self = std::filesystem::read_symlink("/proc/self/exe", error);
-  const std::filesystem::path tune = self.parent_path() / "quadsim-tune";
+  // Beside quadsim in the build tree; installed, in libexec (apps/CMakeLists.txt).
+  std::filesystem::path tune = self.parent_path() / "quadsim-tune";
+  if (!std::filesystem::exists(tune, error)) {
+    tune = (self.parent_path() / QUADSIM_TUNE_FROM_BIN / "quadsim-tune").lexically_normal();
+  }
   std::vector<std::string> words = {tune.string(), "tune"};
   if (!args.output.empty()) words.insert(words.end(), {"-o", args.output});
   if (args.jobs > 0) words.insert(words.end(), {"-j", fmt::format("{}", args.jobs)});
