@@ -20,8 +20,6 @@ namespace fs = std::filesystem;
 using detail::flow_text;
 using io::ScenarioError;
 
-constexpr std::size_t kLongestPath = 200;
-
 const std::vector<std::string> kTopLevelKeys = {"base", "set",    "grid",
                                                 "zip",  "random", "seeds",
                                                 "statistics"};

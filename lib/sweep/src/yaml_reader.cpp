@@ -24,7 +24,6 @@ using io::ScenarioError;
 /// Messages show at most this much of a value, as the scenario loader's do.
 constexpr std::size_t kLongestValueExcerpt = 40;
 constexpr std::size_t kLongestParserMessage = 120;
-constexpr std::size_t kLongestPath = 200;
 constexpr std::size_t kLongestMessage = 800;
 
 }  // namespace

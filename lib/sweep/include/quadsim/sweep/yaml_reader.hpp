@@ -6,6 +6,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <cstddef>
 #include <cstdint>
 #include <filesystem>
 #include <map>
@@ -34,6 +35,9 @@ struct Member {
 /// message is one line (yaml-cpp quotes an offending newline, and a value may
 /// span lines; both found by fuzz_sweep_file).
 std::string one_line(std::string_view text, std::size_t longest);
+
+/// The most of a key path or file name a message shows.
+inline constexpr std::size_t kLongestPath = 200;
 
 /// "a map", "a list", "'value'" (shortened) or "nothing", for messages.
 std::string describe_node(const YAML::Node& node);
