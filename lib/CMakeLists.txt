@@ -21,6 +21,7 @@ quadsim_library(core
   core/src/simulation.cpp
   core/src/sensor.cpp
   core/src/actuators.cpp
+  core/src/batch.cpp
 )
 # Warnings are this build's business: an installed target does not carry them.
 target_link_libraries(quadsim_core PUBLIC Eigen3::Eigen ${QUADSIM_FMT}

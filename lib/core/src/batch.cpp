@@ -1,0 +1,124 @@
+#include "quadsim/core/batch.hpp"
+
+#include <fmt/format.h>
+
+#include <stdexcept>
+
+namespace quadsim {
+
+namespace {
+
+bool cpu_has(LanePath path) {
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+  switch (path) {
+    case LanePath::scalar:
+    case LanePath::sse2:
+      return true;
+    case LanePath::avx2:
+      return __builtin_cpu_supports("avx2");
+    case LanePath::avx512:
+      return __builtin_cpu_supports("avx512f");
+  }
+  return false;
+#else
+  return path == LanePath::scalar || path == LanePath::sse2;
+#endif
+}
+
+constexpr LanePath kPaths[] = {LanePath::scalar, LanePath::sse2, LanePath::avx2,
+                               LanePath::avx512};
+
+/// The structures the lane-generic loop runs: the paper's pieces (SPEC §2-§6),
+/// with or without a sensor (§12.3).
+bool runs_in_lanes(const Scenario& s) {
+  return !s.attitude_mode() && !s.rotors() && s.observer.kind == ObserverKind::sto &&
+         s.controller.model.empty() && s.sample_steps() == 0;
+}
+
+}  // namespace
+
+std::size_t lanes_of(LanePath path) {
+  switch (path) {
+    case LanePath::scalar:
+      return 1;
+    case LanePath::sse2:
+      return 2;
+    case LanePath::avx2:
+      return 4;
+    case LanePath::avx512:
+      return 8;
+  }
+  return 1;
+}
+
+std::string_view name_of(LanePath path) {
+  switch (path) {
+    case LanePath::scalar:
+      return "scalar";
+    case LanePath::sse2:
+      return "sse2";
+    case LanePath::avx2:
+      return "avx2";
+    case LanePath::avx512:
+      return "avx512";
+  }
+  return "scalar";
+}
+
+std::vector<LanePath> available_lane_paths() {
+  std::vector<LanePath> paths;
+  for (LanePath path : kPaths) {
+    if (cpu_has(path)) paths.push_back(path);
+  }
+  return paths;
+}
+
+LanePath widest_lane_path(std::size_t max_lanes) {
+  LanePath widest = LanePath::scalar;
+  for (LanePath path : kPaths) {
+    if (cpu_has(path) && (max_lanes == 0 || lanes_of(path) <= max_lanes)) widest = path;
+  }
+  return widest;
+}
+
+std::string batch_key(const Scenario& s) {
+  if (!runs_in_lanes(s)) return {};
+  bool quantized = false;
+  for (double step : s.sensors.quantization) quantized = quantized || step > 0.0;
+  return fmt::format("paper sensor={} quantized={} switching={} feedback={} integrator={} "
+                     "dt={:a} steps={} every={} trajectory={}",
+                     s.sensors.active(), quantized, name_of(kSwitchingNames, s.controller.switching),
+                     name_of(kFeedbackNames, s.controller.feedback),
+                     name_of(kIntegratorNames, s.simulation.integrator), s.simulation.dt,
+                     s.steps(), s.output.every, s.output.trajectory);
+}
+
+std::vector<RunResult> simulate_batch(std::span<const Scenario> scenarios,
+                                      const RunOptions& options,
+                                      std::span<Recorder* const> recorders, LanePath path) {
+  if (scenarios.empty() || scenarios.size() > lanes_of(path)) {
+    throw std::invalid_argument(fmt::format("a batch on {} holds 1 to {} scenarios, not {}",
+                                            name_of(path), lanes_of(path), scenarios.size()));
+  }
+  if (!recorders.empty() && recorders.size() != scenarios.size()) {
+    throw std::invalid_argument("a batch needs one recorder per scenario, or none");
+  }
+  const std::string key = batch_key(scenarios.front());
+  for (const Scenario& scenario : scenarios) {
+    if (key.empty() || batch_key(scenario) != key) {
+      throw std::invalid_argument("a batch's scenarios must share one non-empty batch_key");
+    }
+  }
+  if (!cpu_has(path)) {
+    throw std::invalid_argument(fmt::format("this CPU does not run {}", name_of(path)));
+  }
+  // Lane by lane until the lockstep loop lands.
+  std::vector<RunResult> results;
+  results.reserve(scenarios.size());
+  for (std::size_t k = 0; k < scenarios.size(); ++k) {
+    results.push_back(simulate(scenarios[k], options, recorders.empty() ? nullptr : recorders[k]));
+  }
+  return results;
+}
+
+}  // namespace quadsim
