@@ -22,6 +22,7 @@ quadsim_library(core
   core/src/sensor.cpp
   core/src/actuators.cpp
   core/src/batch.cpp
+  core/src/batch_lanes_2.cpp
 )
 # Warnings are this build's business: an installed target does not carry them.
 target_link_libraries(quadsim_core PUBLIC Eigen3::Eigen ${QUADSIM_FMT}
@@ -34,6 +35,19 @@ target_compile_options(quadsim_core PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-fno-
 # "Elementary functions"): no a b + c contracted into an FMA, in the core and in
 # whatever compiles its inline headers.
 target_compile_options(quadsim_core PUBLIC $<$<CXX_COMPILER_ID:GNU,Clang>:-ffp-contract=off>)
+# The batch loop once per instruction set, chosen at run time (batch.cpp): SSE2
+# (x86-64's baseline, 2 lanes) in every build, AVX2 (4) and AVX-512F (8) on
+# x86-64. No -mfma: with -ffp-contract=off every path computes the same bits.
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$")
+  target_sources(quadsim_core PRIVATE core/src/batch_lanes_4.cpp core/src/batch_lanes_8.cpp)
+  # The kernels use no Eigen type (their states are lanes); Eigen's check that
+  # refuses AVX-512F without FMA is for its own packets, which they do not build.
+  set_source_files_properties(core/src/batch_lanes_4.cpp PROPERTIES COMPILE_OPTIONS -mavx2
+    COMPILE_DEFINITIONS EIGEN_DONT_VECTORIZE)
+  set_source_files_properties(core/src/batch_lanes_8.cpp PROPERTIES COMPILE_OPTIONS -mavx512f
+    COMPILE_DEFINITIONS EIGEN_DONT_VECTORIZE)
+  target_compile_definitions(quadsim_core PRIVATE QUADSIM_LANE_KERNELS_X86)
+endif()
 # SLEEF's deterministic elementary functions (elementary.hpp); Debian ships it
 # as a shared library only.
 find_path(QUADSIM_SLEEF_INCLUDE_DIR sleef.h REQUIRED)

@@ -4,12 +4,14 @@
 
 #include <stdexcept>
 
+#include "batch_kernels.hpp"
+
 namespace quadsim {
 
 namespace {
 
 bool cpu_has(LanePath path) {
-#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#if defined(QUADSIM_LANE_KERNELS_X86)
   switch (path) {
     case LanePath::scalar:
     case LanePath::sse2:
@@ -112,12 +114,31 @@ std::vector<RunResult> simulate_batch(std::span<const Scenario> scenarios,
   if (!cpu_has(path)) {
     throw std::invalid_argument(fmt::format("this CPU does not run {}", name_of(path)));
   }
-  // Lane by lane until the lockstep loop lands.
-  std::vector<RunResult> results;
-  results.reserve(scenarios.size());
-  for (std::size_t k = 0; k < scenarios.size(); ++k) {
-    results.push_back(simulate(scenarios[k], options, recorders.empty() ? nullptr : recorders[k]));
+  std::vector<RunResult> results(scenarios.size());
+  batch_kernels::Kernel kernel = nullptr;
+  switch (path) {
+    case LanePath::scalar:  // the single run, one lane at a time
+      for (std::size_t k = 0; k < scenarios.size(); ++k) {
+        results[k] = simulate(scenarios[k], options, recorders.empty() ? nullptr : recorders[k]);
+      }
+      return results;
+    case LanePath::sse2:
+      kernel = batch_kernels::run_lanes_2;
+      break;
+#if defined(QUADSIM_LANE_KERNELS_X86)
+    case LanePath::avx2:
+      kernel = batch_kernels::run_lanes_4;
+      break;
+    case LanePath::avx512:
+      kernel = batch_kernels::run_lanes_8;
+      break;
+#else
+    default:
+      break;
+#endif
   }
+  kernel(scenarios.data(), scenarios.size(), options, recorders.empty() ? nullptr : recorders.data(),
+         results.data());
   return results;
 }
 

@@ -5,64 +5,10 @@
 
 namespace quadsim {
 
-void MetricsAccumulator::add_sample(double t, const PerChannel& e, const PerChannel& d,
-                                    const PerChannel& d_hat, const Inputs& u) {
-  Integrands f;
-  for (std::size_t i = 0; i < kChannels; ++i) {
-    const double abs_e = std::abs(e[i]);
-    const double estimate_error = d[i] - d_hat[i];
-    f.squared_error[i] = e[i] * e[i];
-    f.absolute_error[i] = abs_e;
-    f.time_weighted_absolute_error[i] = t * abs_e;
-    f.squared_estimate_error[i] = estimate_error * estimate_error;
-  }
-  for (std::size_t j = 0; j < kInputs; ++j) f.squared_control[j] = u[j] * u[j];
-  if (count_ == 0) first_ = f;
-  last_ = f;
-  for (std::size_t i = 0; i < kChannels; ++i) {
-    sums_.squared_error[i] += f.squared_error[i];
-    sums_.absolute_error[i] += f.absolute_error[i];
-    sums_.time_weighted_absolute_error[i] += f.time_weighted_absolute_error[i];
-    sums_.squared_estimate_error[i] += f.squared_estimate_error[i];
-    max_abs_error_[i] = std::max(max_abs_error_[i], f.absolute_error[i]);
-    last_abs_error_[i] = f.absolute_error[i];
-  }
-
-  // Welford's running mean and squared deviation (SPEC §7 forbids sum d^2 - n mean^2).
-  ++count_;
-  const double inverse_count = 1.0 / static_cast<double>(count_);
-  for (std::size_t i = 0; i < kChannels; ++i) {
-    const double delta = d[i] - disturbance_mean_[i];
-    disturbance_mean_[i] += delta * inverse_count;
-    disturbance_m2_[i] += delta * (d[i] - disturbance_mean_[i]);
-  }
-
-  for (std::size_t j = 0; j < kInputs; ++j) {
-    sums_.squared_control[j] += f.squared_control[j];
-    // TV sums |u_k - u_{k-1}| from k = 1; at k = 0 previous_control_ is u_0 itself.
-    const double previous = count_ == 1 ? u[j] : previous_control_[j];
-    total_variation_[j] += std::abs(u[j] - previous);
-    max_abs_control_[j] = std::max(max_abs_control_[j], std::abs(u[j]));
-    previous_control_[j] = u[j];
-  }
-  last_time_ = t;
-}
-
-void MetricsAccumulator::add_lumped(const PerChannel& lumped, const PerChannel& d_hat) {
-  const double inverse_count = 1.0 / static_cast<double>(count_);  // count_ includes this sample
-  for (std::size_t i = 0; i < kChannels; ++i) {
-    const double lumped_estimate_error = lumped[i] - d_hat[i];
-    const double squared = lumped_estimate_error * lumped_estimate_error;
-    if (count_ == 1) lumped_error_first_[i] = squared;
-    lumped_error_last_[i] = squared;
-    lumped_error_sum_[i] += squared;
-    const double delta = lumped[i] - lumped_mean_[i];
-    lumped_mean_[i] += delta * inverse_count;
-    lumped_m2_[i] += delta * (lumped[i] - lumped_mean_[i]);
-  }
-}
-
-MetricTables MetricsAccumulator::finish() const {
+template <class T>
+MetricTables MetricsAccumulatorOf<T>::finish() const
+  requires simd::kScalar<T>
+{
   MetricTables tables;
   const double span = last_time_;  // samples start at t = 0
   const auto trapezoid = [&](const auto& sums, const auto& first, const auto& last, std::size_t i) {
@@ -110,6 +56,8 @@ MetricTables MetricsAccumulator::finish() const {
   }
   return tables;
 }
+
+template class MetricsAccumulatorOf<double>;
 
 void ActuatorMetricsAccumulator::add(const std::array<bool, 4>& clamped,
                                      const std::array<double, 4>& speed) {

@@ -4,19 +4,19 @@
 
 #include <cmath>
 
+#include "lockstep.hpp"
 #include "quadsim/core/closed_loop.hpp"
 #include "quadsim/core/exogenous.hpp"
 #include "quadsim/core/integrator.hpp"
 #include "quadsim/core/sensor.hpp"
+#include "run_support.hpp"
 
 namespace quadsim {
 
 namespace {
 
-// SPEC §5.3: a state component beyond this ends the run as diverged.
-constexpr double kDivergenceBound = 1e6;
-// How often (in steps) the loop asks RunOptions::should_stop.
-constexpr long long kStopPollSteps = 4096;
+using lockstep::kDivergenceBound;
+using lockstep::kStopPollSteps;
 
 template <class Layout>
 std::string augmented_component_name(std::size_t index) {
@@ -345,6 +345,92 @@ RunResult run(const Scenario& scenario, const RunOptions& options, Recorder* rec
 
 }  // namespace
 
+namespace run_support {
+
+struct LanePieces {
+  explicit LanePieces(const Scenario& scenario)
+      : loop(scenario), signals(scenario), sensor(scenario.sensors, scenario.seed) {}
+  ClosedLoop loop;
+  ExogenousSource signals;
+  SensorModel sensor;
+};
+
+LanePieces* make_lane_pieces(const Scenario& scenario) { return new LanePieces(scenario); }
+void destroy(LanePieces* pieces) { delete pieces; }
+const ClosedLoop& loop_of(const LanePieces& pieces) { return pieces.loop; }
+ExogenousSource& signals_of(LanePieces& pieces) { return pieces.signals; }
+SensorModel& sensor_of(LanePieces& pieces) { return pieces.sensor; }
+
+std::string interrupted(double t, long long k) {
+  return fmt::format("interrupted at t = {:.6g} s (step {})", t, k);
+}
+
+std::string diverged_in_law(double t, long long k, ControlFailure failure, const LoopOutputs& law) {
+  return fmt::format("diverged at t = {:.6g} s (step {}): {}", t, k, describe(failure, law));
+}
+
+std::string diverged_in_step(double t, long long k, ControlFailure failure,
+                             const LoopOutputs& stage) {
+  return fmt::format("diverged at t = {:.6g} s (step {}, within the RK4 step that follows): {}",
+                     t, k, describe(failure, stage));
+}
+
+std::string diverged_state(double t, long long k, const std::string& problem) {
+  return fmt::format("diverged at t = {:.6g} s (step {}): {}", t, k, problem);
+}
+
+template <class Layout>
+std::string state_problem(const double* x) {
+  return check_state<Layout>(Eigen::Map<const StateOf<Layout>>(x));
+}
+
+template <class Layout>
+void initial_state(const ClosedLoop& loop, const Exogenous& exo, const SensorModel& sensor,
+                   double* x) {
+  Eigen::Map<StateOf<Layout>> state(x);
+  state = loop.initial_state<Layout>(exo, sensor);
+}
+
+template <class Layout>
+void record(Recorder& recorder, long long k, double t, const double* x, const Exogenous& exo,
+            const LoopOutputs& law) {
+  const Eigen::Map<const StateOf<Layout>> state(x);
+  PlantView view;
+  view.applied = {law.control[kU1], law.control[kU2], law.control[kU3], law.control[kU4]};
+  view.lumped_disturbance = exo.disturbance;
+  Sample sample;
+  fill_sample<Layout>(k, t, state, exo, law, estimates_of<Layout>(state), view, sample);
+  recorder.record(sample);
+}
+
+template <class Layout>
+void record_replayed(Recorder& recorder, const Scenario& scenario, const ClosedLoop& loop,
+                     const SensorModel& sensor, const double* x, long long k, double t) {
+  ExogenousSource replay(scenario);
+  replay.seek(k);
+  Exogenous exo;
+  replay.at_step(exo);
+  const StateOf<Layout> state = Eigen::Map<const StateOf<Layout>>(x);
+  StateOf<Layout> unused;
+  LoopOutputs replayed;
+  loop.derivative<Layout>(exo, sensor, state, unused, replayed);
+  record<Layout>(recorder, k, t, x, exo, replayed);
+}
+
+#define QUADSIM_INSTANTIATE_SUPPORT(Layout)                                                  \
+  template std::string state_problem<Layout>(const double*);                                \
+  template void initial_state<Layout>(const ClosedLoop&, const Exogenous&, const SensorModel&, \
+                                      double*);                                             \
+  template void record<Layout>(Recorder&, long long, double, const double*, const Exogenous&, \
+                               const LoopOutputs&);                                         \
+  template void record_replayed<Layout>(Recorder&, const Scenario&, const ClosedLoop&,       \
+                                        const SensorModel&, const double*, long long, double);
+QUADSIM_INSTANTIATE_SUPPORT(AugmentedLayout)
+QUADSIM_INSTANTIATE_SUPPORT(MeasuredLayout)
+#undef QUADSIM_INSTANTIATE_SUPPORT
+
+}  // namespace run_support
+
 RunResult simulate(const Scenario& scenario, const RunOptions& options, Recorder* recorder) {
   const bool filter = scenario.attitude_mode();
   const bool lag = scenario.rotors() && scenario.actuators.time_constant > 0.0;
@@ -354,10 +440,17 @@ RunResult simulate(const Scenario& scenario, const RunOptions& options, Recorder
   // The paper's pieces: every piece LayoutOf's kPaperPieces fixes at its default.
   const bool paper_pieces = !scenario.rotors() && scenario.observer.kind == ObserverKind::sto &&
                             scenario.controller.model.empty() && scenario.sample_steps() == 0;
-  if (paper_pieces && scenario.sensors.active()) {
-    return run<MeasuredLayout>(scenario, options, recorder);
+  // The paper's pieces: the lockstep loop of one lane.
+  if (paper_pieces) {
+    RunResult result;
+    Recorder* const recorders[1] = {recorder};
+    if (scenario.sensors.active()) {
+      lockstep::run_lanes<MeasuredLayout, double>(&scenario, 1, options, recorders, &result);
+    } else {
+      lockstep::run_lanes<AugmentedLayout, double>(&scenario, 1, options, recorders, &result);
+    }
+    return result;
   }
-  if (paper_pieces) return run<AugmentedLayout>(scenario, options, recorder);
   return run<LayoutOf<false, false>>(scenario, options, recorder);
 }
 

@@ -7,6 +7,9 @@
 
 #include <Eigen/Core>
 
+#include <array>
+#include <type_traits>
+
 #include "quadsim/core/actuators.hpp"
 #include "quadsim/core/command_filter.hpp"
 #include "quadsim/core/controller.hpp"
@@ -14,6 +17,7 @@
 #include "quadsim/core/observer.hpp"
 #include "quadsim/core/scenario.hpp"
 #include "quadsim/core/sensor.hpp"
+#include "quadsim/core/simd.hpp"
 #include "quadsim/core/types.hpp"
 
 namespace quadsim {
@@ -46,29 +50,68 @@ struct LayoutOf {
 using AugmentedLayout = LayoutOf<false, false, true>;
 /// The paper's loop measured by a sensor (SPEC §12.3).
 using MeasuredLayout = LayoutOf<false, false, true, true>;
-template <class Layout>
-using StateOf = Eigen::Matrix<double, static_cast<int>(Layout::size), 1>;
+/// The augmented state of a batch: the state of lane k in lane k of every
+/// component, with the element-wise arithmetic the integrators use (in the order
+/// Eigen evaluates it for a single run, so that every lane gets its bits).
+template <class T, std::size_t N>
+struct LaneState {
+  std::array<T, N> values;
+
+  static LaneState Zero() { return LaneState{}; }
+  void setZero() { values = {}; }
+  T& operator[](std::size_t i) { return values[i]; }
+  const T& operator[](std::size_t i) const { return values[i]; }
+  T* data() { return values.data(); }
+  const T* data() const { return values.data(); }
+
+  friend LaneState operator+(const LaneState& a, const LaneState& b) {
+    LaneState out;
+    for (std::size_t i = 0; i < N; ++i) out.values[i] = a.values[i] + b.values[i];
+    return out;
+  }
+  friend LaneState operator*(double factor, const LaneState& a) {
+    LaneState out;
+    for (std::size_t i = 0; i < N; ++i) out.values[i] = factor * a.values[i];
+    return out;
+  }
+  LaneState& operator+=(const LaneState& a) {
+    for (std::size_t i = 0; i < N; ++i) values[i] += a.values[i];
+    return *this;
+  }
+};
+
+/// A single run's state is an Eigen vector; a batch's, lanes of doubles.
+template <class Layout, class T = double>
+using StateOf = std::conditional_t<simd::kScalar<T>,
+                                   Eigen::Matrix<double, static_cast<int>(Layout::size), 1>,
+                                   LaneState<T, Layout::size>>;
 using AugmentedState = StateOf<AugmentedLayout>;
 
 /// The augmented state's channel blocks, read once per evaluation.
-struct ChannelBlocks {
-  PerChannel q, v, q_hat, v_hat, d_hat;
+template <class T>
+struct ChannelBlocksOf {
+  PerChannelOf<T> q, v, q_hat, v_hat, d_hat;
 };
 
-/// What one evaluation of the law computed besides the derivative.
-struct LoopOutputs {
-  Inputs control{};               // commanded u_c (attitude mode: the desired ux, uy)
-  PerChannel sliding_surface{};   // s_i
+/// What one evaluation of the law computed besides the derivative. The lanes of
+/// a batch carry what the paper's pieces compute; attitude mode and rotors run
+/// one scenario at a time.
+template <class T>
+struct LoopOutputsOf {
+  InputsOf<T> control{};              // commanded u_c (attitude mode: the desired ux, uy)
+  PerChannelOf<T> sliding_surface{};  // s_i
   // Of the measured attitude: the law's and §5.3's cos(phi) cos(theta), and in
   // attitude mode the thrust direction of the observer's f_x, f_y.
-  AttitudeTerms attitude{};
+  AttitudeTermsOf<T> attitude{};
   // Of the true attitude q, the plant's (continuous control; not on the paper's path).
-  AttitudeTerms true_attitude{};
-  PerChannel measurement{};       // y; written only with a sensor (else y = q)
+  AttitudeTermsOf<T> true_attitude{};
+  PerChannelOf<T> measurement{};  // y; written only with a sensor (else y = q)
   TiltReferences tilt{};          // attitude mode: the phi, theta references the law used
   TiltCommand tilt_command{};     // attitude mode: phi_c, theta_c
   RotorCommand rotor_command{};   // rotors: omega_c and f_c / k_f before the clamp
 };
+using LoopOutputs = LoopOutputsOf<double>;
+using ChannelBlocks = ChannelBlocksOf<double>;
 
 /// What a sampled controller holds from sample j to j+1 (SPEC §13.3): the law's
 /// outputs at t_j and the observer values that computed them.
@@ -84,42 +127,60 @@ struct PlantView {
   PerChannel lumped_disturbance{};  // delta (SPEC §13.7)
 };
 
-class ClosedLoop {
+/// T is double (one scenario) or a lane type (simd.hpp) whose lane k is
+/// scenario k's, for the paper's pieces (LayoutOf's kPaperPieces).
+template <class T>
+class ClosedLoopOf {
  public:
-  explicit ClosedLoop(const Scenario& scenario);
+  using Sensor = SensorOf<T>;
+  using Outputs = LoopOutputsOf<T>;
+  using Exo = ExogenousOf<T>;
+
+  explicit ClosedLoopOf(const Scenario& scenario)
+    requires simd::kScalar<T>;
+  /// The lanes of single-run loops of(0), of(1), ... of one batch_key.
+  template <class Of>
+  static ClosedLoopOf gather(Of&& of);
 
   /// x(0) (SPEC §3, §13.1, §13.2): the plant's initial state, q_hat(0) = y_0 or 0,
   /// a_f(0) = a_c(0) and omega(0) = omega_c(0) from the law at t = 0.
   template <class Layout>
-  [[nodiscard]] StateOf<Layout> initial_state(const Exogenous& exo,
-                                              const SensorModel& sensor) const;
+  [[nodiscard]] StateOf<Layout, T> initial_state(const Exo& exo,
+                                              const Sensor& sensor) const;
 
   /// Continuous control: dx = F(x, exo) with the law inside.
   template <class Layout>
-  ControlFailure derivative(const Exogenous& exo, const SensorModel& sensor,
-                            const StateOf<Layout>& x, StateOf<Layout>& dx,
-                            LoopOutputs& outputs) const;
+  FailureOf<T> derivative(const Exo& exo, const Sensor& sensor,
+                            const StateOf<Layout, T>& x, StateOf<Layout, T>& dx,
+                            Outputs& outputs) const;
 
   /// Sampled control at t_j: measures, computes u_j into `held`, and steps the
   /// observer (forward Euler) and the command filter (exact ZOH) in x over Ts.
   template <class Layout>
-  ControlFailure sample(const Exogenous& exo, const SensorModel& sensor, StateOf<Layout>& x,
+  ControlFailure sample(const Exo& exo, const Sensor& sensor, StateOf<Layout, T>& x,
                         HeldSample& held) const;
 
   /// Sampled control between samples: the plant and rotor lag under the held input;
   /// the observer and filter states have zero derivative.
   template <class Layout>
-  void held_derivative(const Exogenous& exo, const LoopOutputs& held, const StateOf<Layout>& x,
-                       StateOf<Layout>& dx) const;
+  void held_derivative(const Exo& exo, const LoopOutputs& held, const StateOf<Layout, T>& x,
+                       StateOf<Layout, T>& dx) const;
 
   /// Applied inputs, rotor speeds and the lumped disturbance at the state x of
   /// t_k, with the commanded inputs `law` computed there (`law_at_x`: derivative()
   /// at x itself, whose true attitude terms are x's) or held.
   template <class Layout>
-  [[nodiscard]] PlantView plant_view(const Exogenous& exo, const StateOf<Layout>& x,
+  [[nodiscard]] PlantView plant_view(const Exo& exo, const StateOf<Layout, T>& x,
                                      const LoopOutputs& law, bool law_at_x) const;
 
-  [[nodiscard]] const Scenario& scenario() const { return scenario_; }
+  /// A batch's lane 0.
+  [[nodiscard]] const Scenario& scenario() const {
+    if constexpr (simd::kScalar<T>) {
+      return scenario_;
+    } else {
+      return *scenario_;
+    }
+  }
   [[nodiscard]] const RotorSet& rotors() const { return rotors_; }
   /// Ts / dt, 0 for a continuous controller.
   [[nodiscard]] long long sample_steps() const { return sample_steps_; }
@@ -128,35 +189,35 @@ class ClosedLoop {
   // The helpers of the right-hand side are forced inline: as calls they cost the
   // paper's loop a third of its speed (callgrind, case 3).
   template <class Layout>
-  [[gnu::always_inline]] ControlFailure evaluate_law(const Exogenous& exo,
-                                                     const SensorModel& sensor,
-                                                     const ChannelBlocks& blocks,
-                                                     const StateOf<Layout>& x,
-                                                     LoopOutputs& outputs) const;
+  [[gnu::always_inline]] FailureOf<T> evaluate_law(const Exo& exo,
+                                                     const Sensor& sensor,
+                                                     const ChannelBlocksOf<T>& blocks,
+                                                     const StateOf<Layout, T>& x,
+                                                     Outputs& outputs) const;
   /// omega_c from the law's U1..U4, with rotors (SPEC §13.2).
   template <class Layout>
-  [[gnu::always_inline]] void command_rotors(LoopOutputs& outputs) const;
+  [[gnu::always_inline]] void command_rotors(Outputs& outputs) const;
   template <class Layout>
-  [[nodiscard, gnu::always_inline]] MixedInputs applied_inputs(const StateOf<Layout>& x,
-                                                              const LoopOutputs& law) const;
+  [[nodiscard, gnu::always_inline]] MixedInputs applied_inputs(const StateOf<Layout, T>& x,
+                                                              const Outputs& law) const;
   template <class Layout>
-  [[nodiscard]] RotorValues rotor_speeds(const StateOf<Layout>& x, const LoopOutputs& law) const;
+  [[nodiscard]] RotorValues rotor_speeds(const StateOf<Layout, T>& x, const Outputs& law) const;
   /// f(q, v, U) of the plant (SPEC §2, §13.1): applied U1..U4 and the law's ux, uy
   /// (or the thrust direction of the true angles in attitude mode), with the
   /// attitude terms of the true q.
   template <class Layout>
-  [[nodiscard, gnu::always_inline]] PerChannel plant_acceleration(
-      const PerChannel& v, const AttitudeTerms& attitude, const MixedInputs& applied,
-      const Inputs& law) const;
+  [[nodiscard, gnu::always_inline]] PerChannelOf<T> plant_acceleration(
+      const PerChannelOf<T>& v, const AttitudeTermsOf<T>& attitude, const MixedInputs& applied,
+      const InputsOf<T>& law) const;
   /// f_hat(q, v, u_c) of the controller's model (SPEC §3, §13.1, §13.4), with the
   /// attitude terms of q.
   template <class Layout>
-  [[nodiscard, gnu::always_inline]] PerChannel model_acceleration(
-      const PerChannel& v, const Inputs& u, const AttitudeTerms& attitude) const;
+  [[nodiscard, gnu::always_inline]] PerChannelOf<T> model_acceleration(
+      const PerChannelOf<T>& v, const InputsOf<T>& u, const AttitudeTermsOf<T>& attitude) const;
 
   // The pieces a layout composes: fixed by it where it can be, else chosen at run time.
   template <class Layout>
-  [[nodiscard]] static bool sensor_on(const SensorModel& sensor) {
+  [[nodiscard]] static bool sensor_on(const Sensor& sensor) {
     if constexpr (Layout::paper_pieces) {
       return Layout::has_sensor;
     } else {
@@ -183,7 +244,7 @@ class ClosedLoop {
   /// is then equal to it bit for bit), where one object lets f and f_hat share
   /// their input terms.
   template <class Layout>
-  [[nodiscard]] const VehicleModel& observer_model() const {
+  [[nodiscard]] const VehicleModelOf<T>& observer_model() const {
     if constexpr (Layout::paper_pieces) {
       return plant_model_;
     } else {
@@ -191,11 +252,26 @@ class ClosedLoop {
     }
   }
 
-  Scenario scenario_;
-  VehicleModel plant_model_;    // the vehicle
-  VehicleModel control_model_;  // controller.model (SPEC §13.4)
-  SlidingModeController controller_;
-  std::array<ObserverGains, kChannels> observer_gains_{};
+  template <class>
+  friend class ClosedLoopOf;
+  ClosedLoopOf(const ClosedLoopOf<double>& first, SlidingModeControllerOf<T> controller)
+      : scenario_(&first.scenario_),
+        controller_(std::move(controller)),
+        command_filter_(first.command_filter_),
+        rotors_(first.rotors_),
+        feedback_observer_(first.feedback_observer_),
+        eso_(first.eso_),
+        rotors_on_(first.rotors_on_),
+        sample_steps_(first.sample_steps_),
+        sample_time_(first.sample_time_),
+        step_over_tau_(first.step_over_tau_) {}
+
+  // A batch's lane 0's, which the batch outlives.
+  std::conditional_t<simd::kScalar<T>, Scenario, const Scenario*> scenario_;
+  VehicleModelOf<T> plant_model_;    // the vehicle
+  VehicleModelOf<T> control_model_;  // controller.model (SPEC §13.4)
+  SlidingModeControllerOf<T> controller_;
+  std::array<ObserverGainsOf<T>, kChannels> observer_gains_{};
   std::array<EsoGains, kChannels> eso_gains_{};
   CommandFilter command_filter_;
   RotorSet rotors_;
@@ -206,5 +282,29 @@ class ClosedLoop {
   double sample_time_;
   double step_over_tau_;  // Ts / tau of the sampled STO
 };
+using ClosedLoop = ClosedLoopOf<double>;
+
+template <class T>
+template <class Of>
+ClosedLoopOf<T> ClosedLoopOf<T>::gather(Of&& of) {
+  ClosedLoopOf out(of(0), SlidingModeControllerOf<T>::gather([&](std::size_t k) -> const auto& {
+                     return of(k).controller_;
+                   }));
+  out.plant_model_ = VehicleModelOf<T>::gather([&](std::size_t k) -> const VehicleModel& {
+    return of(k).plant_model_;
+  });
+  out.control_model_ = VehicleModelOf<T>::gather([&](std::size_t k) -> const VehicleModel& {
+    return of(k).control_model_;
+  });
+  for (std::size_t i = 0; i < kChannels; ++i) {
+    const auto lanes = [&](auto member) {
+      return simd::gather<T>([&](std::size_t k) { return member(of(k).observer_gains_[i]); });
+    };
+    out.observer_gains_[i] = {lanes([](const ObserverGains& g) { return g.lambda; }),
+                              lanes([](const ObserverGains& g) { return g.alpha; }),
+                              lanes([](const ObserverGains& g) { return g.inverse_tau; })};
+  }
+  return out;
+}
 
 }  // namespace quadsim

@@ -17,49 +17,70 @@
 namespace quadsim {
 
 /// Reference r, dr, ddr and disturbance d of every channel at one instant.
-struct Exogenous {
-  PerChannel reference{};
-  PerChannel reference_rate{};
-  PerChannel reference_acceleration{};
-  PerChannel disturbance{};
+template <class T>
+struct ExogenousOf {
+  PerChannelOf<T> reference{};
+  PerChannelOf<T> reference_rate{};
+  PerChannelOf<T> reference_acceleration{};
+  PerChannelOf<T> disturbance{};
 };
+using Exogenous = ExogenousOf<double>;
 
 /// Why an evaluation of the law cannot continue (SPEC §5.3).
 enum class ControlFailure { none, singular_attitude, zero_thrust };
 
+/// The lanes of a batch whose evaluation failed, and why (SPEC §5.3); a lane
+/// with a singular attitude is not also counted for its thrust.
+template <class T>
+struct LaneFailures {
+  simd::MaskOf<T> singular_attitude{};
+  simd::MaskOf<T> zero_thrust{};
+  [[nodiscard]] bool any() const { return simd::any(singular_attitude | zero_thrust); }
+  [[nodiscard]] ControlFailure at(std::size_t k) const {
+    if (simd::is_set(singular_attitude, k)) return ControlFailure::singular_attitude;
+    if (simd::is_set(zero_thrust, k)) return ControlFailure::zero_thrust;
+    return ControlFailure::none;
+  }
+};
+/// What an evaluation returns: the failure of a single run, the failed lanes of a batch.
+template <class T>
+using FailureOf = std::conditional_t<simd::kScalar<T>, ControlFailure, LaneFailures<T>>;
+
 inline constexpr double kMinCosPhiCosTheta = 1e-6;
 inline constexpr double kMinThrust = 1e-9;  // [N]
 
-/// tanh x = 1 - 2 / (exp(2x) + 1) of both lanes: one exp (exponential.hpp) and a
+/// tanh x = 1 - 2 / (exp(2x) + 1) of every lane: one exp (exponential.hpp) and a
 /// division, a fifth of the cost of SLEEF's tanh (docs/design.md, "Elementary
 /// functions"; the tanh law evaluates it 24 times a step), with its guarantee:
 /// plain IEEE arithmetic whose value does not depend on the lane. Its error is a
 /// few 1e-16 absolute, which is what the law needs: sigma enters a_i as k1 sigma.
 /// Saturates cleanly: exp overflow gives 1, underflow -1.
-inline simd::Double2 fast_tanh(simd::Double2 x) {
+template <class V>
+[[gnu::always_inline]] inline V fast_tanh(V x) {
   return 1.0 - 2.0 / (exponential(2.0 * x) + 1.0);
 }
 
-/// sigma(s) of SPEC §5.1 for two channels, chosen at compile time so that the law
+/// sigma(s) of SPEC §5.1 lane by lane, chosen at compile time so that the law
 /// carries no branch on the kind.
-template <Switching kKind>
-inline simd::Double2 switching_function(simd::Double2 s, double inverse_boundary_layer) {
+template <Switching kKind, class V>
+[[gnu::always_inline]] inline V switching_function(V s, V inverse_boundary_layer) {
   if constexpr (kKind == Switching::sign) {
-    return simd::Double2{sign_of(s[0]), sign_of(s[1])};
+    return sign_of(s);
   } else if constexpr (kKind == Switching::tanh) {
     return fast_tanh(s * inverse_boundary_layer);
   } else {
-    const simd::Double2 z = s * inverse_boundary_layer;
-    return simd::Double2{std::clamp(z[0], -1.0, 1.0), std::clamp(z[1], -1.0, 1.0)};
+    return simd::clamp_of(s * inverse_boundary_layer, -1.0, 1.0);
   }
 }
 
 /// r, dr, ddr of one channel at one instant.
-struct ChannelReference {
-  double value = 0.0;
-  double rate = 0.0;
-  double acceleration = 0.0;
+template <class T>
+struct ChannelReferenceOf {
+  T value{};
+  T rate{};
+  T acceleration{};
 };
+using ChannelReference = ChannelReferenceOf<double>;
 
 /// The roll and pitch references the attitude law tracks.
 struct TiltReferences {
@@ -73,27 +94,61 @@ struct SignalTiltReferences {
   void operator()(double /*ux*/, double /*uy*/, TiltReferences& /*references*/) const {}
 };
 
-class SlidingModeController {
+/// T is double (one scenario) or a lane type whose lane k is scenario k's
+/// (simd.hpp); a batch's scenarios share the switching law (batch_key).
+template <class T>
+class SlidingModeControllerOf {
  public:
   /// `model` is the controller's own model of the vehicle (SPEC §13.4).
-  SlidingModeController(const ControllerConfig& config, const VehicleModel& model)
+  SlidingModeControllerOf(const ControllerConfig& config, const VehicleModel& model)
+    requires simd::kScalar<T>
       : config_(config),
+        lambda_(config.lambda),
+        k1_(config.k1),
+        k2_(config.k2),
         model_(model),
         inverse_input_gain_{1.0 / model.input_gain[0], 1.0 / model.input_gain[1],
                             1.0 / model.input_gain[2]},
         inverse_boundary_layer_(1.0 / config.boundary_layer),
         compensation_weight_(config.compensation ? 1.0 : 0.0) {}
 
+  /// The lanes of the controllers of(0), of(1), ... (single-run controllers).
+  template <class Of>
+  static SlidingModeControllerOf gather(Of&& of) {
+    SlidingModeControllerOf out(of(0).config_);
+    const auto lanes = [&](auto member) {
+      return simd::gather<T>([&](std::size_t k) { return member(of(k)); });
+    };
+    for (std::size_t c = 0; c < kChannels; ++c) {
+      out.lambda_[c] = lanes([c](const auto& one) { return one.lambda_[c]; });
+      out.k1_[c] = lanes([c](const auto& one) { return one.k1_[c]; });
+      out.k2_[c] = lanes([c](const auto& one) { return one.k2_[c]; });
+    }
+    out.model_ = VehicleModelOf<T>::gather([&](std::size_t k) -> const VehicleModel& {
+      return of(k).model_;
+    });
+    for (std::size_t j = 0; j < 3; ++j) {
+      out.inverse_input_gain_[j] =
+          lanes([j](const auto& one) { return one.inverse_input_gain_[j]; });
+    }
+    out.inverse_boundary_layer_ = lanes([](const auto& one) { return one.inverse_boundary_layer_; });
+    out.compensation_weight_ = lanes([](const auto& one) { return one.compensation_weight_; });
+    return out;
+  }
+
   /// Inputs from measured q, fed-back velocity v_bar, disturbance estimate d_hat
   /// and the references; `cos_phi_cos_theta` of the measured attitude. Writes the
   /// sliding variables s_i. `tilt(ux, uy, references)` may replace the phi and
   /// theta references once the translational law has given ux, uy (SPEC §5.4;
   /// references holds the signals' values when it is called). Returns why the
-  /// inversion failed, if it did.
+  /// inversion failed, if it did (a batch: in which lanes; it computes on).
   template <class Tilt = SignalTiltReferences>
-  [[gnu::always_inline]] ControlFailure compute(const PerChannel& q, const PerChannel& v_bar, const PerChannel& d_hat,
-                         const Exogenous& exo, double cos_phi_cos_theta, Inputs& u, PerChannel& s,
-                         Tilt&& tilt = {}) const {
+  [[gnu::always_inline]] FailureOf<T> compute(const PerChannelOf<T>& q,
+                                              const PerChannelOf<T>& v_bar,
+                                              const PerChannelOf<T>& d_hat,
+                                              const ExogenousOf<T>& exo, T cos_phi_cos_theta,
+                                              InputsOf<T>& u, PerChannelOf<T>& s,
+                                              Tilt&& tilt = {}) const {
     switch (config_.switching) {
       case Switching::sign:
         return compute_with<Switching::sign>(q, v_bar, d_hat, exo, cos_phi_cos_theta, u, s, tilt);
@@ -102,13 +157,18 @@ class SlidingModeController {
       case Switching::sat:
         return compute_with<Switching::sat>(q, v_bar, d_hat, exo, cos_phi_cos_theta, u, s, tilt);
     }
-    return ControlFailure::none;
+    return {};
   }
 
  private:
+  template <class>
+  friend class SlidingModeControllerOf;
+  /// The switching law and the attitude mode's settings of lane 0; the gains are set after.
+  explicit SlidingModeControllerOf(const ControllerConfig& config) : config_(config) {}
+
   /// r, dr, ddr of channel i's signals.
-  [[gnu::always_inline]] static ChannelReference signal_reference(const Exogenous& exo,
-                                                                  std::size_t i) {
+  [[gnu::always_inline]] static ChannelReferenceOf<T> signal_reference(const ExogenousOf<T>& exo,
+                                                                       std::size_t i) {
     return {exo.reference[i], exo.reference_rate[i], exo.reference_acceleration[i]};
   }
 
@@ -117,57 +177,79 @@ class SlidingModeController {
   /// kLateAcceleration: ddr is added last, for the tilt channels of attitude mode,
   /// whose ddr (the filter's) is the last term to be known.
   template <Switching kKind, bool kLateAcceleration = false>
-  [[gnu::always_inline]] void channel_pair(std::size_t i, const PerChannel& q,
-                                           const PerChannel& v_bar, const PerChannel& d_hat,
-                                           const ChannelReference& first,
-                                           const ChannelReference& second, PerChannel& a,
-                                           PerChannel& s) const {
-    const ChannelReference* const reference[2] = {&first, &second};
-    double e2[2];
+  [[gnu::always_inline]] void channel_pair(std::size_t i, const PerChannelOf<T>& q,
+                                           const PerChannelOf<T>& v_bar,
+                                           const PerChannelOf<T>& d_hat,
+                                           const ChannelReferenceOf<T>& first,
+                                           const ChannelReferenceOf<T>& second,
+                                           PerChannelOf<T>& a, PerChannelOf<T>& s) const {
+    const ChannelReferenceOf<T>* const reference[2] = {&first, &second};
+    T e2[2];
     for (std::size_t k = 0; k < 2; ++k) {
       const std::size_t c = i + k;
-      const double e1 = q[c] - reference[k]->value;
+      const T e1 = q[c] - reference[k]->value;
       e2[k] = v_bar[c] - reference[k]->rate;
-      s[c] = e2[k] + config_.lambda[c] * e1;
+      s[c] = e2[k] + lambda_[c] * e1;
     }
-    const simd::Double2 sigma =
-        switching_function<kKind>(simd::Double2{s[i], s[i + 1]}, inverse_boundary_layer_);
+    T sigma[2];
+    if constexpr (simd::kScalar<T>) {  // both channels in one evaluation
+      const simd::Double2 both = switching_function<kKind>(
+          simd::Double2{s[i], s[i + 1]}, simd::broadcast<simd::Double2>(inverse_boundary_layer_));
+      sigma[0] = both[0];
+      sigma[1] = both[1];
+    } else {
+      sigma[0] = switching_function<kKind>(s[i], inverse_boundary_layer_);
+      sigma[1] = switching_function<kKind>(s[i + 1], inverse_boundary_layer_);
+    }
     for (std::size_t k = 0; k < 2; ++k) {
       const std::size_t c = i + k;
-      const double ddr = reference[k]->acceleration;
+      const T ddr = reference[k]->acceleration;
       if constexpr (kLateAcceleration) {
-        a[c] = -config_.lambda[c] * e2[k] - config_.k1[c] * sigma[k] - config_.k2[c] * s[c] -
+        a[c] = -lambda_[c] * e2[k] - k1_[c] * sigma[k] - k2_[c] * s[c] -
                compensation_weight_ * d_hat[c] + ddr;
       } else {
-        a[c] = ddr - config_.lambda[c] * e2[k] - config_.k1[c] * sigma[k] -
-               config_.k2[c] * s[c] - compensation_weight_ * d_hat[c];
+        a[c] = ddr - lambda_[c] * e2[k] - k1_[c] * sigma[k] - k2_[c] * s[c] -
+               compensation_weight_ * d_hat[c];
       }
     }
   }
 
   template <Switching kKind, class Tilt>
-  [[gnu::always_inline]] ControlFailure compute_with(const PerChannel& q, const PerChannel& v_bar,
-                                                     const PerChannel& d_hat, const Exogenous& exo,
-                                                     double cos_phi_cos_theta, Inputs& u,
-                                                     PerChannel& s, Tilt& tilt) const {
+  [[gnu::always_inline]] FailureOf<T> compute_with(const PerChannelOf<T>& q,
+                                                   const PerChannelOf<T>& v_bar,
+                                                   const PerChannelOf<T>& d_hat,
+                                                   const ExogenousOf<T>& exo, T cos_phi_cos_theta,
+                                                   InputsOf<T>& u, PerChannelOf<T>& s,
+                                                   Tilt& tilt) const {
     constexpr bool kSignalTilt = std::is_same_v<std::remove_cvref_t<Tilt>, SignalTiltReferences>;
-    PerChannel a;  // every channel is set below before it is read
+    static_assert(kSignalTilt || simd::kScalar<T>, "attitude mode runs one scenario at a time");
+    PerChannelOf<T> a;  // every channel is set below before it is read
     // The paper's setting: every reference is a signal. Attitude mode: the yaw and
     // translational channels first, as ux, uy set the tilt.
     for (std::size_t i = kSignalTilt ? 0 : 2; i < kChannels; i += 2) {
       channel_pair<kKind>(i, q, v_bar, d_hat, signal_reference(exo, i),
                           signal_reference(exo, i + 1), a, s);
     }
-    // Inversion into inputs with v_bar in the coupling terms (SPEC §5.2).
-    if (!(cos_phi_cos_theta > kMinCosPhiCosTheta)) return ControlFailure::singular_attitude;
-    const double vertical_acceleration = a[5] + model_.gravity;
+    // Inversion into inputs with v_bar in the coupling terms (SPEC §5.2). A
+    // single run stops at a failure; a batch computes on and reports the lanes.
+    FailureOf<T> failure{};
+    if constexpr (simd::kScalar<T>) {
+      if (!(cos_phi_cos_theta > kMinCosPhiCosTheta)) return ControlFailure::singular_attitude;
+    } else {
+      failure.singular_attitude = ~(cos_phi_cos_theta > kMinCosPhiCosTheta);
+    }
+    const T vertical_acceleration = a[5] + model_.gravity;
     // Attitude mode: m / U1 = cos(phi) cos(theta) / (a_z + g), whose division does
     // not wait for the attitude's cosines (they start the chain that sets the tilt).
-    const double inverse_vertical_acceleration = kSignalTilt ? 0.0 : 1.0 / vertical_acceleration;
+    const T inverse_vertical_acceleration = kSignalTilt ? T{} : 1.0 / vertical_acceleration;
     u[kU1] = model_.mass * vertical_acceleration / cos_phi_cos_theta;
-    if (!(std::abs(u[kU1]) >= kMinThrust)) return ControlFailure::zero_thrust;
-    const double mass_per_thrust = kSignalTilt ? model_.mass / u[kU1]
-                                               : cos_phi_cos_theta * inverse_vertical_acceleration;
+    if constexpr (simd::kScalar<T>) {
+      if (!(std::abs(u[kU1]) >= kMinThrust)) return ControlFailure::zero_thrust;
+    } else {
+      failure.zero_thrust = ~(simd::abs_of(u[kU1]) >= kMinThrust) & ~failure.singular_attitude;
+    }
+    const T mass_per_thrust = kSignalTilt ? model_.mass / u[kU1]
+                                          : cos_phi_cos_theta * inverse_vertical_acceleration;
     u[kUx] = a[3] * mass_per_thrust;
     u[kUy] = a[4] * mass_per_thrust;
 
@@ -183,14 +265,16 @@ class SlidingModeController {
     u[kU2] = (a[0] - c[0] * v_bar[1] * v_bar[2]) * inverse_b[0];
     u[kU3] = (a[1] - c[1] * v_bar[0] * v_bar[2]) * inverse_b[1];
     u[kU4] = (a[2] - c[2] * v_bar[0] * v_bar[1]) * inverse_b[2];
-    return ControlFailure::none;
+    return failure;
   }
 
-  ControllerConfig config_;
-  VehicleModel model_;
-  std::array<double, 3> inverse_input_gain_;  // 1/b1, 1/b2, 1/b3
-  double inverse_boundary_layer_;
-  double compensation_weight_;
+  ControllerConfig config_;  // the switching law; attitude mode's settings
+  PerChannelOf<T> lambda_{}, k1_{}, k2_{};
+  VehicleModelOf<T> model_;
+  std::array<T, 3> inverse_input_gain_{};  // 1/b1, 1/b2, 1/b3
+  T inverse_boundary_layer_{};
+  T compensation_weight_{};
 };
+using SlidingModeController = SlidingModeControllerOf<double>;
 
 }  // namespace quadsim

@@ -22,9 +22,10 @@
 
 namespace quadsim {
 
-[[gnu::always_inline]] inline simd::Double2 exponential(simd::Double2 x) {
-  using simd::Double2;
-  using Bits2 = std::int64_t __attribute__((vector_size(16)));
+/// e^x of every lane of a vector (simd.hpp).
+template <class Double2>
+[[gnu::always_inline]] inline Double2 exponential(Double2 x) {
+  using Bits2 = simd::BitsOf<Double2>;
   constexpr double kLog2e = 0x1.71547652b82fep0;
   constexpr double kLn2Hi = 0x1.62e42fee00000p-1;
   constexpr double kLn2Lo = 0x1.a39ef35793c76p-33;
@@ -46,7 +47,7 @@ namespace quadsim {
   const Bits2 exponent =
       std::bit_cast<Bits2>(shifted) - std::bit_cast<Bits2>(Double2{} + kRoundingShift);
   Double2 out = (1.0 + (r + r2 * q)) * std::bit_cast<Double2>((exponent + 1023) << 52);
-  for (int lane = 0; lane < 2; ++lane) {
+  for (std::size_t lane = 0; lane < simd::kLaneCount<Double2>; ++lane) {
     if (!(std::abs(x[lane]) <= kReducible)) out[lane] = elementary::exp(x[lane]);  // NaN too
   }
   return out;

@@ -7,6 +7,7 @@
 #include <cstddef>
 #include <limits>
 
+#include "quadsim/core/simd.hpp"
 #include "quadsim/core/types.hpp"
 
 namespace quadsim {
@@ -53,41 +54,109 @@ struct MetricTables {
 /// Accumulates all three tables, one sample at a time. The per-channel sums are
 /// kept as arrays over channels so that each add() is a few short loops; the
 /// trapezoid rule is applied at the end as dt (sum f_k - (f_0 + f_n) / 2).
-class MetricsAccumulator {
+/// T is double, or a lane type (simd.hpp) whose lane k accumulates scenario k's
+/// samples with the same operations: lane(k) is then scenario k's accumulator.
+template <class T>
+class MetricsAccumulatorOf {
  public:
+  using Channels = PerChannelOf<T>;
+  using Controls = InputsOf<T>;
+
   /// `lumped_is_disturbance`: delta = d at every sample (no mismatch, ideal
   /// actuators, SPEC §13.7), so its FIT and RMSE are d's and need no sums of their own.
-  explicit MetricsAccumulator(double dt, bool lumped_is_disturbance = false)
+  explicit MetricsAccumulatorOf(double dt, bool lumped_is_disturbance = false)
       : dt_(dt), lumped_is_disturbance_(lumped_is_disturbance) {}
 
   /// Sample k at t = k dt: tracking error e = r - q, disturbance d and its
   /// estimate, the inputs u_k and the lumped disturbance delta.
-  void add(double t, const PerChannel& tracking_error, const PerChannel& disturbance,
-           const PerChannel& disturbance_estimate, const Inputs& control,
-           const PerChannel& lumped_disturbance) {
+  void add(double t, const Channels& tracking_error, const Channels& disturbance,
+           const Channels& disturbance_estimate, const Controls& control,
+           const Channels& lumped_disturbance) {
     add_sample(t, tracking_error, disturbance, disturbance_estimate, control);
     if (!lumped_is_disturbance_) add_lumped(lumped_disturbance, disturbance_estimate);
   }
   /// The same with delta = d (no model mismatch, ideal actuators).
-  void add(double t, const PerChannel& tracking_error, const PerChannel& disturbance,
-           const PerChannel& disturbance_estimate, const Inputs& control) {
+  void add(double t, const Channels& tracking_error, const Channels& disturbance,
+           const Channels& disturbance_estimate, const Controls& control) {
     add(t, tracking_error, disturbance, disturbance_estimate, control, disturbance);
   }
 
   /// Tables over the samples added so far; T is the span they cover.
-  [[nodiscard]] MetricTables finish() const;
+  [[nodiscard]] MetricTables finish() const
+    requires simd::kScalar<T>;
+
+  /// Lane k's accumulator: what a single run of scenario k holds after the same samples.
+  [[nodiscard]] MetricsAccumulatorOf<double> lane(std::size_t k) const;
 
  private:
+  template <class>
+  friend class MetricsAccumulatorOf;
+
   /// The integrands of every trapezoid integral but delta's, per channel or input.
   struct Integrands {
-    PerChannel squared_error{}, absolute_error{}, time_weighted_absolute_error{};
-    PerChannel squared_estimate_error{};
-    Inputs squared_control{};
+    Channels squared_error{}, absolute_error{}, time_weighted_absolute_error{};
+    Channels squared_estimate_error{};
+    Controls squared_control{};
   };
   /// Everything but delta's sums (which add_lumped keeps, after it).
-  void add_sample(double t, const PerChannel& e, const PerChannel& d, const PerChannel& d_hat,
-                  const Inputs& u);
-  void add_lumped(const PerChannel& lumped, const PerChannel& d_hat);
+  void add_sample(double t, const Channels& e, const Channels& d, const Channels& d_hat,
+                  const Controls& u) {
+    using simd::abs_of;
+    using simd::max_of;
+    Integrands f;
+    for (std::size_t i = 0; i < kChannels; ++i) {
+      const T abs_e = abs_of(e[i]);
+      const T estimate_error = d[i] - d_hat[i];
+      f.squared_error[i] = e[i] * e[i];
+      f.absolute_error[i] = abs_e;
+      f.time_weighted_absolute_error[i] = t * abs_e;
+      f.squared_estimate_error[i] = estimate_error * estimate_error;
+    }
+    for (std::size_t j = 0; j < kInputs; ++j) f.squared_control[j] = u[j] * u[j];
+    if (count_ == 0) first_ = f;
+    last_ = f;
+    for (std::size_t i = 0; i < kChannels; ++i) {
+      sums_.squared_error[i] += f.squared_error[i];
+      sums_.absolute_error[i] += f.absolute_error[i];
+      sums_.time_weighted_absolute_error[i] += f.time_weighted_absolute_error[i];
+      sums_.squared_estimate_error[i] += f.squared_estimate_error[i];
+      max_abs_error_[i] = max_of(max_abs_error_[i], f.absolute_error[i]);
+      last_abs_error_[i] = f.absolute_error[i];
+    }
+
+    // Welford's running mean and squared deviation (SPEC §7 forbids sum d^2 - n mean^2).
+    ++count_;
+    const double inverse_count = 1.0 / static_cast<double>(count_);
+    for (std::size_t i = 0; i < kChannels; ++i) {
+      const T delta = d[i] - disturbance_mean_[i];
+      disturbance_mean_[i] += delta * inverse_count;
+      disturbance_m2_[i] += delta * (d[i] - disturbance_mean_[i]);
+    }
+
+    for (std::size_t j = 0; j < kInputs; ++j) {
+      sums_.squared_control[j] += f.squared_control[j];
+      // TV sums |u_k - u_{k-1}| from k = 1; at k = 0 previous_control_ is u_0 itself.
+      const T previous = count_ == 1 ? u[j] : previous_control_[j];
+      total_variation_[j] += abs_of(u[j] - previous);
+      max_abs_control_[j] = max_of(max_abs_control_[j], abs_of(u[j]));
+      previous_control_[j] = u[j];
+    }
+    last_time_ = t;
+  }
+
+  void add_lumped(const Channels& lumped, const Channels& d_hat) {
+    const double inverse_count = 1.0 / static_cast<double>(count_);  // count_ includes this sample
+    for (std::size_t i = 0; i < kChannels; ++i) {
+      const T lumped_estimate_error = lumped[i] - d_hat[i];
+      const T squared = lumped_estimate_error * lumped_estimate_error;
+      if (count_ == 1) lumped_error_first_[i] = squared;
+      lumped_error_last_[i] = squared;
+      lumped_error_sum_[i] += squared;
+      const T delta = lumped[i] - lumped_mean_[i];
+      lumped_mean_[i] += delta * inverse_count;
+      lumped_m2_[i] += delta * (lumped[i] - lumped_mean_[i]);
+    }
+  }
 
   double dt_;
   bool lumped_is_disturbance_;
@@ -96,12 +165,47 @@ class MetricsAccumulator {
   Integrands sums_{}, first_{}, last_{};
   // (delta - d_hat)^2: its sum, first and last sample (kept apart from Integrands,
   // whose copy a sample costs, as most runs have delta = d).
-  PerChannel lumped_error_sum_{}, lumped_error_first_{}, lumped_error_last_{};
-  PerChannel max_abs_error_{}, last_abs_error_{};
-  PerChannel disturbance_mean_{}, disturbance_m2_{};  // Welford, per channel
-  PerChannel lumped_mean_{}, lumped_m2_{};            // the same for delta
-  Inputs total_variation_{}, max_abs_control_{}, previous_control_{};
+  Channels lumped_error_sum_{}, lumped_error_first_{}, lumped_error_last_{};
+  Channels max_abs_error_{}, last_abs_error_{};
+  Channels disturbance_mean_{}, disturbance_m2_{};  // Welford, per channel
+  Channels lumped_mean_{}, lumped_m2_{};            // the same for delta
+  Controls total_variation_{}, max_abs_control_{}, previous_control_{};
 };
+using MetricsAccumulator = MetricsAccumulatorOf<double>;
+extern template class MetricsAccumulatorOf<double>;
+
+template <class T>
+MetricsAccumulatorOf<double> MetricsAccumulatorOf<T>::lane(std::size_t k) const {
+  MetricsAccumulatorOf<double> one(dt_, lumped_is_disturbance_);
+  one.count_ = count_;
+  one.last_time_ = last_time_;
+  const auto copy = [k](auto& to, const auto& from) {
+    for (std::size_t i = 0; i < to.size(); ++i) to[i] = simd::lane(from[i], k);
+  };
+  const auto copy_integrands = [&](auto& to, const Integrands& from) {
+    copy(to.squared_error, from.squared_error);
+    copy(to.absolute_error, from.absolute_error);
+    copy(to.time_weighted_absolute_error, from.time_weighted_absolute_error);
+    copy(to.squared_estimate_error, from.squared_estimate_error);
+    copy(to.squared_control, from.squared_control);
+  };
+  copy_integrands(one.sums_, sums_);
+  copy_integrands(one.first_, first_);
+  copy_integrands(one.last_, last_);
+  copy(one.lumped_error_sum_, lumped_error_sum_);
+  copy(one.lumped_error_first_, lumped_error_first_);
+  copy(one.lumped_error_last_, lumped_error_last_);
+  copy(one.max_abs_error_, max_abs_error_);
+  copy(one.last_abs_error_, last_abs_error_);
+  copy(one.disturbance_mean_, disturbance_mean_);
+  copy(one.disturbance_m2_, disturbance_m2_);
+  copy(one.lumped_mean_, lumped_mean_);
+  copy(one.lumped_m2_, lumped_m2_);
+  copy(one.total_variation_, total_variation_);
+  copy(one.max_abs_control_, max_abs_control_);
+  copy(one.previous_control_, previous_control_);
+  return one;
+}
 
 /// The actuator table (SPEC §13.2), one sample at a time.
 class ActuatorMetricsAccumulator {

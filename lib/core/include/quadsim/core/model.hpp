@@ -11,19 +11,23 @@
 
 namespace quadsim {
 
-struct VehicleModel {
-  double mass = 0.0;     // m [kg]
-  double inverse_mass = 0.0;
-  double gravity = 0.0;  // g [m/s^2]
+/// T is double, or a lane type whose lane k is scenario k's (simd.hpp).
+template <class T>
+struct VehicleModelOf {
+  T mass{};     // m [kg]
+  T inverse_mass{};
+  T gravity{};  // g [m/s^2]
   /// Effective coupling coefficients of the rotational rows: a1, a2, a3 of
   /// SPEC §2, plus (+1, -1, +1) for `coupling: as_printed` (the paper's Eq. (1)).
-  std::array<double, 3> coupling{};
+  std::array<T, 3> coupling{};
   /// Input gains b1 = l/Ix, b2 = l/Iy, b3 = 1/Iz.
-  std::array<double, 3> input_gain{};
+  std::array<T, 3> input_gain{};
 
-  static VehicleModel from_config(const VehicleConfig& config) {
+  static VehicleModelOf from_config(const VehicleConfig& config)
+    requires simd::kScalar<T>
+  {
     const auto [ix, iy, iz] = config.inertia;
-    VehicleModel model;
+    VehicleModelOf model;
     model.mass = config.mass;
     model.inverse_mass = 1.0 / config.mass;
     model.gravity = config.gravity;
@@ -37,27 +41,46 @@ struct VehicleModel {
     return model;
   }
 
+  /// The lanes of the models of(0), of(1), ...
+  template <class Of>
+  static VehicleModelOf gather(Of&& of) {
+    VehicleModelOf model;
+    model.mass = simd::gather<T>([&](std::size_t k) { return of(k).mass; });
+    model.inverse_mass = simd::gather<T>([&](std::size_t k) { return of(k).inverse_mass; });
+    model.gravity = simd::gather<T>([&](std::size_t k) { return of(k).gravity; });
+    for (std::size_t j = 0; j < 3; ++j) {
+      model.coupling[j] = simd::gather<T>([&](std::size_t k) { return of(k).coupling[j]; });
+      model.input_gain[j] = simd::gather<T>([&](std::size_t k) { return of(k).input_gain[j]; });
+    }
+    return model;
+  }
+
   /// Nominal accelerations f_i(q, v, u) (SPEC §2 without d_i). The attitude enters
   /// only through cos(phi) cos(theta), computed once per stage by the caller.
-  [[nodiscard]] PerChannel nominal_acceleration(const PerChannel& v, const Inputs& u,
-                                                double cos_phi_cos_theta) const {
-    const double thrust_per_mass = u[kU1] * inverse_mass;
+  [[nodiscard, gnu::always_inline]] PerChannelOf<T> nominal_acceleration(
+      const PerChannelOf<T>& v, const InputsOf<T>& u, T cos_phi_cos_theta) const {
+    const T thrust_per_mass = u[kU1] * inverse_mass;
     // a1 dtheta dpsi + b1 U2, a2 dphi dpsi + b2 U3, a3 dphi dtheta + b3 U4,
     // ux U1/m, uy U1/m, cphi ctheta U1/m - g
-    const double phi = coupling[0] * v[1] * v[2] + input_gain[0] * u[kU2];
-    const double theta = coupling[1] * v[0] * v[2] + input_gain[1] * u[kU3];
-    const double psi = coupling[2] * v[0] * v[1] + input_gain[2] * u[kU4];
-    const double x = u[kUx] * thrust_per_mass;
-    const double y = u[kUy] * thrust_per_mass;
-    const double z = cos_phi_cos_theta * thrust_per_mass - gravity;
-    // Stored two channels at a time, as the observer's rows load them (simd.hpp).
-    PerChannel f;
-    simd::store(&f[0], simd::Double2{phi, theta});
-    simd::store(&f[2], simd::Double2{psi, x});
-    simd::store(&f[4], simd::Double2{y, z});
-    return f;
+    const T phi = coupling[0] * v[1] * v[2] + input_gain[0] * u[kU2];
+    const T theta = coupling[1] * v[0] * v[2] + input_gain[1] * u[kU3];
+    const T psi = coupling[2] * v[0] * v[1] + input_gain[2] * u[kU4];
+    const T x = u[kUx] * thrust_per_mass;
+    const T y = u[kUy] * thrust_per_mass;
+    const T z = cos_phi_cos_theta * thrust_per_mass - gravity;
+    if constexpr (simd::kScalar<T>) {
+      // Stored two channels at a time, as the observer's rows load them (simd.hpp).
+      PerChannel f;
+      simd::store(&f[0], simd::Double2{phi, theta});
+      simd::store(&f[2], simd::Double2{psi, x});
+      simd::store(&f[4], simd::Double2{y, z});
+      return f;
+    } else {
+      return {phi, theta, psi, x, y, z};
+    }
   }
 };
+using VehicleModel = VehicleModelOf<double>;
 
 /// The horizontal components of the thrust direction of attitude (phi, theta, psi),
 /// what the x and y rows multiply U1/m by in `horizontal: attitude` (SPEC §13.1):
@@ -70,10 +93,12 @@ struct ThrustDirection {
 /// What the rows of f take from one attitude: cos(phi) cos(theta) (SPEC §2) and,
 /// with kThrustDirection, the thrust direction (SPEC §13.1), from one set of sines
 /// and cosines (the plant, the observer and delta share it where y = q).
-struct AttitudeTerms {
-  double cos_phi_cos_theta = 1.0;
-  ThrustDirection direction{};
+template <class T>
+struct AttitudeTermsOf {
+  T cos_phi_cos_theta = simd::broadcast<T>(1.0);
+  ThrustDirection direction{};  // attitude mode, single runs
 };
+using AttitudeTerms = AttitudeTermsOf<double>;
 /// The terms of the attitude (phi, theta, psi) whose sines and cosines are lanes 0-2 of
 /// `trig` (attitude mode; sin_cos's lane 3 is free for another angle, psi_d's).
 inline AttitudeTerms attitude_terms(const SinCos4& trig) {
@@ -84,9 +109,12 @@ inline AttitudeTerms attitude_terms(const SinCos4& trig) {
 }
 /// The paper's cos(phi) cos(theta), both cosines in one evaluation, or with
 /// kThrustDirection all of attitude mode's terms.
-template <bool kThrustDirection>
-inline AttitudeTerms attitude_terms(const PerChannel& q) {
-  if constexpr (!kThrustDirection) {
+template <bool kThrustDirection, class T>
+[[gnu::always_inline]] inline AttitudeTermsOf<T> attitude_terms(const PerChannelOf<T>& q) {
+  if constexpr (!simd::kScalar<T>) {
+    static_assert(!kThrustDirection, "attitude mode runs one scenario at a time");
+    return {sin_cos(q[0]).cos * sin_cos(q[1]).cos};
+  } else if constexpr (!kThrustDirection) {
     const SinCos2 tilt = sin_cos(simd::Double2{q[0], q[1]});
     return {tilt.cos[0] * tilt.cos[1], {}};
   } else {

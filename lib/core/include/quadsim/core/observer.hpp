@@ -13,34 +13,45 @@
 
 #include <cmath>
 
+#include "quadsim/core/simd.hpp"
+
 namespace quadsim {
 
-/// sign with sign(0) = 0 (SPEC §3, §5.1).
-inline double sign_of(double value) {
-  return value == 0.0 ? 0.0 : std::copysign(1.0, value);
+/// sign with sign(0) = 0 (SPEC §3, §5.1), lane by lane.
+template <class T>
+[[gnu::always_inline]] inline T sign_of(T value) {
+  if constexpr (simd::kScalar<T>) {
+    return value == 0.0 ? 0.0 : std::copysign(1.0, value);
+  } else {
+    return simd::select<T>(value == 0.0, T{}, simd::copysign_of(simd::broadcast<T>(1.0), value));
+  }
 }
 
-struct ObserverGains {
-  double lambda = 0.0;  // the paper's Gamma
-  double alpha = 0.0;   // the paper's B
-  double inverse_tau = 0.0;  // 1 / filter_tau [1/s]
+template <class T>
+struct ObserverGainsOf {
+  T lambda{};  // the paper's Gamma
+  T alpha{};   // the paper's B
+  T inverse_tau{};  // 1 / filter_tau [1/s]
 };
+using ObserverGains = ObserverGainsOf<double>;
 
-struct ObserverRates {
-  double position_estimate = 0.0;      // dq_hat
-  double velocity_estimate = 0.0;      // dv_hat
-  double disturbance_estimate = 0.0;   // dd_hat
+template <class T>
+struct ObserverRatesOf {
+  T position_estimate{};      // dq_hat
+  T velocity_estimate{};      // dv_hat
+  T disturbance_estimate{};   // dd_hat
 };
+using ObserverRates = ObserverRatesOf<double>;
 
 /// `nominal_acceleration` is f(q, v_hat, u) for this channel.
-inline ObserverRates super_twisting_rates(const ObserverGains& gains, double measured,
-                                          double position_estimate, double velocity_estimate,
-                                          double disturbance_estimate,
-                                          double nominal_acceleration) {
-  const double e = measured - position_estimate;
-  const double s = sign_of(e);
-  const double injection = gains.alpha * s;
-  return {velocity_estimate + gains.lambda * std::sqrt(std::abs(e)) * s,
+template <class T>
+[[gnu::always_inline]] inline ObserverRatesOf<T> super_twisting_rates(
+    const ObserverGainsOf<T>& gains, T measured, T position_estimate, T velocity_estimate,
+    T disturbance_estimate, T nominal_acceleration) {
+  const T e = measured - position_estimate;
+  const T s = sign_of(e);
+  const T injection = gains.alpha * s;
+  return {velocity_estimate + gains.lambda * simd::sqrt_of(simd::abs_of(e)) * s,
           nominal_acceleration + injection,
           (injection - disturbance_estimate) * gains.inverse_tau};
 }

@@ -1,15 +1,27 @@
-// Two doubles as one value: one SSE2 register (the baseline of x86-64) or one NEON
-// register, through GCC's and Clang's vector extensions. Each operation is the
-// same IEEE operation on both lanes as scalar code would do.
+// Doubles as lanes of one value, through GCC's and Clang's vector extensions
+// (docs/design.md, "The lane type"). Each operation is the same IEEE operation
+// on every lane as scalar code would do, so a lane's value depends on its own
+// arguments only.
 //
-// Besides arithmetic, the loop uses it to store two results at once: a 16-byte
-// load of two doubles that were stored one at a time cannot take them from the
-// store buffer and waits until both stores retire (docs/performance.md,
-// "Stores the way they are loaded"); the compiler makes such loads wherever it pairs two channels'
-// work.
+// - Double2: two doubles, one SSE2 register (the baseline of x86-64) or one NEON
+//   register. Besides arithmetic, the loop uses it to store two results at once:
+//   a 16-byte load of two doubles that were stored one at a time cannot take them
+//   from the store buffer and waits until both stores retire (docs/performance.md,
+//   "Stores the way they are loaded").
+// - Lanes<L>: the value type of a batch of L scenarios (batch.hpp); Lanes<1> is
+//   double itself, the single run. The helpers below (select, abs_of, sqrt_of,
+//   max_of, ...) are written once for both.
 #pragma once
 
+#include <bit>
+#include <cmath>
+#include <cstdint>
 #include <cstring>
+#include <type_traits>
+
+#if defined(__SSE2__)
+#include <immintrin.h>
+#endif
 
 namespace quadsim::simd {
 
@@ -18,6 +30,162 @@ using Double2 = double __attribute__((vector_size(16)));
 /// Stores `pair` to to[0], to[1] with one store.
 [[gnu::always_inline]] inline void store(double* to, Double2 pair) {
   std::memcpy(to, &pair, sizeof pair);
+}
+
+template <std::size_t L>
+struct VectorOf {
+  using type [[gnu::vector_size(L * sizeof(double))]] = double;
+  using bits [[gnu::vector_size(L * sizeof(double))]] = std::int64_t;
+};
+template <>
+struct VectorOf<1> {
+  using type = double;
+  using bits = std::int64_t;
+};
+
+/// L doubles, one scenario a lane.
+template <std::size_t L>
+using Lanes = typename VectorOf<L>::type;
+
+/// The lane count of a lane type (1 for double).
+template <class T>
+inline constexpr std::size_t kLaneCount = sizeof(T) / sizeof(double);
+
+template <class T>
+inline constexpr bool kScalar = std::is_same_v<T, double>;
+
+/// The integer lanes of T (bit patterns, comparison results).
+template <class T>
+using BitsOf = typename VectorOf<kLaneCount<T>>::bits;
+/// What a comparison of two T gives: bool for double, all-ones/zero lanes else.
+template <class T>
+using MaskOf = std::conditional_t<kScalar<T>, bool, BitsOf<T>>;
+
+template <class T>
+[[gnu::always_inline]] inline T broadcast(double value) {
+  if constexpr (kScalar<T>) {
+    return value;
+  } else {
+    return T{} + value;
+  }
+}
+
+template <class T>
+[[gnu::always_inline]] inline double lane(const T& value, std::size_t k) {
+  if constexpr (kScalar<T>) {
+    return value;
+  } else {
+    return value[k];
+  }
+}
+
+template <class T>
+[[gnu::always_inline]] inline void set_lane(T& value, std::size_t k, double x) {
+  if constexpr (kScalar<T>) {
+    value = x;
+  } else {
+    value[k] = x;
+  }
+}
+
+/// The lane type whose lane k is `of(k)`.
+template <class T, class Of>
+[[gnu::always_inline]] inline T gather(Of&& of) {
+  T out{};
+  for (std::size_t k = 0; k < kLaneCount<T>; ++k) set_lane(out, k, of(k));
+  return out;
+}
+
+/// mask ? a : b, lane by lane.
+template <class T>
+[[gnu::always_inline]] inline T select(MaskOf<T> mask, T a, T b) {
+  return mask ? a : b;
+}
+
+/// Whether lane k of a mask is set.
+template <class M>
+[[gnu::always_inline]] inline bool is_set(const M& mask, std::size_t k) {
+  if constexpr (std::is_same_v<M, bool>) {
+    return mask;
+  } else {
+    return mask[k] != 0;
+  }
+}
+
+template <class M>
+[[gnu::always_inline]] inline bool any(const M& mask) {
+  if constexpr (std::is_same_v<M, bool>) {
+    return mask;
+  } else {
+    constexpr std::size_t n = sizeof(M) / sizeof(std::int64_t);
+    std::int64_t folded = 0;
+    for (std::size_t k = 0; k < n; ++k) folded |= mask[k];
+    return folded != 0;
+  }
+}
+
+/// |x|: the sign bit cleared, as std::abs does (NaN too).
+template <class T>
+[[gnu::always_inline]] inline T abs_of(T x) {
+  if constexpr (kScalar<T>) {
+    return std::abs(x);
+  } else {
+    return std::bit_cast<T>(std::bit_cast<BitsOf<T>>(x) & INT64_MAX);
+  }
+}
+
+/// copysign(magnitude, sign) lane by lane.
+template <class T>
+[[gnu::always_inline]] inline T copysign_of(T magnitude, T sign) {
+  if constexpr (kScalar<T>) {
+    return std::copysign(magnitude, sign);
+  } else {
+    return std::bit_cast<T>((std::bit_cast<BitsOf<T>>(magnitude) & INT64_MAX) |
+                            (std::bit_cast<BitsOf<T>>(sign) & INT64_MIN));
+  }
+}
+
+/// The correctly rounded square root of every lane (IEEE's sqrt, one instruction).
+template <class T>
+[[gnu::always_inline]] inline T sqrt_of(T x) {
+  if constexpr (kScalar<T>) {
+    return std::sqrt(x);
+#if defined(__AVX512F__)
+  } else if constexpr (kLaneCount<T> == 8) {
+    // The unmasked form: GCC 12's _mm512_sqrt_pd warns of its own undefined operand.
+    return std::bit_cast<T>(__builtin_ia32_sqrtpd512_mask(
+        std::bit_cast<__m512d>(x), std::bit_cast<__m512d>(x), static_cast<__mmask8>(-1),
+        _MM_FROUND_CUR_DIRECTION));
+#endif
+#if defined(__AVX__)
+  } else if constexpr (kLaneCount<T> == 4) {
+    return std::bit_cast<T>(_mm256_sqrt_pd(std::bit_cast<__m256d>(x)));
+#endif
+#if defined(__SSE2__)
+  } else if constexpr (kLaneCount<T> == 2) {
+    return std::bit_cast<T>(_mm_sqrt_pd(std::bit_cast<__m128d>(x)));
+#endif
+  } else {
+    T out;
+    for (std::size_t k = 0; k < kLaneCount<T>; ++k) out[k] = std::sqrt(x[k]);
+    return out;
+  }
+}
+
+/// std::max(a, b) lane by lane: (a < b) ? b : a, so a NaN in b gives a.
+template <class T>
+[[gnu::always_inline]] inline T max_of(T a, T b) {
+  return select<T>(a < b, b, a);
+}
+/// std::min(a, b) lane by lane: (b < a) ? b : a.
+template <class T>
+[[gnu::always_inline]] inline T min_of(T a, T b) {
+  return select<T>(b < a, b, a);
+}
+/// std::clamp(x, lo, hi) lane by lane: x < lo ? lo : (hi < x ? hi : x).
+template <class T>
+[[gnu::always_inline]] inline T clamp_of(T x, double lo, double hi) {
+  return select<T>(x < lo, broadcast<T>(lo), select<T>(hi < x, broadcast<T>(hi), x));
 }
 
 }  // namespace quadsim::simd

@@ -12,7 +12,7 @@
 // would give the same bits. Error: below 1 ulp of the exact value for |x| < 2^20
 // pi/2 (tests/test_sincos.cpp); a lane beyond that, NaN or an infinity takes
 // SLEEF's sincos. Plain IEEE arithmetic in a fixed order (no FMA contraction: the
-// core builds with -ffp-contract=off), lane by lane on SSE2 (or NEON) vectors, so
+// core builds with -ffp-contract=off), lane by lane on vectors of any width (simd.hpp), so
 // that a value depends on its own argument only: not on the other lanes, the
 // machine or how many scenarios run together.
 #pragma once
@@ -34,9 +34,6 @@ struct SinCos4 {
 
 namespace detail {
 
-using simd::Double2;
-using Bits2 = std::int64_t __attribute__((vector_size(16)));
-
 // 1/k! for k = 2..17, rounded to double.
 inline constexpr double kInverseFactorial[] = {
     1.0 / 2,           1.0 / 6,           1.0 / 24,          1.0 / 120,
@@ -49,8 +46,8 @@ inline constexpr double taylor_term(int k) {
   return (k / 2) % 2 == 0 ? kInverseFactorial[k - 2] : -kInverseFactorial[k - 2];
 }
 
-/// sin and cos of r + r_lo for |r| <= pi/4 (r_lo = 0 unless kLowPart).
-template <bool kLowPart>
+/// sin and cos of r + r_lo for |r| <= pi/4 (r_lo = 0 unless kLowPart), lane by lane.
+template <bool kLowPart, class Double2>
 [[gnu::always_inline]] inline void sin_cos_reduced(Double2 r, Double2 r_lo, Double2& sin_r,
                                                    Double2& cos_r) {
   constexpr auto t = taylor_term;
@@ -77,8 +74,10 @@ template <bool kLowPart>
   }
 }
 
-/// sin and cos of two angles of any size below 2^20 pi/2.
+/// sin and cos of every lane's angle of any size below 2^20 pi/2.
+template <class Double2>
 [[gnu::always_inline]] inline void sin_cos_reducing(Double2 x, Double2& sin_x, Double2& cos_x) {
+  using Bits2 = simd::BitsOf<Double2>;
   constexpr double kTwoOverPi = 0x1.45f306dc9c883p-1;
   constexpr double kPiOver2Part1 = 0x1.921fb544p+0;   // pi/2 to 33 bits
   constexpr double kPiOver2Part2 = 0x1.0b4611a6p-34;  // its next 33 bits
@@ -110,23 +109,32 @@ template <bool kLowPart>
 
 }  // namespace detail
 
-/// sin and cos of both lanes of x.
-struct SinCos2 {
-  simd::Double2 sin;
-  simd::Double2 cos;
+/// sin and cos of every lane of a vector V.
+template <class V>
+struct SinCosOf {
+  V sin;
+  V cos;
 };
-[[gnu::always_inline]] inline SinCos2 sin_cos(simd::Double2 x) {
-  using detail::Double2;
+using SinCos2 = SinCosOf<simd::Double2>;
+
+template <class V>
+[[gnu::always_inline]] inline SinCosOf<V> sin_cos(V x) {
+  constexpr std::size_t kLanes = simd::kLaneCount<V>;
   constexpr double kPiOver4 = 0x1.921fb54442d18p-1;  // pi/4 rounded down
   constexpr double kReducible = 0x1p20 * 1.5707963267948966;
-  const double magnitude[2] = {std::abs(x[0]), std::abs(x[1])};
-  SinCos2 out;
-  if (magnitude[0] <= kPiOver4 && magnitude[1] <= kPiOver4) {
-    detail::sin_cos_reduced<false>(x, Double2{}, out.sin, out.cos);
+  double magnitude[kLanes];
+  bool small = true;
+  for (std::size_t lane = 0; lane < kLanes; ++lane) {
+    magnitude[lane] = std::abs(x[lane]);
+    small = small && magnitude[lane] <= kPiOver4;
+  }
+  SinCosOf<V> out;
+  if (small) {
+    detail::sin_cos_reduced<false>(x, V{}, out.sin, out.cos);
     return out;
   }
   detail::sin_cos_reducing(x, out.sin, out.cos);
-  for (int lane = 0; lane < 2; ++lane) {
+  for (std::size_t lane = 0; lane < kLanes; ++lane) {
     if (!(magnitude[lane] < kReducible)) {  // NaN too
       const elementary::SinCos library = elementary::sin_cos(x[lane]);
       out.sin[lane] = library.sin;

@@ -25,12 +25,16 @@ inline constexpr std::array<std::string_view, kChannels> kChannelNames = {
 inline constexpr std::array<std::string_view, kInputs> kInputNames = {
     "U1", "U2", "U3", "U4", "ux", "uy"};
 
-/// One value per channel, in channel order.
-using PerChannel = std::array<double, kChannels>;
+/// One value per channel, in channel order; T is double or a lane type (simd.hpp).
+template <class T>
+using PerChannelOf = std::array<T, kChannels>;
+using PerChannel = PerChannelOf<double>;
 /// Plant state in the layout above.
 using PlantState = std::array<double, kPlantStates>;
 /// Inputs in the order U1, U2, U3, U4, ux, uy.
-using Inputs = std::array<double, kInputs>;
+template <class T>
+using InputsOf = std::array<T, kInputs>;
+using Inputs = InputsOf<double>;
 
 constexpr std::size_t position_index(std::size_t channel) { return 2 * channel; }
 constexpr std::size_t velocity_index(std::size_t channel) { return 2 * channel + 1; }

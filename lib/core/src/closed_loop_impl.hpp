@@ -1,0 +1,386 @@
+// The closed loop's definitions, over T (closed_loop.hpp): closed_loop.cpp
+// instantiates them for single runs, batch_lanes.cpp for each lane type.
+#pragma once
+
+#include "quadsim/core/closed_loop.hpp"
+
+namespace quadsim {
+
+namespace loop_detail {
+
+/// The augmented state's channel blocks, read once per evaluation.
+template <class Layout, class T>
+[[gnu::always_inline]] inline ChannelBlocksOf<T> read_channels(const StateOf<Layout, T>& x) {
+  ChannelBlocksOf<T> out;
+  for (std::size_t i = 0; i < kChannels; ++i) {
+    out.q[i] = x[Layout::plant + position_index(i)];
+    out.v[i] = x[Layout::plant + velocity_index(i)];
+    out.q_hat[i] = x[Layout::position_estimate + i];
+    out.v_hat[i] = x[Layout::velocity_estimate + i];
+    out.d_hat[i] = x[Layout::disturbance_estimate + i];
+  }
+  return out;
+}
+
+inline MixedInputs mixed_part(const Inputs& u) { return {u[kU1], u[kU2], u[kU3], u[kU4]}; }
+
+template <class Layout>
+FilterState filter_state(const StateOf<Layout>& x, std::size_t angle) {
+  return {x[Layout::command_filter + 2 * angle], x[Layout::command_filter + 2 * angle + 1]};
+}
+
+/// Two components of dx at out[0], out[1]: one store in a single run, as the
+/// integrator loads them (simd.hpp).
+template <class T>
+[[gnu::always_inline]] inline void store_pair(T* out, T first, T second) {
+  if constexpr (simd::kScalar<T>) {
+    simd::store(out, simd::Double2{first, second});
+  } else {
+    out[0] = first;
+    out[1] = second;
+  }
+}
+
+}  // namespace loop_detail
+
+template <class T>
+ClosedLoopOf<T>::ClosedLoopOf(const Scenario& scenario)
+  requires simd::kScalar<T>
+    : scenario_(scenario),
+      plant_model_(VehicleModel::from_config(scenario.vehicle)),
+      control_model_(
+          VehicleModel::from_config(scenario.controller.model.applied_to(scenario.vehicle))),
+      controller_(scenario.controller, control_model_),
+      command_filter_(scenario.controller.command_filter_omega),
+      rotors_(scenario.actuators),
+      feedback_observer_(scenario.controller.feedback == Feedback::observer),
+      eso_(scenario.observer.kind == ObserverKind::eso),
+      rotors_on_(scenario.rotors()),
+      sample_steps_(scenario.sample_steps()),
+      sample_time_(scenario.controller.sample_time),
+      step_over_tau_(scenario.controller.sample_time / scenario.observer.filter_tau) {
+  for (std::size_t i = 0; i < kChannels; ++i) {
+    observer_gains_[i] = {scenario.observer.lambda[i], scenario.observer.alpha[i],
+                          1.0 / scenario.observer.filter_tau};
+    eso_gains_[i] = EsoGains::from_bandwidth(scenario.observer.bandwidth[i]);
+  }
+}
+
+template <class T>
+template <class Layout>
+inline FailureOf<T> ClosedLoopOf<T>::evaluate_law(const Exo& exo, const Sensor& sensor,
+                                                  const ChannelBlocksOf<T>& blocks,
+                                                  const StateOf<Layout, T>& x,
+                                                  Outputs& outputs) const {
+  using namespace loop_detail;
+  // The law sees y where SPEC §5 writes q (SPEC §12.3); `measurement` is only
+  // written with a sensor (the paper's loop saves the copy).
+  if (sensor_on<Layout>(sensor)) outputs.measurement = sensor.measure(blocks.q);
+  const PerChannelOf<T>& y = sensor_on<Layout>(sensor) ? outputs.measurement : blocks.q;
+  // Attitude mode: psi_d's cos and sin, which turn ux, uy into the tilt, in the lane
+  // that y's phi, theta, psi leave free.
+  YawRotation yaw;
+  if constexpr (Layout::has_command_filter) {
+    const SinCos4 trig = sin_cos({y[0], y[1], y[2], exo.reference[2]});
+    outputs.attitude = attitude_terms(trig);
+    yaw = {trig.cos[3], trig.sin[3]};
+  } else {  // the direction is not used: one store, not three, on the paper's path
+    outputs.attitude.cos_phi_cos_theta = attitude_terms<false>(y).cos_phi_cos_theta;
+  }
+  const PerChannelOf<T>& v_bar = feedback_observer_ ? blocks.v_hat : blocks.v;
+
+  FailureOf<T> failure{};
+  if constexpr (Layout::has_command_filter) {
+    // SPEC §5.4, §13.1: ux, uy -> phi_c, theta_c -> the filter's r, dr, ddr.
+    const auto tilt = [&](double ux, double uy, TiltReferences& references)
+                          __attribute__((always_inline)) {
+      outputs.tilt_command =
+          tilt_command(ux, uy, yaw, scenario_.controller.max_tilt);
+      const FilterState phi = filter_state<Layout>(x, 0), theta = filter_state<Layout>(x, 1);
+      references.phi = {phi.value, phi.rate,
+                        command_filter_.acceleration(phi, outputs.tilt_command.phi)};
+      references.theta = {theta.value, theta.rate,
+                          command_filter_.acceleration(theta, outputs.tilt_command.theta)};
+      outputs.tilt = references;
+    };
+    failure = controller_.compute(y, v_bar, blocks.d_hat, exo,
+                                  outputs.attitude.cos_phi_cos_theta, outputs.control,
+                                  outputs.sliding_surface, tilt);
+  } else {
+    failure = controller_.compute(y, v_bar, blocks.d_hat, exo,
+                                  outputs.attitude.cos_phi_cos_theta, outputs.control,
+                                  outputs.sliding_surface);
+  }
+  return failure;
+}
+
+template <class T>
+template <class Layout>
+inline void ClosedLoopOf<T>::command_rotors(Outputs& outputs) const {
+  if constexpr (simd::kScalar<T>) {
+    if (rotors_on<Layout>()) {
+      rotors_.command(loop_detail::mixed_part(outputs.control), outputs.rotor_command);
+    }
+  }
+}
+
+template <class T>
+template <class Layout>
+RotorValues ClosedLoopOf<T>::rotor_speeds(const StateOf<Layout, T>& x, const Outputs& law) const {
+  if constexpr (Layout::has_rotor_lag) {
+    RotorValues speed;
+    for (std::size_t i = 0; i < kRotors; ++i) speed[i] = x[Layout::rotor_speed + i];
+    return speed;
+  } else {
+    return law.rotor_command.speed;  // tau_m = 0: omega = omega_c
+  }
+}
+
+template <class T>
+template <class Layout>
+inline MixedInputs ClosedLoopOf<T>::applied_inputs(const StateOf<Layout, T>& x,
+                                                   const Outputs& law) const {
+  if (!rotors_on<Layout>()) return loop_detail::mixed_part(law.control);
+  return rotors_.applied(rotor_speeds<Layout>(x, law));
+}
+
+template <class T>
+template <class Layout>
+inline PerChannelOf<T> ClosedLoopOf<T>::plant_acceleration(const PerChannelOf<T>& v,
+                                                           const AttitudeTermsOf<T>& attitude,
+                                                           const MixedInputs& applied,
+                                                           const InputsOf<T>& law) const {
+  if constexpr (!simd::kScalar<T>) {  // a batch runs the paper's pieces
+    return plant_model_.nominal_acceleration(v, law, attitude.cos_phi_cos_theta);
+  } else {
+    if (!rotors_on<Layout>() && !Layout::has_command_filter) {
+      return plant_model_.nominal_acceleration(v, law, attitude.cos_phi_cos_theta);
+    }
+    Inputs u = {applied[0], applied[1], applied[2], applied[3], law[kUx], law[kUy]};
+    if constexpr (Layout::has_command_filter) {
+      u[kUx] = attitude.direction.x;
+      u[kUy] = attitude.direction.y;
+    }
+    return plant_model_.nominal_acceleration(v, u, attitude.cos_phi_cos_theta);
+  }
+}
+
+template <class T>
+template <class Layout>
+inline PerChannelOf<T> ClosedLoopOf<T>::model_acceleration(const PerChannelOf<T>& v,
+                                                           const InputsOf<T>& u,
+                                                           const AttitudeTermsOf<T>& attitude) const {
+  const VehicleModelOf<T>& model = observer_model<Layout>();
+  if constexpr (!Layout::has_command_filter) {
+    return model.nominal_acceleration(v, u, attitude.cos_phi_cos_theta);
+  } else {
+    Inputs with_direction = u;
+    with_direction[kUx] = attitude.direction.x;
+    with_direction[kUy] = attitude.direction.y;
+    return model.nominal_acceleration(v, with_direction, attitude.cos_phi_cos_theta);
+  }
+}
+
+template <class T>
+template <class Layout>
+StateOf<Layout, T> ClosedLoopOf<T>::initial_state(const Exo& exo, const Sensor& sensor) const {
+  using namespace loop_detail;
+  static_assert(simd::kScalar<T>, "a batch starts from its lanes' single-run x(0)");
+  StateOf<Layout> x = StateOf<Layout>::Zero();
+  for (std::size_t i = 0; i < kPlantStates; ++i) x[Layout::plant + i] = scenario_.initial_state[i];
+  // q_hat(0) = y_0 or 0; v_hat(0) = 0; d_hat(0) = 0 (SPEC §3, §12.3).
+  if (scenario_.observer.initial == ObserverInitial::measured) {
+    const PerChannel q0 = read_channels<Layout, T>(x).q;
+    const PerChannel y0 = sensor_on<Layout>(sensor) ? sensor.measure(q0) : q0;
+    for (std::size_t i = 0; i < kChannels; ++i) x[Layout::position_estimate + i] = y0[i];
+  }
+  LoopOutputs outputs;
+  if constexpr (Layout::has_command_filter) {
+    // a_f(0) = a_c(0), da_f(0) = 0 (SPEC §13.1); a_c does not depend on the filter.
+    evaluate_law<Layout>(exo, sensor, read_channels<Layout, T>(x), x, outputs);
+    x[Layout::command_filter] = outputs.tilt_command.phi;
+    x[Layout::command_filter + 2] = outputs.tilt_command.theta;
+  }
+  if constexpr (Layout::has_rotor_lag) {
+    // omega(0) = omega_c(0) (SPEC §13.2).
+    evaluate_law<Layout>(exo, sensor, read_channels<Layout, T>(x), x, outputs);
+    command_rotors<Layout>(outputs);
+    for (std::size_t i = 0; i < kRotors; ++i) {
+      x[Layout::rotor_speed + i] = outputs.rotor_command.speed[i];
+    }
+  }
+  return x;
+}
+
+template <class T>
+template <class Layout>
+FailureOf<T> ClosedLoopOf<T>::derivative(const Exo& exo, const Sensor& sensor,
+                                         const StateOf<Layout, T>& x, StateOf<Layout, T>& dx,
+                                         Outputs& outputs) const {
+  using namespace loop_detail;
+  using L = Layout;
+  static_assert(simd::kScalar<T> || L::paper_pieces, "a batch runs the paper's pieces");
+  const ChannelBlocksOf<T> c = read_channels<Layout, T>(x);
+  const FailureOf<T> failure = evaluate_law<Layout>(exo, sensor, c, x, outputs);
+  // A single run stops at a failure; a batch's failed lanes compute on, unused.
+  if constexpr (simd::kScalar<T>) {
+    if (failure != ControlFailure::none) return failure;
+  }
+  // With a lag the rotor command only sets d omega: it comes last, below. Its
+  // square roots end the loop's longest chain (they wait for U2, U3); here, in the
+  // middle of the evaluation, they held up what follows (docs/performance.md).
+  if constexpr (!L::has_rotor_lag) command_rotors<Layout>(outputs);
+
+  // Plant (SPEC §2): dq = v, dv = f(q, v, U) + d, on the true attitude.
+  // Without a sensor y = q: the law's attitude terms are the plant's.
+  const bool measured = sensor_on<Layout>(sensor);
+  const AttitudeTermsOf<T> plant_attitude =
+      measured ? attitude_terms<L::has_command_filter>(c.q) : outputs.attitude;
+  if constexpr (!L::paper_pieces) outputs.true_attitude = plant_attitude;  // for plant_view
+  MixedInputs applied{};
+  if constexpr (simd::kScalar<T>) applied = applied_inputs<Layout>(x, outputs);
+  const PerChannelOf<T> f_true =
+      plant_acceleration<Layout>(c.v, plant_attitude, applied, outputs.control);
+  // Observer (SPEC §3, §13.5) on y, with the model's f(y, v_hat, u_c).
+  const PerChannelOf<T>& y = measured ? outputs.measurement : c.q;
+  const PerChannelOf<T> f_observer =
+      model_acceleration<Layout>(c.v_hat, outputs.control, outputs.attitude);
+  // One loop per observer kind, so that the channels' loop has no branch. dx is
+  // written two components a store, as the integrator loads it (simd.hpp).
+  T* const out = dx.data();
+  static_assert(kChannels % 2 == 0);
+  const auto rows = [&](auto observer_rates) {
+    for (std::size_t i = 0; i < kChannels; i += 2) {
+      store_pair(out + L::plant + position_index(i), c.v[i], f_true[i] + exo.disturbance[i]);
+      store_pair(out + L::plant + position_index(i + 1), c.v[i + 1],
+                 f_true[i + 1] + exo.disturbance[i + 1]);
+      const ObserverRatesOf<T> rates = observer_rates(i), next = observer_rates(i + 1);
+      store_pair(out + L::position_estimate + i, rates.position_estimate,
+                 next.position_estimate);
+      store_pair(out + L::velocity_estimate + i, rates.velocity_estimate,
+                 next.velocity_estimate);
+      store_pair(out + L::disturbance_estimate + i, rates.disturbance_estimate,
+                 next.disturbance_estimate);
+    }
+  };
+  const auto super_twisting = [&] {
+    rows([&](std::size_t i) {
+      return super_twisting_rates(observer_gains_[i], y[i], c.q_hat[i], c.v_hat[i], c.d_hat[i],
+                                  f_observer[i]);
+    });
+  };
+  if constexpr (!simd::kScalar<T>) {
+    super_twisting();
+    return failure;
+  } else if (eso_on<Layout>()) {
+    rows([&](std::size_t i) {
+      return extended_state_rates(eso_gains_[i], y[i], c.q_hat[i], c.v_hat[i], c.d_hat[i],
+                                  f_observer[i]);
+    });
+  } else {
+    super_twisting();
+  }
+  if constexpr (L::has_command_filter) {  // SPEC §13.1
+    simd::store(out + L::command_filter,
+                simd::Double2{x[L::command_filter + 1], outputs.tilt.phi.acceleration});
+    simd::store(out + L::command_filter + 2,
+                simd::Double2{x[L::command_filter + 3], outputs.tilt.theta.acceleration});
+  }
+  if constexpr (L::has_rotor_lag) {  // SPEC §13.2
+    command_rotors<Layout>(outputs);
+    const RotorValues rate =
+        rotors_.lag_rate(outputs.rotor_command.speed, rotor_speeds<L>(x, outputs));
+    simd::store(out + L::rotor_speed, simd::Double2{rate[0], rate[1]});
+    simd::store(out + L::rotor_speed + 2, simd::Double2{rate[2], rate[3]});
+  }
+  return {};
+}
+
+template <class T>
+template <class Layout>
+ControlFailure ClosedLoopOf<T>::sample(const Exo& exo, const Sensor& sensor, StateOf<Layout, T>& x,
+                                       HeldSample& held) const {
+  using namespace loop_detail;
+  using L = Layout;
+  const ChannelBlocks c = read_channels<Layout, T>(x);
+  const ControlFailure failure = evaluate_law<Layout>(exo, sensor, c, x, held.outputs);
+  if (failure != ControlFailure::none) return failure;
+  command_rotors<Layout>(held.outputs);
+  held.position_estimate = c.q_hat;
+  held.velocity_estimate = c.v_hat;
+  held.disturbance_estimate = c.d_hat;
+
+  // Forward Euler over Ts with u_j (SPEC §13.3).
+  LoopOutputs& law = held.outputs;
+  if (!sensor_on<Layout>(sensor)) law.measurement = c.q;
+  const PerChannel f_observer = model_acceleration<Layout>(c.v_hat, law.control, law.attitude);
+  for (std::size_t i = 0; i < kChannels; ++i) {
+    const ChannelEstimate now{c.q_hat[i], c.v_hat[i], c.d_hat[i]};
+    const ChannelEstimate next =
+        eso_on<Layout>()
+            ? extended_state_sample_step(eso_gains_[i], sample_time_, law.measurement[i], now,
+                                         f_observer[i])
+            : super_twisting_sample_step(observer_gains_[i], step_over_tau_, sample_time_,
+                                         law.measurement[i], now, f_observer[i]);
+    x[L::position_estimate + i] = next.position;
+    x[L::velocity_estimate + i] = next.velocity;
+    x[L::disturbance_estimate + i] = next.disturbance;
+  }
+  if constexpr (L::has_command_filter) {  // the exact ZOH step (SPEC §13.3)
+    const FilterState phi = command_filter_.zero_order_hold_step(
+        filter_state<Layout>(x, 0), law.tilt_command.phi, sample_time_);
+    const FilterState theta = command_filter_.zero_order_hold_step(
+        filter_state<Layout>(x, 1), law.tilt_command.theta, sample_time_);
+    x[L::command_filter] = phi.value;
+    x[L::command_filter + 1] = phi.rate;
+    x[L::command_filter + 2] = theta.value;
+    x[L::command_filter + 3] = theta.rate;
+  }
+  return ControlFailure::none;
+}
+
+template <class T>
+template <class Layout>
+void ClosedLoopOf<T>::held_derivative(const Exo& exo, const LoopOutputs& held,
+                                      const StateOf<Layout, T>& x, StateOf<Layout, T>& dx) const {
+  using namespace loop_detail;
+  using L = Layout;
+  const ChannelBlocks c = read_channels<Layout, T>(x);
+  const PerChannel f_true =
+      plant_acceleration<Layout>(c.v, attitude_terms<L::has_command_filter>(c.q),
+                                 applied_inputs<Layout>(x, held), held.control);
+  dx.setZero();  // the observer and the filter are stepped at the samples
+  for (std::size_t i = 0; i < kChannels; ++i) {
+    dx[L::plant + position_index(i)] = c.v[i];
+    dx[L::plant + velocity_index(i)] = f_true[i] + exo.disturbance[i];
+  }
+  if constexpr (L::has_rotor_lag) {  // the rotor lag stays continuous
+    const RotorValues rate = rotors_.lag_rate(held.rotor_command.speed, rotor_speeds<L>(x, held));
+    for (std::size_t i = 0; i < kRotors; ++i) dx[L::rotor_speed + i] = rate[i];
+  }
+}
+
+template <class T>
+template <class Layout>
+PlantView ClosedLoopOf<T>::plant_view(const Exo& exo, const StateOf<Layout, T>& x,
+                                      const LoopOutputs& law, bool law_at_x) const {
+  using namespace loop_detail;
+  PlantView view;
+  view.applied = applied_inputs<Layout>(x, law);
+  if (rotors_on<Layout>()) view.rotor_speed = rotor_speeds<Layout>(x, law);
+  // delta = d + (f - f_hat) at the true state (SPEC §13.7): f the plant's with the
+  // applied inputs, f_hat the model's with the commanded ones.
+  const ChannelBlocks c = read_channels<Layout, T>(x);
+  const AttitudeTerms true_attitude =
+      law_at_x && !Layout::paper_pieces ? law.true_attitude
+                                        : attitude_terms<Layout::has_command_filter>(c.q);
+  const PerChannel f_plant =
+      plant_acceleration<Layout>(c.v, true_attitude, view.applied, law.control);
+  const PerChannel f_model = model_acceleration<Layout>(c.v, law.control, true_attitude);
+  for (std::size_t i = 0; i < kChannels; ++i) {
+    view.lumped_disturbance[i] = exo.disturbance[i] + (f_plant[i] - f_model[i]);
+  }
+  return view;
+}
+
+}  // namespace quadsim

@@ -1,0 +1,346 @@
+// The loop of SPEC §6 over lanes (docs/design.md, "Batches"): measure -> observe
+// and control -> integrate -> record, for 1 to 8 scenarios of one batch_key at
+// once, lane k scenario k's. T = double is the single run. What depends on the
+// closed-loop state (the law, the observer, the plant, the integrator, the
+// metrics) is computed on all lanes at once with the same operations as a single
+// run; what does not (the signals, the sensor's draws) comes from each lane's own
+// single-run objects. A lane that diverges is finished there, as its single run
+// would be; its lanes compute on, unused, until the batch ends.
+#pragma once
+
+#include <array>
+#include <optional>
+
+#include "closed_loop_impl.hpp"
+#include "quadsim/core/exogenous.hpp"
+#include "quadsim/core/integrator.hpp"
+#include "quadsim/core/metrics.hpp"
+#include "quadsim/core/simulation.hpp"
+#include "run_support.hpp"
+
+namespace quadsim::lockstep {
+
+// SPEC §5.3: a state component beyond this ends the run as diverged.
+inline constexpr double kDivergenceBound = 1e6;
+// How often (in steps) the loop asks RunOptions::should_stop.
+inline constexpr long long kStopPollSteps = 4096;
+
+/// Lane k of the values of a batch.
+template <class T>
+Exogenous lane_of(const ExogenousOf<T>& exo, std::size_t k) {
+  Exogenous one;
+  for (std::size_t i = 0; i < kChannels; ++i) {
+    one.reference[i] = simd::lane(exo.reference[i], k);
+    one.reference_rate[i] = simd::lane(exo.reference_rate[i], k);
+    one.reference_acceleration[i] = simd::lane(exo.reference_acceleration[i], k);
+    one.disturbance[i] = simd::lane(exo.disturbance[i], k);
+  }
+  return one;
+}
+
+/// What the records and messages read of the law, lane k's.
+template <class T>
+LoopOutputs lane_of(const LoopOutputsOf<T>& law, std::size_t k) {
+  LoopOutputs one;
+  for (std::size_t i = 0; i < kInputs; ++i) one.control[i] = simd::lane(law.control[i], k);
+  for (std::size_t i = 0; i < kChannels; ++i) {
+    one.sliding_surface[i] = simd::lane(law.sliding_surface[i], k);
+    one.measurement[i] = simd::lane(law.measurement[i], k);
+  }
+  one.attitude.cos_phi_cos_theta = simd::lane(law.attitude.cos_phi_cos_theta, k);
+  return one;
+}
+
+template <class Layout, class T>
+std::array<double, Layout::size> lane_of(const StateOf<Layout, T>& x, std::size_t k) {
+  std::array<double, Layout::size> one;
+  for (std::size_t i = 0; i < Layout::size; ++i) one[i] = simd::lane(x[i], k);
+  return one;
+}
+
+/// Runs scenarios[0..count) (count <= lanes of T, one batch_key, the paper's
+/// pieces of Layout) into results[0..count), with recorders[k] (or none).
+template <class Layout, class T>
+void run_lanes(const Scenario* scenarios, std::size_t count, const RunOptions& options,
+               Recorder* const* recorders, RunResult* results) {
+  static_assert(Layout::paper_pieces, "a batch runs the paper's pieces");
+  constexpr std::size_t kLanes = simd::kLaneCount<T>;
+  using State = StateOf<Layout, T>;
+  using Exo = ExogenousOf<T>;
+
+  // Each lane's single-run pieces, made and destroyed by run_support; the lanes
+  // beyond `count` repeat the last one.
+  struct Pieces {
+    std::array<run_support::LanePieces*, kLanes> lane{};
+    ~Pieces() {
+      for (run_support::LanePieces* pieces : lane) run_support::destroy(pieces);
+    }
+  } pieces;
+  std::array<const ClosedLoop*, kLanes> loops{};
+  std::array<ExogenousSource*, kLanes> signals{};
+  std::array<SensorModel*, kLanes> sensors{};
+  for (std::size_t k = 0; k < kLanes; ++k) {
+    if (k < count) pieces.lane[k] = run_support::make_lane_pieces(scenarios[k]);
+    run_support::LanePieces& lane = *pieces.lane[k < count ? k : count - 1];
+    loops[k] = &run_support::loop_of(lane);
+    signals[k] = &run_support::signals_of(lane);
+    sensors[k] = &run_support::sensor_of(lane);
+  }
+
+  const Scenario& first = scenarios[0];
+  const double dt = first.simulation.dt;
+  const long long n_steps = first.steps();
+  const bool rk4 = first.simulation.integrator == IntegratorKind::rk4;
+  const long long every = options.every < 1 ? 1 : options.every;
+  const bool record = options.record && recorders != nullptr;
+
+  // The batch's loop and sensor: lane 0's own for a single run.
+  std::optional<ClosedLoopOf<T>> batch_loop;
+  std::optional<SensorLanes<T>> batch_sensor;
+  std::array<const SensorModel*, kLanes> lane_sensors{};
+  if constexpr (!simd::kScalar<T>) {
+    batch_loop.emplace(
+        ClosedLoopOf<T>::gather([&](std::size_t k) -> const ClosedLoop& { return *loops[k]; }));
+    for (std::size_t k = 0; k < kLanes; ++k) lane_sensors[k] = sensors[k];
+    batch_sensor.emplace(lane_sensors.data(), kLanes);
+  }
+  const auto& loop = [&]() -> const ClosedLoopOf<T>& {
+    if constexpr (simd::kScalar<T>) {
+      return *loops[0];
+    } else {
+      return *batch_loop;
+    }
+  }();
+  const auto& sensor = [&]() -> const SensorOf<T>& {
+    if constexpr (simd::kScalar<T>) {
+      return *sensors[0];
+    } else {
+      return *batch_sensor;
+    }
+  }();
+  const auto draw = [&] {
+    for (std::size_t k = 0; k < count; ++k) sensors[k]->draw();
+    if constexpr (!simd::kScalar<T>) batch_sensor->held();
+  };
+  // The signals of every lane at t_k (or its midpoint), into the batch's lanes.
+  const auto signals_at = [&](bool midpoint, Exo& out) {
+    if constexpr (simd::kScalar<T>) {
+      midpoint ? signals[0]->at_midpoint(out) : signals[0]->at_step(out);
+    } else {
+      Exogenous one;
+      for (std::size_t k = 0; k < kLanes; ++k) {
+        if (k < count) {
+          midpoint ? signals[k]->at_midpoint(one) : signals[k]->at_step(one);
+        }
+        for (std::size_t i = 0; i < kChannels; ++i) {
+          out.reference[i][k] = one.reference[i];
+          out.reference_rate[i][k] = one.reference_rate[i];
+          out.reference_acceleration[i][k] = one.reference_acceleration[i];
+          out.disturbance[i][k] = one.disturbance[i];
+        }
+      }
+    }
+  };
+
+  // Without mismatch or rotors f - f_hat is exactly 0 and delta = d (SPEC §13.7).
+  MetricsAccumulatorOf<T> metrics(dt, true);
+  Rk4Workspace<State> workspace;
+  State k1;
+  LoopOutputsOf<T> outputs;
+  LoopOutputsOf<T> stage_outputs;
+  Exo exo_a, exo_b, exo_mid;
+  Exo* exo_start = &exo_a;  // signals at t_k
+  Exo* exo_end = &exo_b;    // signals at t_{k+1}
+  PerChannelOf<T> tracking_error{}, d_hat{};
+  long long last_recorded = -1;
+  long long steps_to_record = 0;  // counts down to the next k that is a multiple of every
+  long long last_good = -1;       // last sample whose inputs were computed
+  double last_good_time = 0.0;
+  std::array<bool, kLanes> running{};
+  std::size_t lanes_running = count;
+  for (std::size_t k = 0; k < count; ++k) running[k] = true;
+
+  signals_at(false, *exo_start);
+  draw();  // n_0, which y_0 and q_hat(0) use (SPEC §12.3)
+  State x;
+  for (std::size_t k = 0; k < kLanes; ++k) {
+    std::array<double, Layout::size> x0;
+    run_support::initial_state<Layout>(*loops[k], lane_of(*exo_start, k), *sensors[k],
+                                       x0.data());
+    for (std::size_t i = 0; i < Layout::size; ++i) simd::set_lane(x[i], k, x0[i]);
+  }
+  State previous_x = x;
+
+  /// Ends lane k's run: its status, and the metrics of the samples so far.
+  const auto finish = [&](std::size_t k, RunStatus status, std::string detail) {
+    RunResult& result = results[k];
+    result.status = status;
+    result.status_detail = std::move(detail);
+    result.steps_completed = last_good < 0 ? 0 : last_good;
+    result.end_time = last_good_time;
+    result.metrics = metrics.lane(k).finish();
+    running[k] = false;
+    --lanes_running;
+  };
+  /// A lane diverges: records its last good sample (if decimation skipped it),
+  /// so that its stored trajectory reaches the failure, and ends it.
+  const auto diverge = [&](std::size_t k, const State& state_at_last_good, std::string detail) {
+    if (record && recorders[k] != nullptr && last_good >= 0 && last_recorded != last_good) {
+      const auto state = lane_of<Layout, T>(state_at_last_good, k);
+      run_support::record_replayed<Layout>(*recorders[k], scenarios[k], *loops[k], *sensors[k],
+                                           state.data(), last_good, last_good_time);
+    }
+    finish(k, RunStatus::diverged, std::move(detail));
+  };
+
+  // The first failure of each lane within an RK4 step, and what its stage computed.
+  bool stage_failed = false;
+  std::array<ControlFailure, kLanes> stage_failure{};
+  std::array<LoopOutputs, kLanes> stage_law{};
+
+  for (long long k = 0;; ++k) {
+    const double t = static_cast<double>(k) * dt;  // t_k = k dt, never accumulated
+
+    if (options.should_stop != nullptr && k % kStopPollSteps == 0 && options.should_stop()) {
+      const std::string detail = run_support::interrupted(t, k);
+      for (std::size_t j = 0; j < count; ++j) {
+        if (running[j]) finish(j, RunStatus::interrupted, detail);
+      }
+      break;
+    }
+
+    // Measure, observe, control at t_k: this is also RK4's first stage.
+    if (k > 0) draw();  // one draw per step, held over its stages
+    const FailureOf<T> failure = loop.template derivative<Layout>(*exo_start, sensor, x, k1, outputs);
+    if constexpr (simd::kScalar<T>) {
+      if (failure != ControlFailure::none) {
+        diverge(0, previous_x, run_support::diverged_in_law(t, k, failure, outputs));
+        break;
+      }
+    } else if (failure.any()) {
+      for (std::size_t j = 0; j < count; ++j) {
+        if (running[j] && failure.at(j) != ControlFailure::none) {
+          diverge(j, previous_x,
+                  run_support::diverged_in_law(t, k, failure.at(j), lane_of(outputs, j)));
+        }
+      }
+      if (lanes_running == 0) break;
+    }
+    last_good = k;
+    last_good_time = t;
+
+    // Record: metrics at full rate, trajectory every Nth sample and the last.
+    for (std::size_t i = 0; i < kChannels; ++i) {
+      tracking_error[i] = exo_start->reference[i] - x[Layout::plant + position_index(i)];
+      d_hat[i] = x[Layout::disturbance_estimate + i];
+    }
+    metrics.add(t, tracking_error, exo_start->disturbance, d_hat, outputs.control);
+    // A countdown rather than k % every: a division a step costs more than the
+    // recording it decides.
+    const bool on_stride = steps_to_record == 0;
+    steps_to_record = on_stride ? every - 1 : steps_to_record - 1;
+    if (record && (on_stride || k == n_steps)) {
+      for (std::size_t j = 0; j < count; ++j) {
+        if (!running[j] || recorders[j] == nullptr) continue;
+        const auto state = lane_of<Layout, T>(x, j);
+        run_support::record<Layout>(*recorders[j], k, t, state.data(), lane_of(*exo_start, j),
+                                    lane_of(outputs, j));
+      }
+      last_recorded = k;
+    }
+    if (k == n_steps) break;
+
+    // Integrate from t_k to t_{k+1}.
+    const double t_next = static_cast<double>(k + 1) * dt;
+    if (rk4) {
+      signals_at(true, exo_mid);
+    }
+    for (std::size_t j = 0; j < count; ++j) signals[j]->advance();
+    signals_at(false, *exo_end);
+    previous_x = x;
+    if (rk4) {
+      stage_failed = false;
+      const auto rhs = [&](StagePoint point, const State& state, State& dx) {
+        const Exo& exo = point == StagePoint::mid ? exo_mid : *exo_end;
+        const FailureOf<T> stage =
+            loop.template derivative<Layout>(exo, sensor, state, dx, stage_outputs);
+        if constexpr (simd::kScalar<T>) {
+          stage_failure[0] = stage;  // the message reads stage_outputs
+          return stage == ControlFailure::none;
+        } else {
+          if (stage.any()) {
+            for (std::size_t j = 0; j < count; ++j) {
+              if (stage_failure[j] == ControlFailure::none && stage.at(j) != ControlFailure::none) {
+                stage_failure[j] = stage.at(j);
+                stage_law[j] = lane_of(stage_outputs, j);
+                stage_failed = true;
+              }
+            }
+          }
+          return true;  // the lanes that failed are finished after the step
+        }
+      };
+      const bool completed = rk4_step(rhs, x, k1, dt, workspace);
+      if constexpr (simd::kScalar<T>) {
+        if (!completed) {
+          diverge(0, x, run_support::diverged_in_step(t, k, stage_failure[0], stage_outputs));
+          break;
+        }
+      } else if (stage_failed) {
+        for (std::size_t j = 0; j < count; ++j) {
+          if (running[j] && stage_failure[j] != ControlFailure::none) {
+            diverge(j, previous_x,
+                    run_support::diverged_in_step(t, k, stage_failure[j], stage_law[j]));
+          }
+          stage_failure[j] = ControlFailure::none;
+        }
+        if (lanes_running == 0) break;
+      }
+    } else {
+      euler_step(x, k1, dt);
+    }
+
+    // SPEC §5.3 on the new state: two reductions for the common case (the sum
+    // carries any NaN), the single run's check of each lane where they do not pass.
+    if constexpr (simd::kScalar<T>) {
+      if (!(x.cwiseAbs().maxCoeff() <= kDivergenceBound && std::isfinite(x.sum()))) {
+        std::string problem = run_support::state_problem<Layout>(x.data());
+        if (!problem.empty()) {
+          diverge(0, previous_x, run_support::diverged_state(t_next, k + 1, problem));
+        }
+      }
+    } else {
+      // Two partial reductions: half the chain of dependent operations.
+      T largest[2] = {simd::abs_of(x[0]), simd::abs_of(x[1])};
+      T sum[2] = {x[0], x[1]};
+      static_assert(Layout::size % 2 == 0);
+      for (std::size_t i = 2; i < Layout::size; i += 2) {
+        for (std::size_t h = 0; h < 2; ++h) {
+          largest[h] = simd::max_of(largest[h], simd::abs_of(x[i + h]));
+          sum[h] += x[i + h];
+        }
+      }
+      const T lane_largest = simd::max_of(largest[0], largest[1]);
+      const T lane_sum = sum[0] + sum[1];
+      for (std::size_t j = 0; j < count; ++j) {
+        if (!running[j] ||
+            (lane_largest[j] <= kDivergenceBound && std::isfinite(lane_sum[j]))) {
+          continue;
+        }
+        const auto state = lane_of<Layout, T>(x, j);
+        std::string problem = run_support::state_problem<Layout>(state.data());
+        if (!problem.empty()) {
+          diverge(j, previous_x, run_support::diverged_state(t_next, k + 1, problem));
+        }
+      }
+    }
+    if (lanes_running == 0) break;
+    std::swap(exo_start, exo_end);
+  }
+
+  for (std::size_t j = 0; j < count; ++j) {
+    if (running[j]) finish(j, RunStatus::completed, {});
+  }
+}
+
+}  // namespace quadsim::lockstep
