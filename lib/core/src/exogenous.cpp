@@ -137,22 +137,15 @@ ExogenousSource::ExogenousSource(const Scenario& scenario) : dt_(scenario.simula
     add_signal(kChannels + i, scenario.disturbance[i], scenario.seed,
                fmt::format("disturbance.{}", kChannelNames[i]));
   }
-  phasors_.resize(terms_.size());
-  midpoint_phasors_.resize(terms_.size());
   beyond_sines_ = !spectrum_.segments.empty() || !steps_.empty() || !gusts_.empty();
   seek(0);
 }
 
 void ExogenousSource::add_signal(std::size_t index, const Signal& signal, std::uint64_t seed,
                                  std::string_view path) {
-  offset_[index] = signal.offset;
-  slope_[index] = signal.slope;
+  sines_.set_line(index, signal.offset, signal.slope);
   for (const SineTerm& sine : signal.sines) {
-    if (sine.amplitude == 0.0) continue;
-    const SinCos4 turn = sin_cos({0.5 * sine.omega * dt_, sine.omega * dt_, 0.0, 0.0});
-    terms_.push_back({index, sine.amplitude, sine.amplitude * sine.omega,
-                      sine.amplitude * sine.omega * sine.omega, sine.omega, sine.phase,
-                      turn.cos[0], turn.sin[0], turn.cos[1], turn.sin[1]});
+    if (sine.amplitude != 0.0) sines_.add(index, sine.amplitude, sine.omega, sine.phase, dt_);
   }
   for (const StepTerm& step : signal.steps) steps_.push_back({index, step});
   for (const GustTerm& gust : signal.gusts) gusts_.push_back({index, gust});
@@ -191,16 +184,8 @@ void ExogenousSource::add_signal(std::size_t index, const Signal& signal, std::u
 
 void ExogenousSource::seek(long long k) {
   step_ = k;
-  resync();
+  sines_.resync(time());
   if (!spectrum_.segments.empty()) resync_spectra();
-}
-
-void ExogenousSource::resync() {
-  const double t = time();
-  for (std::size_t j = 0; j < terms_.size(); ++j) {
-    const auto [sin, cos] = sin_cos(terms_[j].omega * t + terms_[j].phase);
-    phasors_[j] = {sin, cos};
-  }
 }
 
 void ExogenousSource::resync_spectra() {
@@ -267,16 +252,19 @@ void ExogenousSource::fill_spectrum_cache() {
 void ExogenousSource::advance() {
   ++step_;
   if (step_ % kResyncSteps == 0) {
-    resync();
+    sines_.resync(time());
   } else {
-    // sin(a + h) = sin a cos h + cos a sin h; cos(a + h) = cos a cos h - sin a sin h.
-    for (std::size_t j = 0; j < terms_.size(); ++j) {
-      const Term& term = terms_[j];
-      const Phasor p = phasors_[j];
-      phasors_[j] = {p.sin * term.cos_full + p.cos * term.sin_full,
-                     p.cos * term.cos_full - p.sin * term.sin_full};
-    }
+    sines_.advance();
   }
+  advance_spectra();
+}
+
+void ExogenousSource::advance_beyond_sines() {
+  ++step_;
+  advance_spectra();
+}
+
+void ExogenousSource::advance_spectra() {
   if (spectrum_.segments.empty() || step_ - cache_first_ < static_cast<long long>(kTurns)) return;
   // The cache is used up; the phasors are at t_step_.
   if (step_ - spectrum_resync_step_ >= kSpectrumResyncSteps) {
@@ -289,45 +277,17 @@ void ExogenousSource::advance() {
 }
 
 void ExogenousSource::at_step(Exogenous& out) const {
-  evaluate(phasors_, time(), out);
+  sines_.at(false, time(), out);
   if (beyond_sines_) {
     add_terms_beyond_sines(false, time(), out);
   }
 }
 
 void ExogenousSource::at_midpoint(Exogenous& out) const {
-  for (std::size_t j = 0; j < terms_.size(); ++j) {
-    const Term& term = terms_[j];
-    const Phasor p = phasors_[j];
-    midpoint_phasors_[j] = {p.sin * term.cos_half + p.cos * term.sin_half,
-                            p.cos * term.cos_half - p.sin * term.sin_half};
-  }
   const double t = time() + 0.5 * dt_;
-  evaluate(midpoint_phasors_, t, out);
+  sines_.at(true, t, out);
   if (beyond_sines_) {
     add_terms_beyond_sines(true, t, out);
-  }
-}
-
-void ExogenousSource::evaluate(const std::vector<Phasor>& phasors, double t,
-                               Exogenous& out) const {
-  // s = offset + slope t + sum a sin; ds = slope + sum a w cos; dds = -sum a w^2 sin
-  for (std::size_t i = 0; i < kChannels; ++i) {
-    out.reference[i] = offset_[i] + slope_[i] * t;
-    out.reference_rate[i] = slope_[i];
-    out.reference_acceleration[i] = 0.0;
-    out.disturbance[i] = offset_[kChannels + i] + slope_[kChannels + i] * t;
-  }
-  for (std::size_t j = 0; j < terms_.size(); ++j) {
-    const Term& term = terms_[j];
-    const Phasor& p = phasors[j];
-    if (term.signal < kChannels) {
-      out.reference[term.signal] += term.amplitude * p.sin;
-      out.reference_rate[term.signal] += term.amplitude_omega * p.cos;
-      out.reference_acceleration[term.signal] -= term.amplitude_omega_sq * p.sin;
-    } else {
-      out.disturbance[term.signal - kChannels] += term.amplitude * p.sin;
-    }
   }
 }
 

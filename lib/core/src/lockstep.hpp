@@ -16,6 +16,7 @@
 #include "quadsim/core/integrator.hpp"
 #include "quadsim/core/metrics.hpp"
 #include "quadsim/core/simulation.hpp"
+#include "quadsim/core/sine_terms.hpp"
 #include "run_support.hpp"
 
 namespace quadsim::lockstep {
@@ -122,22 +123,46 @@ void run_lanes(const Scenario* scenarios, std::size_t count, const RunOptions& o
     for (std::size_t k = 0; k < count; ++k) sensors[k]->draw();
     if constexpr (!simd::kScalar<T>) batch_sensor->held();
   };
-  // The signals of every lane at t_k (or its midpoint), into the batch's lanes.
-  const auto signals_at = [&](bool midpoint, Exo& out) {
+  // The signals: a single run's source; in a batch the lanes' sines turned at
+  // once (their terms match, batch_key), each lane's source adding the rest.
+  std::optional<SineTermsOf<T>> batch_sines;
+  bool beyond_sines = false;
+  if constexpr (!simd::kScalar<T>) {
+    batch_sines.emplace(SineTermsOf<T>::gather(
+        [&](std::size_t k) -> const SineTermsOf<double>& { return signals[k]->sines(); }));
+    for (std::size_t k = 0; k < count; ++k) beyond_sines = beyond_sines || signals[k]->beyond_sines();
+  }
+  // The signals at t_k, or at its midpoint t.
+  const auto signals_at = [&](bool midpoint, double t, Exo& out) {
     if constexpr (simd::kScalar<T>) {
       midpoint ? signals[0]->at_midpoint(out) : signals[0]->at_step(out);
     } else {
-      Exogenous one;
+      batch_sines->at(midpoint, t, out);
+      if (!beyond_sines) return;
       for (std::size_t k = 0; k < kLanes; ++k) {
-        if (k < count) {
-          midpoint ? signals[k]->at_midpoint(one) : signals[k]->at_step(one);
-        }
+        Exogenous one = lane_of(out, k < count ? k : count - 1);
+        if (k < count) signals[k]->add_terms_beyond_sines(midpoint, t, one);
         for (std::size_t i = 0; i < kChannels; ++i) {
           out.reference[i][k] = one.reference[i];
           out.reference_rate[i][k] = one.reference_rate[i];
           out.reference_acceleration[i][k] = one.reference_acceleration[i];
           out.disturbance[i][k] = one.disturbance[i];
         }
+      }
+    }
+  };
+  // The signals from t_k to t_{k+1} (k + 1 = next), as ExogenousSource::advance.
+  const auto advance_signals = [&](long long next) {
+    if constexpr (simd::kScalar<T>) {
+      signals[0]->advance();
+    } else {
+      if (next % ExogenousSource::kResyncSteps == 0) {
+        batch_sines->resync(static_cast<double>(next) * dt);
+      } else {
+        batch_sines->advance();
+      }
+      if (beyond_sines) {
+        for (std::size_t k = 0; k < count; ++k) signals[k]->advance_beyond_sines();
       }
     }
   };
@@ -160,7 +185,7 @@ void run_lanes(const Scenario* scenarios, std::size_t count, const RunOptions& o
   std::size_t lanes_running = count;
   for (std::size_t k = 0; k < count; ++k) running[k] = true;
 
-  signals_at(false, *exo_start);
+  signals_at(false, 0.0, *exo_start);
   draw();  // n_0, which y_0 and q_hat(0) use (SPEC §12.3)
   State x;
   for (std::size_t k = 0; k < kLanes; ++k) {
@@ -252,11 +277,9 @@ void run_lanes(const Scenario* scenarios, std::size_t count, const RunOptions& o
 
     // Integrate from t_k to t_{k+1}.
     const double t_next = static_cast<double>(k + 1) * dt;
-    if (rk4) {
-      signals_at(true, exo_mid);
-    }
-    for (std::size_t j = 0; j < count; ++j) signals[j]->advance();
-    signals_at(false, *exo_end);
+    if (rk4) signals_at(true, t + 0.5 * dt, exo_mid);
+    advance_signals(k + 1);
+    signals_at(false, t_next, *exo_end);
     previous_x = x;
     if (rk4) {
       stage_failed = false;

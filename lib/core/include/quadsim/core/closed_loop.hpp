@@ -51,8 +51,8 @@ using AugmentedLayout = LayoutOf<false, false, true>;
 /// The paper's loop measured by a sensor (SPEC §12.3).
 using MeasuredLayout = LayoutOf<false, false, true, true>;
 /// The augmented state of a batch: the state of lane k in lane k of every
-/// component, with the element-wise arithmetic the integrators use (in the order
-/// Eigen evaluates it for a single run, so that every lane gets its bits).
+/// component, with the element-wise operations the integrators use in the order
+/// Eigen evaluates them for a single run, so that every lane gets its bits.
 template <class T, std::size_t N>
 struct LaneState {
   std::array<T, N> values;
@@ -64,19 +64,15 @@ struct LaneState {
   T* data() { return values.data(); }
   const T* data() const { return values.data(); }
 
-  friend LaneState operator+(const LaneState& a, const LaneState& b) {
-    LaneState out;
-    for (std::size_t i = 0; i < N; ++i) out.values[i] = a.values[i] + b.values[i];
-    return out;
+  // The integrators' element-wise operations (integrator.hpp), each in one pass.
+  friend void add_scaled(LaneState& out, const LaneState& x, double h, const LaneState& k) {
+    for (std::size_t i = 0; i < N; ++i) out.values[i] = x.values[i] + h * k.values[i];
   }
-  friend LaneState operator*(double factor, const LaneState& a) {
-    LaneState out;
-    for (std::size_t i = 0; i < N; ++i) out.values[i] = factor * a.values[i];
-    return out;
-  }
-  LaneState& operator+=(const LaneState& a) {
-    for (std::size_t i = 0; i < N; ++i) values[i] += a.values[i];
-    return *this;
+  friend void add_rk4_increment(LaneState& x, double h6, const LaneState& k1, const LaneState& k2,
+                                const LaneState& k3, const LaneState& k4) {
+    for (std::size_t i = 0; i < N; ++i) {
+      x.values[i] += h6 * (k1.values[i] + 2.0 * k2.values[i] + 2.0 * k3.values[i] + k4.values[i]);
+    }
   }
 };
 

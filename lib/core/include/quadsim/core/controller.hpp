@@ -64,7 +64,9 @@ template <class V>
 /// carries no branch on the kind.
 template <Switching kKind, class V>
 [[gnu::always_inline]] inline V switching_function(V s, V inverse_boundary_layer) {
-  if constexpr (kKind == Switching::sign) {
+  if constexpr (kKind == Switching::sign && std::is_same_v<V, simd::Double2>) {
+    return V{sign_of(s[0]), sign_of(s[1])};  // two scalar signs: fewer operations than the masks
+  } else if constexpr (kKind == Switching::sign) {
     return sign_of(s);
   } else if constexpr (kKind == Switching::tanh) {
     return fast_tanh(s * inverse_boundary_layer);

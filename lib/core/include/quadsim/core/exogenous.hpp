@@ -31,6 +31,7 @@
 #include "quadsim/core/controller.hpp"
 #include "quadsim/core/scenario.hpp"
 #include "quadsim/core/signal.hpp"
+#include "quadsim/core/sine_terms.hpp"
 #include "quadsim/core/types.hpp"
 
 namespace quadsim {
@@ -59,21 +60,18 @@ class ExogenousSource {
 
   [[nodiscard]] double time() const { return static_cast<double>(step_) * dt_; }
 
- private:
-  static constexpr std::size_t kSignals = 2 * kChannels;  // 0..5 references, 6..11 disturbances
+  // A batch (lockstep.hpp) turns every lane's sines at once and asks each lane's
+  // source for the rest.
+  [[nodiscard]] const SineTermsOf<double>& sines() const { return sines_; }
+  /// Any spectrum, step or gust term.
+  [[nodiscard]] bool beyond_sines() const { return beyond_sines_; }
+  /// advance() but for the sines.
+  void advance_beyond_sines();
+  /// Adds the spectrum sums (from the cache, at step_ or its midpoint t), steps and
+  /// gusts at t (SPEC §12.2).
+  void add_terms_beyond_sines(bool midpoint, double t, Exogenous& out) const;
 
-  struct Term {
-    std::size_t signal;
-    double amplitude;
-    double amplitude_omega;     // a w, for the rate
-    double amplitude_omega_sq;  // a w^2, for the acceleration
-    double omega, phase;
-    double cos_half, sin_half;  // rotation by w dt / 2
-    double cos_full, sin_full;  // rotation by w dt
-  };
-  struct Phasor {
-    double sin = 0.0, cos = 1.0;
-  };
+ private:
 
   /// The spectrum components of one signal: [begin, end) of the block, padded
   /// with zero components to a whole number of SIMD lanes.
@@ -104,12 +102,8 @@ class ExogenousSource {
 
   void add_signal(std::size_t index, const Signal& signal, std::uint64_t seed,
                   std::string_view path);
-  /// Offsets, slopes and sines: all the paper's signals have.
-  void evaluate(const std::vector<Phasor>& phasors, double t, Exogenous& out) const;
-  /// Adds the spectrum sums (from the cache, at step_ or its midpoint t), steps and
-  /// gusts at t (SPEC §12.2).
-  void add_terms_beyond_sines(bool midpoint, double t, Exogenous& out) const;
-  void resync();
+  /// The spectrum cache from t_k to t_{k+1}: turned on every kBlockSteps steps.
+  void advance_spectra();
   /// The phasors directly at t_step_, and the cache's first entry from them.
   void resync_spectra();
   /// Turns the phasors kBlockSteps steps on, filling the cache's entries 1...
@@ -117,11 +111,7 @@ class ExogenousSource {
 
   double dt_;
   long long step_ = 0;
-  std::array<double, kSignals> offset_{};
-  std::array<double, kSignals> slope_{};
-  std::vector<Term> terms_;
-  std::vector<Phasor> phasors_;
-  mutable std::vector<Phasor> midpoint_phasors_;  // scratch, sized once
+  SineTermsOf<double> sines_;  // offsets, slopes and sines: all the paper's signals have
   SpectrumBlock spectrum_;
   std::vector<SpectrumCache> spectrum_cache_;  // one per segment
   long long cache_first_ = 0;                  // the step of the cache's entry 0

@@ -33,6 +33,19 @@ struct Rk4Workspace {
   State k2, k3, k4, stage;
 };
 
+/// out = x + h k, and x += h6 (k1 + 2 k2 + 2 k3 + k4): for a State with
+/// element-wise arithmetic (an Eigen vector). A batch's state overloads both
+/// with the same operations in one pass (closed_loop.hpp).
+template <class State>
+void add_scaled(State& out, const State& x, double h, const State& k) {
+  out = x + h * k;
+}
+template <class State>
+void add_rk4_increment(State& x, double h6, const State& k1, const State& k2, const State& k3,
+                       const State& k4) {
+  x += h6 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+}
+
 /// x <- x + dt/6 (k1 + 2 k2 + 2 k3 + k4). `k1` = f(start, x) is passed in because
 /// the simulation loop evaluates it anyway to record the sample at t_k.
 /// `f(StagePoint, const State&, State&)` returns false on failure, which stops the
@@ -40,20 +53,20 @@ struct Rk4Workspace {
 template <class State, class Rhs>
 bool rk4_step(Rhs&& f, State& x, const State& k1, double dt, Rk4Workspace<State>& w) {
   const double half_dt = 0.5 * dt;
-  w.stage = x + half_dt * k1;
+  add_scaled(w.stage, x, half_dt, k1);
   if (!f(StagePoint::mid, w.stage, w.k2)) return false;
-  w.stage = x + half_dt * w.k2;
+  add_scaled(w.stage, x, half_dt, w.k2);
   if (!f(StagePoint::mid, w.stage, w.k3)) return false;
-  w.stage = x + dt * w.k3;
+  add_scaled(w.stage, x, dt, w.k3);
   if (!f(StagePoint::end, w.stage, w.k4)) return false;
-  x += (dt / 6.0) * (k1 + 2.0 * w.k2 + 2.0 * w.k3 + w.k4);
+  add_rk4_increment(x, dt / 6.0, k1, w.k2, w.k3, w.k4);
   return true;
 }
 
 /// x <- x + dt k1, with k1 = f(start, x).
 template <class State>
 void euler_step(State& x, const State& k1, double dt) {
-  x += dt * k1;
+  add_scaled(x, x, dt, k1);
 }
 
 }  // namespace quadsim
