@@ -38,6 +38,9 @@ quadsim_unit_test(test_plane_deflate test_plane_deflate.cpp)
 target_link_libraries(test_plane_deflate PRIVATE ZLIB::ZLIB)
 quadsim_unit_test(test_paper_cases test_paper_cases.cpp)
 quadsim_unit_test(test_beyond test_beyond.cpp)
+# Batches: each lane of simulate_batch() against simulate(), bit for bit, on every
+# lane path the CPU runs.
+quadsim_unit_test(test_batch test_batch.cpp)
 
 # Golden metric tables of the paper's four cases, of a spectrum and a gust scenario
 # (SPEC §12.2) and of the sensor scenario (§12.3), checked through `quadsim check`;

@@ -1,0 +1,815 @@
+// Batches (quadsim/core/batch.hpp): lane k of simulate_batch() gives what
+// simulate() gives for scenario k, bit for bit (status, detail, steps, end time,
+// every metric and every recorded sample), on each lane path this CPU runs: the
+// paper's four cases, configs/beyond/, random gains and seeds, sensor noise,
+// partly filled batches and diverging lanes beside completing ones.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <bit>
+#include <cstdint>
+#include <cstring>
+#include <filesystem>
+#include <map>
+#include <random>
+#include <set>
+#include <span>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <thread>
+#include <utility>
+#include <vector>
+
+#include "quadsim/core/batch.hpp"
+#include "quadsim/core/simulation.hpp"
+#include "quadsim/core/spectrum.hpp"
+#include "quadsim/io/scenario_yaml.hpp"
+
+namespace quadsim {
+namespace {
+
+namespace fs = std::filesystem;
+
+enum : std::size_t { kPhi = 0, kTheta, kPsi, kX, kY, kZ };
+
+// --- Bitwise comparison --------------------------------------------------------
+
+/// What differs between a lane and its single run, field by field; doubles by
+/// their bit pattern, so that -0.0 differs from 0.0 and NaNs compare by payload.
+class Differences {
+ public:
+  void value(std::string_view name, double batch, double single) {
+    if (std::bit_cast<std::uint64_t>(batch) != std::bit_cast<std::uint64_t>(single)) {
+      add(std::string(name) + ": batch " + hex(batch) + ", single " + hex(single));
+    }
+  }
+  void values(std::string_view name, std::span<const double> batch, std::span<const double> single) {
+    for (std::size_t i = 0; i < batch.size(); ++i) {
+      value(std::string(name) + "[" + std::to_string(i) + "]", batch[i], single[i]);
+    }
+  }
+  void integer(std::string_view name, long long batch, long long single) {
+    if (batch != single) {
+      add(std::string(name) + ": batch " + std::to_string(batch) + ", single " + std::to_string(single));
+    }
+  }
+  void text(std::string_view name, const std::string& batch, const std::string& single) {
+    if (batch != single) add(std::string(name) + ": batch \"" + batch + "\", single \"" + single + "\"");
+  }
+
+  [[nodiscard]] bool empty() const { return count_ == 0; }
+  [[nodiscard]] std::size_t count() const { return count_; }
+  /// The first few differences and how many there are.
+  [[nodiscard]] std::string summary() const {
+    std::string out = std::to_string(count_) + " differences:";
+    for (const std::string& line : shown_) out += "\n  " + line;
+    if (count_ > shown_.size()) out += "\n  ...";
+    return out;
+  }
+
+ private:
+  static std::string hex(double value) {
+    char text[64];
+    std::snprintf(text, sizeof text, "%a (%.17g)", value, value);
+    return text;
+  }
+  void add(std::string line) {
+    if (shown_.size() < 12) shown_.push_back(std::move(line));
+    ++count_;
+  }
+  std::vector<std::string> shown_;
+  std::size_t count_ = 0;
+};
+
+/// Every double member of a metrics struct, by name; the size checks below fail
+/// when a member is added without being listed here.
+template <class Metrics>
+using MetricFields = std::vector<std::pair<std::string_view, double Metrics::*>>;
+
+const MetricFields<TrackingMetrics> kTrackingFields = {
+    {"ISE", &TrackingMetrics::ISE},         {"IAE", &TrackingMetrics::IAE},
+    {"ITAE", &TrackingMetrics::ITAE},       {"RMSE", &TrackingMetrics::RMSE},
+    {"max_abs", &TrackingMetrics::max_abs}, {"final_abs", &TrackingMetrics::final_abs}};
+const MetricFields<DisturbanceMetrics> kDisturbanceFields = {
+    {"FIT", &DisturbanceMetrics::FIT},
+    {"RMSE", &DisturbanceMetrics::RMSE},
+    {"FIT_lumped", &DisturbanceMetrics::FIT_lumped},
+    {"RMSE_lumped", &DisturbanceMetrics::RMSE_lumped}};
+const MetricFields<ControlMetrics> kControlFields = {
+    {"total_variation", &ControlMetrics::total_variation},
+    {"energy", &ControlMetrics::energy},
+    {"max_abs", &ControlMetrics::max_abs}};
+const MetricFields<ActuatorMetrics> kActuatorFields = {
+    {"saturated_time", &ActuatorMetrics::saturated_time},
+    {"max_speed", &ActuatorMetrics::max_speed},
+    {"mean_speed", &ActuatorMetrics::mean_speed}};
+static_assert(sizeof(TrackingMetrics) == 6 * sizeof(double));
+static_assert(sizeof(DisturbanceMetrics) == 4 * sizeof(double));
+static_assert(sizeof(ControlMetrics) == 3 * sizeof(double));
+static_assert(sizeof(ActuatorMetrics) == 3 * sizeof(double));
+// tracking, disturbance, control, has_actuators (padded to a double), actuators.
+static_assert(sizeof(MetricTables) == sizeof(MetricTables::tracking) + sizeof(MetricTables::disturbance) +
+                                          sizeof(MetricTables::control) + sizeof(double) +
+                                          sizeof(MetricTables::actuators));
+
+template <class Metrics, std::size_t N>
+void compare_table(Differences& d, std::string_view table, const std::array<Metrics, N>& batch,
+                   const std::array<Metrics, N>& single, const MetricFields<Metrics>& fields,
+                   std::span<const std::string_view> row_names) {
+  for (std::size_t row = 0; row < N; ++row) {
+    for (const auto& [name, member] : fields) {
+      d.value(std::string(table) + "." + std::string(row_names[row]) + "." + std::string(name),
+              batch[row].*member, single[row].*member);
+    }
+  }
+}
+
+constexpr std::array<std::string_view, 4> kRotorNames = {"w1", "w2", "w3", "w4"};
+
+void compare_metrics(Differences& d, const MetricTables& batch, const MetricTables& single) {
+  compare_table(d, "tracking", batch.tracking, single.tracking, kTrackingFields, kChannelNames);
+  compare_table(d, "disturbance", batch.disturbance, single.disturbance, kDisturbanceFields,
+                kChannelNames);
+  compare_table(d, "control", batch.control, single.control, kControlFields, kInputNames);
+  d.integer("has_actuators", batch.has_actuators, single.has_actuators);
+  compare_table(d, "actuators", batch.actuators, single.actuators, kActuatorFields, kRotorNames);
+}
+
+// Every member of Sample, so that memcmp of two samples is a bitwise comparison
+// of all their fields (no padding) and a new member fails here until it is listed.
+static_assert(sizeof(Sample) ==
+              sizeof(Sample::step) + sizeof(Sample::time) + sizeof(Sample::state) +
+                  sizeof(Sample::reference) + sizeof(Sample::estimate) + sizeof(Sample::disturbance) +
+                  sizeof(Sample::disturbance_estimate) + sizeof(Sample::control) +
+                  sizeof(Sample::sliding_surface) + sizeof(Sample::lumped_disturbance) +
+                  sizeof(Sample::measurement) + sizeof(Sample::rotor_speed) +
+                  sizeof(Sample::applied_control));
+
+void compare_sample(Differences& d, const std::string& at, const Sample& batch, const Sample& single) {
+  if (std::memcmp(&batch, &single, sizeof(Sample)) == 0) return;
+  d.integer(at + ".step", batch.step, single.step);
+  d.value(at + ".time", batch.time, single.time);
+  const auto field = [&](std::string_view name, std::span<const double> b, std::span<const double> s) {
+    d.values(at + "." + std::string(name), b, s);
+  };
+  field("state", batch.state, single.state);
+  field("reference", batch.reference, single.reference);
+  field("estimate", batch.estimate, single.estimate);
+  field("disturbance", batch.disturbance, single.disturbance);
+  field("disturbance_estimate", batch.disturbance_estimate, single.disturbance_estimate);
+  field("control", batch.control, single.control);
+  field("sliding_surface", batch.sliding_surface, single.sliding_surface);
+  field("lumped_disturbance", batch.lumped_disturbance, single.lumped_disturbance);
+  field("measurement", batch.measurement, single.measurement);
+  field("rotor_speed", batch.rotor_speed, single.rotor_speed);
+  field("applied_control", batch.applied_control, single.applied_control);
+}
+
+/// Keeps every sample it is handed.
+struct KeepAll final : Recorder {
+  std::vector<Sample> samples;
+  void record(const Sample& sample) override { samples.push_back(sample); }
+};
+
+struct Outcome {
+  RunResult result;
+  std::vector<Sample> samples;
+};
+
+Differences differences(const Outcome& batch, const Outcome& single) {
+  Differences d;
+  d.integer("status", static_cast<long long>(batch.result.status),
+            static_cast<long long>(single.result.status));
+  d.text("status_detail", batch.result.status_detail, single.result.status_detail);
+  d.integer("steps_completed", batch.result.steps_completed, single.result.steps_completed);
+  d.value("end_time", batch.result.end_time, single.result.end_time);
+  compare_metrics(d, batch.result.metrics, single.result.metrics);
+  d.integer("recorded samples", static_cast<long long>(batch.samples.size()),
+            static_cast<long long>(single.samples.size()));
+  for (std::size_t k = 0; k < std::min(batch.samples.size(), single.samples.size()); ++k) {
+    compare_sample(d, "sample " + std::to_string(k), batch.samples[k], single.samples[k]);
+  }
+  return d;
+}
+
+// --- Running a batch beside its single runs ------------------------------------
+
+/// Which lanes get a recorder: all, none (an empty span), or every other one
+/// (the rest null).
+enum class Recording { every_lane, none, alternate_lanes };
+
+bool records(Recording recording, std::size_t lane) {
+  return recording == Recording::every_lane ||
+         (recording == Recording::alternate_lanes && lane % 2 == 0);
+}
+
+/// Runs `scenarios` as one batch on `path` and each alone with the same options,
+/// expects lane k to equal single run k bit for bit, and returns the single runs.
+std::vector<Outcome> expect_lanes_equal_single_runs(std::span<const Scenario> scenarios, LanePath path,
+                                                const RunOptions& options,
+                                                Recording recording = Recording::every_lane) {
+  std::vector<KeepAll> lane_recorders(scenarios.size());
+  std::vector<Recorder*> recorders;
+  if (recording != Recording::none) {
+    for (std::size_t k = 0; k < scenarios.size(); ++k) {
+      recorders.push_back(records(recording, k) ? &lane_recorders[k] : nullptr);
+    }
+  }
+  const std::vector<RunResult> batch = simulate_batch(scenarios, options, recorders, path);
+  EXPECT_EQ(batch.size(), scenarios.size());
+
+  std::vector<Outcome> singles;
+  for (std::size_t k = 0; k < scenarios.size(); ++k) {
+    KeepAll recorder;
+    Outcome single{simulate(scenarios[k], options, records(recording, k) ? &recorder : nullptr), {}};
+    single.samples = std::move(recorder.samples);
+    if (k < batch.size()) {
+      const Differences d = differences(Outcome{batch[k], std::move(lane_recorders[k].samples)}, single);
+      EXPECT_TRUE(d.empty()) << "lane " << k << " of " << scenarios.size() << " on "
+                             << name_of(path) << ", scenario " << scenarios[k].name << " (single run: "
+                             << (single.result.status_detail.empty() ? "completed"
+                                                                     : single.result.status_detail)
+                             << "): " << d.summary();
+    }
+    singles.push_back(std::move(single));
+  }
+  return singles;
+}
+
+/// The same for any number of scenarios of one batch_key: in batches of the
+/// path's lane count, in order. Returns the single runs in the scenarios' order.
+std::vector<Outcome> expect_batches_equal_single_runs(const std::vector<Scenario>& scenarios,
+                                                  LanePath path, const RunOptions& options,
+                                                  Recording recording = Recording::every_lane) {
+  std::vector<Outcome> singles;
+  const std::size_t lanes = lanes_of(path);
+  for (std::size_t first = 0; first < scenarios.size(); first += lanes) {
+    const std::size_t count = std::min(lanes, scenarios.size() - first);
+    std::vector<Outcome> part = expect_lanes_equal_single_runs(
+        std::span(scenarios).subspan(first, count), path, options, recording);
+    for (Outcome& run : part) singles.push_back(std::move(run));
+  }
+  return singles;
+}
+
+/// Groups scenarios by batch_key (each group in the order given) and runs each group.
+void expect_groups_equal_single_runs(const std::vector<Scenario>& scenarios, LanePath path,
+                                     const RunOptions& options) {
+  std::map<std::string, std::vector<Scenario>> groups;
+  for (const Scenario& scenario : scenarios) {
+    const std::string key = batch_key(scenario);
+    ASSERT_FALSE(key.empty()) << scenario.name << " cannot share a batch";
+    groups[key].push_back(scenario);
+  }
+  for (const auto& [key, group] : groups) expect_batches_equal_single_runs(group, path, options);
+}
+
+// --- Scenarios -----------------------------------------------------------------
+
+constexpr double kDuration = 1.0;  // [s]: 10,000 steps at the paper's dt
+
+/// A config file shortened to kDuration, with more KEY=VALUE overrides.
+Scenario load(const fs::path& file, const std::vector<std::string>& overrides = {}) {
+  std::vector<io::Override> parsed = {io::parse_override("simulation.duration=" + std::to_string(kDuration))};
+  for (const std::string& text : overrides) parsed.push_back(io::parse_override(text));
+  return io::load_scenario_file(file, parsed);
+}
+
+/// The steps' times and the gusts' starts and lengths of a `from`-second
+/// scenario scaled into its first kDuration seconds, so that they happen in the
+/// shortened run.
+void fit_events_into_run(Scenario& s, double from) {
+  const double scale = kDuration / from;
+  for (auto* signals : {&s.reference, &s.disturbance}) {
+    for (Signal& signal : *signals) {
+      for (StepTerm& step : signal.steps) step.time *= scale;
+      for (GustTerm& gust : signal.gusts) {
+        gust.start *= scale;
+        gust.length *= scale;
+      }
+    }
+  }
+}
+
+/// configs/<name>.yaml, shortened.
+Scenario config(const std::string& name, const std::vector<std::string>& overrides = {}) {
+  return load(fs::path(QUADSIM_SOURCE_DIR) / "configs" / (name + ".yaml"), overrides);
+}
+
+/// `base` with every number drawn anew around its value and the structure kept
+/// (so the batch_key is the same): gains, boundary layer, observer, vehicle,
+/// initial state, signal terms, sensor levels and the seed (its spectra realised
+/// again). Zeros stay zero, so a sensor or quantizer stays off where it was.
+Scenario perturbed(const Scenario& base, std::mt19937_64& rng, int index) {
+  std::uniform_real_distribution<double> wide(0.5, 2.0), narrow(0.8, 1.25), shift(-0.05, 0.05);
+  Scenario s = base;
+  s.name = base.name + "-" + std::to_string(index);
+  s.seed = rng();
+  for (std::size_t i = 0; i < kChannels; ++i) {
+    s.controller.lambda[i] *= wide(rng);
+    s.controller.k1[i] *= wide(rng);
+    s.controller.k2[i] *= wide(rng);
+    s.observer.lambda[i] *= wide(rng);
+    s.observer.alpha[i] *= wide(rng);
+    s.sensors.noise[i] *= wide(rng);
+    s.sensors.bias[i] *= narrow(rng);
+    s.sensors.quantization[i] *= narrow(rng);
+  }
+  s.controller.boundary_layer *= wide(rng);
+  s.observer.filter_tau *= narrow(rng);
+  s.vehicle.mass *= narrow(rng);
+  for (double& inertia : s.vehicle.inertia) inertia *= narrow(rng);
+  s.vehicle.arm_length *= narrow(rng);
+  s.vehicle.gravity *= narrow(rng);
+  for (double& x : s.initial_state) x += shift(rng);
+  for (auto* signals : {&s.reference, &s.disturbance}) {
+    for (Signal& signal : *signals) {
+      signal.offset += shift(rng);
+      signal.slope *= narrow(rng);
+      for (SineTerm& sine : signal.sines) {
+        sine.amplitude *= narrow(rng);
+        sine.omega *= narrow(rng);
+        sine.phase += shift(rng);
+      }
+      for (StepTerm& step : signal.steps) {
+        step.time *= narrow(rng);
+        step.value *= narrow(rng);
+      }
+      for (GustTerm& gust : signal.gusts) {
+        gust.start *= narrow(rng);
+        gust.length *= narrow(rng);
+        gust.amplitude *= narrow(rng);
+      }
+      for (SpectrumTerm& spectrum : signal.spectra) spectrum.gain *= narrow(rng);
+    }
+  }
+  realise_spectra(s);
+  validate(s);
+  return s;
+}
+
+/// `count` scenarios: `base` first, then perturbed copies.
+std::vector<Scenario> variants(const Scenario& base, std::size_t count, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::vector<Scenario> out = {base};
+  for (std::size_t k = 1; k < count; ++k) out.push_back(perturbed(base, rng, static_cast<int>(k)));
+  return out;
+}
+
+void expect_one_key(const std::vector<Scenario>& scenarios) {
+  for (const Scenario& s : scenarios) {
+    ASSERT_EQ(batch_key(s), batch_key(scenarios.front())) << s.name;
+    ASSERT_FALSE(batch_key(s).empty()) << s.name;
+  }
+}
+
+RunOptions every(int n) {
+  RunOptions options;
+  options.every = n;
+  return options;
+}
+
+// --- The test fixture: one instance per lane path ------------------------------
+
+class Lanes : public ::testing::TestWithParam<LanePath> {
+ protected:
+  void SetUp() override {
+    const std::vector<LanePath> paths = available_lane_paths();
+    if (std::find(paths.begin(), paths.end(), GetParam()) == paths.end()) {
+      GTEST_SKIP() << "this CPU does not run the " << name_of(GetParam()) << " path";
+    }
+  }
+  [[nodiscard]] LanePath path() const { return GetParam(); }
+  [[nodiscard]] std::size_t lanes() const { return lanes_of(GetParam()); }
+};
+
+INSTANTIATE_TEST_SUITE_P(Paths, Lanes,
+                         ::testing::Values(LanePath::scalar, LanePath::sse2, LanePath::avx2,
+                                           LanePath::avx512),
+                         [](const ::testing::TestParamInfo<LanePath>& path_info) {
+                           return std::string(name_of(path_info.param));
+                         });
+
+TEST_P(Lanes, PaperCasesEqualTheirSingleRunsEverySample) {
+  // GIVEN the paper's four cases (cases 1 to 3 share a batch, case 4's tanh does not)
+  std::vector<Scenario> cases;
+  for (int n = 1; n <= 4; ++n) cases.push_back(config("case" + std::to_string(n)));
+  // WHEN they run in batches, every sample recorded, THEN each lane is its single run
+  expect_groups_equal_single_runs(cases, path(), every(1));
+}
+
+TEST_P(Lanes, PaperCasesWithNewNumbersFillTheLanesOverTheirWholeDuration) {
+  // GIVEN each case as shipped (15 s) and with new numbers in the other lanes
+  for (int n = 1; n <= 4; ++n) {
+    const Scenario shipped = config("case" + std::to_string(n), {"simulation.duration=15"});
+    const std::vector<Scenario> batch = variants(shipped, lanes(), 100 + static_cast<std::uint64_t>(n));
+    expect_one_key(batch);
+    // WHEN they run, a sample every 97 steps and the last THEN each lane is its single run
+    expect_lanes_equal_single_runs(batch, path(), every(97));
+  }
+}
+
+TEST_P(Lanes, BeyondConfigsEqualTheirSingleRunsOrAreRefused) {
+  // Every configs/beyond/ file: with its own seed and numbers in each lane when
+  // its structure runs in lanes; refused when its batch_key is empty.
+  std::vector<fs::path> files;
+  for (const auto& entry : fs::directory_iterator(fs::path(QUADSIM_SOURCE_DIR) / "configs/beyond")) {
+    if (entry.path().extension() == ".yaml") files.push_back(entry.path());
+  }
+  std::sort(files.begin(), files.end());
+  ASSERT_FALSE(files.empty());
+  std::set<std::string> batched;
+  std::uint64_t seed = 200;
+  for (const fs::path& file : files) {
+    SCOPED_TRACE(file.filename().string());
+    const double shipped_duration = io::load_scenario_file(file).simulation.duration;
+    Scenario shipped = load(file);
+    fit_events_into_run(shipped, shipped_duration);
+    if (batch_key(shipped).empty()) {
+      EXPECT_THROW((void)simulate_batch(std::span(&shipped, 1), RunOptions{}, {}, path()),
+                   std::invalid_argument);
+      continue;
+    }
+    batched.insert(file.stem().string());
+    // Lane 0 as shipped; the others with the loader's realisation of another
+    // seed, every other one with new numbers too.
+    std::vector<Scenario> batch = {shipped};
+    std::mt19937_64 rng(++seed);
+    for (std::size_t k = 1; k < lanes(); ++k) {
+      batch.push_back(load(file, {"seed=" + std::to_string(k + 1)}));
+      fit_events_into_run(batch.back(), shipped_duration);
+      if (k % 2 == 0) batch.back() = perturbed(batch.back(), rng, static_cast<int>(k));
+    }
+    expect_one_key(batch);
+    expect_lanes_equal_single_runs(batch, path(), every(10));
+  }
+  // The paper's structure with spectra, steps and gusts, and with a sensor.
+  for (const char* name : {"dryden_helix", "gusts_and_steps", "sensor_noise", "spectrum_bench"}) {
+    EXPECT_TRUE(batched.contains(name)) << name << " should run in lanes";
+  }
+}
+
+TEST_P(Lanes, DifferentSignalsVehiclesAndInitialStatesShareABatch) {
+  // GIVEN every config that runs in lanes (sines, a spectrum of 1024 or 256
+  // components, steps, gusts, with or without compensation) and case 3 with the
+  // observer started at zero, grouped by their batch_key
+  std::vector<Scenario> all;
+  for (int n = 1; n <= 4; ++n) all.push_back(config("case" + std::to_string(n)));
+  for (const char* name : {"dryden_helix", "gusts_and_steps", "spectrum_bench", "sensor_noise"}) {
+    const fs::path file = fs::path(QUADSIM_SOURCE_DIR) / "configs/beyond" / (std::string(name) + ".yaml");
+    all.push_back(load(file));
+    fit_events_into_run(all.back(), io::load_scenario_file(file).simulation.duration);
+  }
+  all.push_back(config("case3", {"observer.initial=zero", "name=case3_zero_start"}));
+  // WHEN each group runs in batches THEN each lane is its single run
+  expect_groups_equal_single_runs(all, path(), every(10));
+}
+
+TEST_P(Lanes, TwoBatchesOnTwoThreadsEqualTheirSingleRuns) {
+  // As `sweep -j 2` runs them: nothing of one batch may leak into the other.
+  const std::vector<Scenario> first = variants(config("case3"), lanes(), 150);
+  const std::vector<Scenario> second = variants(config("case3"), lanes(), 151);
+  std::vector<RunResult> first_results, second_results;
+  std::thread other([&] { first_results = simulate_batch(first, every(10), {}, path()); });
+  second_results = simulate_batch(second, every(10), {}, path());
+  other.join();
+  for (const auto* pair : {&first, &second}) {
+    const std::vector<RunResult>& results = pair == &first ? first_results : second_results;
+    ASSERT_EQ(results.size(), pair->size());
+    for (std::size_t k = 0; k < results.size(); ++k) {
+      const Differences d = differences(Outcome{results[k], {}},
+                                        Outcome{simulate((*pair)[k], every(10), nullptr), {}});
+      EXPECT_TRUE(d.empty()) << "lane " << k << ": " << d.summary();
+    }
+  }
+}
+
+TEST_P(Lanes, RandomGainsAndSeedsUnderEverySwitchingIntegratorAndFeedback) {
+  std::uint64_t seed = 300;
+  for (Switching switching : {Switching::sign, Switching::tanh, Switching::sat}) {
+    for (IntegratorKind integrator : {IntegratorKind::rk4, IntegratorKind::euler}) {
+      for (Feedback feedback : {Feedback::observer, Feedback::true_state}) {
+        Scenario base = config("case3");
+        base.controller.switching = switching;
+        base.simulation.integrator = integrator;
+        base.controller.feedback = feedback;
+        SCOPED_TRACE(batch_key(base));
+        const std::vector<Scenario> batch = variants(base, lanes(), ++seed);
+        expect_one_key(batch);
+        expect_lanes_equal_single_runs(batch, path(), every(10));
+      }
+    }
+  }
+}
+
+TEST_P(Lanes, SensorNoiseDrawsItsOwnStreamInEachLane) {
+  // GIVEN the sensor scenario with a seed of its own per lane, quantized (as
+  // shipped) or not, with the observer or the true state fed back
+  for (bool quantized : {true, false}) {
+    for (const char* feedback : {"observer", "true_state"}) {
+      std::vector<Scenario> batch;
+      std::mt19937_64 rng(400);
+      for (std::size_t k = 0; k < lanes(); ++k) {
+        std::vector<std::string> overrides = {"seed=" + std::to_string(k + 1),
+                                              std::string("controller.feedback=") + feedback};
+        if (!quantized) overrides.emplace_back("sensors.quantization=0");
+        batch.push_back(load(fs::path(QUADSIM_SOURCE_DIR) / "configs/beyond/sensor_noise.yaml", overrides));
+        if (k % 2 == 1) batch.back() = perturbed(batch.back(), rng, static_cast<int>(k));
+      }
+      expect_one_key(batch);
+      // WHEN they run THEN every lane's measurements are its single run's
+      const std::vector<Outcome> singles = expect_lanes_equal_single_runs(batch, path(), every(3));
+      if (singles.size() > 1) {  // and the lanes' draws are not one stream
+        EXPECT_NE(singles[0].samples.at(1).measurement, singles[1].samples.at(1).measurement);
+      }
+    }
+  }
+}
+
+TEST_P(Lanes, PartlyFilledBatchesAndLanesWithoutRecorders) {
+  const std::vector<Scenario> all = variants(config("case3"), lanes(), 500);
+  // 1, 3 and all but one scenarios in the path's lanes (3 in 8: five lanes idle).
+  std::set<std::size_t> counts = {1, lanes()};
+  if (lanes() >= 3) counts.insert(3);
+  if (lanes() >= 2) counts.insert(lanes() - 1);
+  for (std::size_t count : counts) {
+    SCOPED_TRACE(std::to_string(count) + " scenarios");
+    expect_lanes_equal_single_runs(std::span(all).first(count), path(), every(10));
+  }
+  // No recorders at all; a recorder on every other lane; recorders but record = false.
+  expect_lanes_equal_single_runs(all, path(), every(10), Recording::none);
+  expect_lanes_equal_single_runs(all, path(), every(10), Recording::alternate_lanes);
+  RunOptions metrics_only;
+  metrics_only.record = false;
+  const std::vector<Outcome> singles = expect_lanes_equal_single_runs(all, path(), metrics_only);
+  for (const Outcome& run : singles) EXPECT_TRUE(run.samples.empty());
+}
+
+// --- Divergence ----------------------------------------------------------------
+
+/// A lane that diverges, and the part of the single run's status_detail that says how.
+struct Diverging {
+  Scenario scenario;
+  std::string detail;
+};
+
+/// No control at all: lambda = k1 = k2 = 0, no compensation.
+void without_control(Scenario& s) {
+  s.controller.lambda = s.controller.k1 = s.controller.k2 = filled(0.0);
+  s.controller.compensation = false;
+}
+
+/// Case 3 made to diverge in each way simulate() reports (SPEC §5.3), with the
+/// message each gives under `integrator` and `feedback` (found by running them).
+std::vector<Diverging> diverging_lanes(IntegratorKind integrator, Feedback feedback) {
+  const bool rk4 = integrator == IntegratorKind::rk4;
+  Scenario base = config("case3");
+  base.simulation.integrator = integrator;
+  base.controller.feedback = feedback;
+  std::vector<Diverging> out;
+  {  // phi = 25 t^2 passes pi/2 near t = 0.25 s; RK4 meets it in a stage first.
+    Scenario s = base;
+    s.name = "phi_offset_50";
+    without_control(s);
+    s.disturbance[kPhi].offset = 50.0;
+    out.push_back({s, rk4 ? "(step 2505, within the RK4 step that follows): cos(phi) cos(theta) = "
+                          : "(step 2506): cos(phi) cos(theta) = "});
+  }
+  {  // dx = 1e7 t reaches 1e6 at step 1000.
+    Scenario s = base;
+    s.name = "x_offset_1e7";
+    without_control(s);
+    s.disturbance[kX].offset = 1e7;
+    out.push_back({s, "(step 1000): |state component dx| = 1e+06 exceeds 1e+06"});
+  }
+  {  // lambda k2 e1 = 1e600 on y overflows: the state is NaN (RK4) or inf (Euler).
+    Scenario s = base;
+    s.name = "y_gains_1e300";
+    s.controller.lambda[kY] = s.controller.k2[kY] = 1e300;
+    out.push_back({s, rk4 ? "(step 1): state component y = -nan is not finite"
+                          : "(step 1): state component dy = inf is not finite"});
+  }
+  {  // Without gravity, signals or control but lambda_z: U1 = m lambda_z dz decays
+     // from dz(0) = -1 below 1e-9 N; with the observer, v_hat(0) = 0 makes it 0 at once.
+    Scenario s = base;
+    s.name = "thrust_decays";
+    without_control(s);
+    for (Signal& signal : s.reference) signal = Signal{};
+    for (Signal& signal : s.disturbance) signal = Signal{};
+    s.vehicle.gravity = 0.0;
+    s.controller.lambda[kZ] = 30.0;
+    s.initial_state[velocity_index(kZ)] = -1.0;
+    const char* detail = feedback == Feedback::observer ? "(step 0): |U1| = 0 < 1e-09"
+                         : rk4 ? "(step 8153, within the RK4 step that follows): |U1| = "
+                               : "(step 8142): |U1| = ";
+    out.push_back({s, detail});
+  }
+  {  // phi(0) = pi/2: singular before the first step.
+    Scenario s = base;
+    s.name = "phi_starts_at_pi_2";
+    s.initial_state[position_index(kPhi)] = 1.5707963267948966;
+    out.push_back({s, "diverged at t = 0 s (step 0): cos(phi) cos(theta) = 6.12323e-17 <= 1e-06"});
+  }
+  for (Diverging& lane : out) validate(lane.scenario);
+  return out;
+}
+
+TEST_P(Lanes, DivergingLanesStopWhereTheirSingleRunsStopAndTheOthersGoOn) {
+  std::uint64_t seed = 600;
+  for (IntegratorKind integrator : {IntegratorKind::rk4, IntegratorKind::euler}) {
+    for (Feedback feedback : {Feedback::observer, Feedback::true_state}) {
+      const std::vector<Diverging> diverging = diverging_lanes(integrator, feedback);
+      Scenario completing = config("case3");
+      completing.simulation.integrator = integrator;
+      completing.controller.feedback = feedback;
+      const std::vector<Scenario> good = variants(completing, diverging.size(), ++seed);
+      // GIVEN completing and diverging lanes in turn
+      std::vector<Scenario> scenarios;
+      std::vector<std::string> expected;  // "" for a completing lane
+      for (std::size_t k = 0; k < diverging.size(); ++k) {
+        scenarios.push_back(good[k]);
+        expected.emplace_back();
+        scenarios.push_back(diverging[k].scenario);
+        expected.push_back(diverging[k].detail);
+      }
+      expect_one_key(scenarios);
+      SCOPED_TRACE(batch_key(scenarios.front()));
+      // WHEN they run, a sample every 997 steps (so the last good one is off the
+      // stride and recorded on its own) THEN every lane is its single run
+      const std::vector<Outcome> singles =
+          expect_batches_equal_single_runs(scenarios, path(), every(997));
+      // and the single runs diverge as intended, the last good sample recorded.
+      ASSERT_EQ(singles.size(), scenarios.size());
+      for (std::size_t k = 0; k < singles.size(); ++k) {
+        const RunResult& r = singles[k].result;
+        if (expected[k].empty()) {
+          EXPECT_EQ(r.status, RunStatus::completed) << scenarios[k].name << ": " << r.status_detail;
+          continue;
+        }
+        EXPECT_EQ(r.status, RunStatus::diverged) << k;
+        EXPECT_NE(r.status_detail.find(expected[k]), std::string::npos)
+            << "expected \"" << expected[k] << "\" in \"" << r.status_detail << "\"";
+        if (r.steps_completed > 0) {
+          ASSERT_FALSE(singles[k].samples.empty());
+          EXPECT_EQ(singles[k].samples.back().step, r.steps_completed) << r.status_detail;
+        }
+      }
+    }
+  }
+}
+
+// --- Refusals ------------------------------------------------------------------
+
+TEST_P(Lanes, RefusesEmptyOverfullMixedAndMismatchedBatches) {
+  const std::vector<Scenario> same = variants(config("case3"), lanes() + 1, 800);
+  std::vector<KeepAll> keep(lanes() + 1);
+  std::vector<Recorder*> recorders;
+  for (KeepAll& k : keep) recorders.push_back(&k);
+  const std::span<Recorder* const> none;
+  EXPECT_THROW((void)simulate_batch(std::span<const Scenario>(), RunOptions{}, none, path()),
+               std::invalid_argument);
+  EXPECT_THROW((void)simulate_batch(same, RunOptions{}, none, path()), std::invalid_argument)
+      << lanes() + 1 << " scenarios in " << lanes() << " lanes";
+  // One recorder too many for the scenarios, and (with two lanes or more) one too few.
+  EXPECT_THROW((void)simulate_batch(std::span(same).first(1), RunOptions{},
+                                    std::span(recorders).first(2), path()),
+               std::invalid_argument);
+  if (lanes() >= 2) {
+    EXPECT_THROW((void)simulate_batch(std::span(same).first(2), RunOptions{},
+                                      std::span(recorders).first(1), path()),
+                 std::invalid_argument);
+    // Mixed keys: case 3 beside case 4 (tanh).
+    const std::vector<Scenario> mixed = {config("case3"), config("case4")};
+    EXPECT_THROW((void)simulate_batch(mixed, RunOptions{}, none, path()), std::invalid_argument);
+  }
+  for (const KeepAll& k : keep) EXPECT_TRUE(k.samples.empty()) << "a refused batch ran";
+}
+
+// --- The comparison itself ----------------------------------------------------
+
+/// Flips the lowest bit of the `word`th 8-byte word of `object`.
+template <class T>
+void flip_bit(T& object, std::size_t word) {
+  std::uint64_t bits = 0;
+  auto* bytes = reinterpret_cast<unsigned char*>(&object) + word * sizeof bits;
+  std::memcpy(&bits, bytes, sizeof bits);
+  bits ^= 1U;
+  std::memcpy(bytes, &bits, sizeof bits);
+}
+
+TEST(BitComparison, SeesOneFlippedBitInEveryFieldOfTheResultAndOfASample) {
+  Outcome a;
+  a.result.status = RunStatus::diverged;
+  a.result.status_detail = "diverged at t = 1 s (step 10000): why";
+  a.result.metrics.tracking[kZ].ISE = 0.5;
+  a.samples.resize(3);
+  ASSERT_TRUE(differences(a, a).empty());
+  // Every word of the metric tables (has_actuators' is its byte and padding) and of a sample.
+  for (std::size_t word = 0; word < sizeof(MetricTables) / sizeof(std::uint64_t); ++word) {
+    Outcome b = a;
+    flip_bit(b.result.metrics, word);
+    EXPECT_EQ(differences(b, a).count(), 1U) << "metrics word " << word;
+  }
+  for (std::size_t word = 0; word < sizeof(Sample) / sizeof(std::uint64_t); ++word) {
+    Outcome b = a;
+    flip_bit(b.samples[1], word);
+    EXPECT_EQ(differences(b, a).count(), 1U) << "sample word " << word;
+  }
+  // -0 is not 0, a NaN of another sign is another NaN, and the rest of RunResult.
+  Outcome b = a;
+  b.result.end_time = -0.0;
+  EXPECT_EQ(differences(b, a).count(), 1U);
+  b = a;
+  b.result.metrics.disturbance[kX].FIT = -a.result.metrics.disturbance[kX].FIT;
+  EXPECT_EQ(differences(b, a).count(), 1U);
+  b = a;
+  b.result.status = RunStatus::interrupted;
+  EXPECT_EQ(differences(b, a).count(), 1U);
+  b = a;
+  b.result.status_detail.back() = '?';
+  EXPECT_EQ(differences(b, a).count(), 1U);
+  b = a;
+  b.result.steps_completed = 1;
+  EXPECT_EQ(differences(b, a).count(), 1U);
+  b = a;
+  b.samples.pop_back();
+  EXPECT_EQ(differences(b, a).count(), 1U);
+}
+
+// --- batch_key and the paths ---------------------------------------------------
+
+TEST(BatchKey, NumbersShareAKeyStructureDoesNot) {
+  const Scenario base = config("case3");
+  const std::string key = batch_key(base);
+  ASSERT_FALSE(key.empty());
+  // Numbers: gains, vehicle, signals, seed; one more sine term.
+  std::mt19937_64 rng(900);
+  EXPECT_EQ(batch_key(perturbed(base, rng, 1)), key);
+  Scenario more_terms = base;
+  more_terms.disturbance[kZ].sines.push_back({0.2, 3.0, 0.0});
+  EXPECT_EQ(batch_key(more_terms), key);
+
+  // Structure: each change gives a key of its own.
+  const auto changed = [&](auto&& change) {
+    Scenario s = base;
+    change(s);
+    validate(s);
+    return batch_key(s);
+  };
+  const std::vector<std::pair<std::string, std::string>> others = {
+      {"switching tanh", changed([](Scenario& s) { s.controller.switching = Switching::tanh; })},
+      {"switching sat", changed([](Scenario& s) { s.controller.switching = Switching::sat; })},
+      {"feedback true_state", changed([](Scenario& s) { s.controller.feedback = Feedback::true_state; })},
+      {"integrator euler", changed([](Scenario& s) { s.simulation.integrator = IntegratorKind::euler; })},
+      // the same step count at twice the step
+      {"dt", changed([](Scenario& s) {
+         s.simulation.dt *= 2;
+         s.simulation.duration *= 2;
+       })},
+      {"duration", changed([](Scenario& s) { s.simulation.duration *= 2; })},
+      {"output.every", changed([](Scenario& s) { s.output.every = 7; })},
+      {"output.trajectory", changed([](Scenario& s) { s.output.trajectory = false; })},
+      {"sensor on", changed([](Scenario& s) { s.sensors.noise[kX] = 1e-3; })},
+      {"sensor on, quantized", changed([](Scenario& s) {
+         s.sensors.noise[kX] = 1e-3;
+         s.sensors.quantization[kY] = 1e-3;
+       })},
+  };
+  std::set<std::string> seen = {key};
+  for (const auto& [change, other] : others) {
+    EXPECT_FALSE(other.empty()) << change;
+    EXPECT_TRUE(seen.insert(other).second) << change << " gives a key seen before: " << other;
+  }
+}
+
+TEST(LanePaths, CountsNamesAndWhatThisCpuRuns) {
+  EXPECT_EQ(lanes_of(LanePath::scalar), 1U);
+  EXPECT_EQ(lanes_of(LanePath::sse2), 2U);
+  EXPECT_EQ(lanes_of(LanePath::avx2), 4U);
+  EXPECT_EQ(lanes_of(LanePath::avx512), 8U);
+  EXPECT_EQ(name_of(LanePath::scalar), "scalar");
+  EXPECT_EQ(name_of(LanePath::sse2), "sse2");
+  EXPECT_EQ(name_of(LanePath::avx2), "avx2");
+  EXPECT_EQ(name_of(LanePath::avx512), "avx512");
+
+  const std::vector<LanePath> paths = available_lane_paths();
+  ASSERT_GE(paths.size(), 2U);
+  EXPECT_EQ(paths[0], LanePath::scalar);
+  EXPECT_EQ(paths[1], LanePath::sse2);
+  const auto has = [&](LanePath p) { return std::find(paths.begin(), paths.end(), p) != paths.end(); };
+  EXPECT_EQ(has(LanePath::avx2), __builtin_cpu_supports("avx2") != 0);
+  EXPECT_EQ(has(LanePath::avx512), __builtin_cpu_supports("avx512f") != 0);
+  for (std::size_t k = 1; k < paths.size(); ++k) EXPECT_LT(lanes_of(paths[k - 1]), lanes_of(paths[k]));
+
+  EXPECT_EQ(widest_lane_path(), paths.back());
+  EXPECT_EQ(widest_lane_path(0), paths.back());
+  EXPECT_EQ(widest_lane_path(1), LanePath::scalar);
+  EXPECT_EQ(widest_lane_path(2), LanePath::sse2);
+  EXPECT_EQ(widest_lane_path(3), LanePath::sse2);
+  EXPECT_EQ(widest_lane_path(4), has(LanePath::avx2) ? LanePath::avx2 : LanePath::sse2);
+  EXPECT_EQ(widest_lane_path(7), has(LanePath::avx2) ? LanePath::avx2 : LanePath::sse2);
+}
+
+}  // namespace
+}  // namespace quadsim
