@@ -2,7 +2,8 @@
 // simulate() gives for scenario k, bit for bit (status, detail, steps, end time,
 // every metric and every recorded sample), on each lane path this CPU runs: the
 // paper's four cases, configs/beyond/, random gains and seeds, sensor noise,
-// partly filled batches and diverging lanes beside completing ones.
+// partly filled batches, diverging lanes beside completing ones and stop requests.
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -206,9 +207,11 @@ bool records(Recording recording, std::size_t lane) {
 
 /// Runs `scenarios` as one batch on `path` and each alone with the same options,
 /// expects lane k to equal single run k bit for bit, and returns the single runs.
+/// `before_each_run` (if any) is called before the batch and before each single run.
 std::vector<Outcome> expect_lanes_equal_single_runs(std::span<const Scenario> scenarios, LanePath path,
                                                 const RunOptions& options,
-                                                Recording recording = Recording::every_lane) {
+                                                Recording recording = Recording::every_lane,
+                                                void (*before_each_run)() = nullptr) {
   std::vector<KeepAll> lane_recorders(scenarios.size());
   std::vector<Recorder*> recorders;
   if (recording != Recording::none) {
@@ -216,12 +219,14 @@ std::vector<Outcome> expect_lanes_equal_single_runs(std::span<const Scenario> sc
       recorders.push_back(records(recording, k) ? &lane_recorders[k] : nullptr);
     }
   }
+  if (before_each_run != nullptr) before_each_run();
   const std::vector<RunResult> batch = simulate_batch(scenarios, options, recorders, path);
   EXPECT_EQ(batch.size(), scenarios.size());
 
   std::vector<Outcome> singles;
   for (std::size_t k = 0; k < scenarios.size(); ++k) {
     KeepAll recorder;
+    if (before_each_run != nullptr) before_each_run();
     Outcome single{simulate(scenarios[k], options, records(recording, k) ? &recorder : nullptr), {}};
     single.samples = std::move(recorder.samples);
     if (k < batch.size()) {
@@ -241,13 +246,14 @@ std::vector<Outcome> expect_lanes_equal_single_runs(std::span<const Scenario> sc
 /// path's lane count, in order. Returns the single runs in the scenarios' order.
 std::vector<Outcome> expect_batches_equal_single_runs(const std::vector<Scenario>& scenarios,
                                                   LanePath path, const RunOptions& options,
-                                                  Recording recording = Recording::every_lane) {
+                                                  Recording recording = Recording::every_lane,
+                                                  void (*before_each_run)() = nullptr) {
   std::vector<Outcome> singles;
   const std::size_t lanes = lanes_of(path);
   for (std::size_t first = 0; first < scenarios.size(); first += lanes) {
     const std::size_t count = std::min(lanes, scenarios.size() - first);
     std::vector<Outcome> part = expect_lanes_equal_single_runs(
-        std::span(scenarios).subspan(first, count), path, options, recording);
+        std::span(scenarios).subspan(first, count), path, options, recording, before_each_run);
     for (Outcome& run : part) singles.push_back(std::move(run));
   }
   return singles;
@@ -654,6 +660,49 @@ TEST_P(Lanes, DivergingLanesStopWhereTheirSingleRunsStopAndTheOthersGoOn) {
           ASSERT_FALSE(singles[k].samples.empty());
           EXPECT_EQ(singles[k].samples.back().step, r.steps_completed) << r.status_detail;
         }
+      }
+    }
+  }
+}
+
+// --- Stop requests (SIGINT) ----------------------------------------------------
+
+int polls = 0;
+int stop_at_poll = 0;  // the poll (1 = the first, at step 0) that asks to stop
+void reset_polls() { polls = 0; }
+bool stop_requested() { return ++polls >= stop_at_poll; }
+
+TEST_P(Lanes, AStopRequestInterruptsEveryRunningLaneAtTheSamePollAsItsSingleRun) {
+  // GIVEN completing lanes and lanes that diverge in the loop's passes 999
+  // (x_offset_1e7), 2505 (phi_offset_50) and 8153 (thrust_decays)
+  const std::vector<Diverging> diverging = diverging_lanes(IntegratorKind::rk4, Feedback::true_state);
+  Scenario completing = config("case3");
+  completing.controller.feedback = Feedback::true_state;
+  std::vector<Scenario> scenarios = variants(completing, 3, 700);
+  scenarios.insert(scenarios.begin() + 1, diverging[0].scenario);
+  scenarios.insert(scenarios.begin() + 3, diverging[1].scenario);
+  scenarios.push_back(diverging[3].scenario);
+  expect_one_key(scenarios);
+  RunOptions options = every(10);
+  options.should_stop = stop_requested;
+  // WHEN the stop comes at the first, second or third poll (steps 0, 4096, 8192)
+  for (int poll : {1, 2, 3}) {
+    SCOPED_TRACE("stop at poll " + std::to_string(poll));
+    stop_at_poll = poll;
+    const std::vector<Outcome> singles = expect_batches_equal_single_runs(
+        scenarios, path(), options, Recording::every_lane, reset_polls);
+    // THEN each lane is its single run: interrupted there, or diverged before.
+    const long long stop_step = 4096LL * (poll - 1);
+    const std::vector<long long> diverges_in = {-1, 2505, -1, 999, -1, 8153};
+    ASSERT_EQ(singles.size(), diverges_in.size());
+    for (std::size_t k = 0; k < singles.size(); ++k) {
+      const RunResult& r = singles[k].result;
+      if (diverges_in[k] >= 0 && diverges_in[k] < stop_step) {
+        EXPECT_EQ(r.status, RunStatus::diverged) << scenarios[k].name << ": " << r.status_detail;
+      } else {
+        EXPECT_EQ(r.status_detail, fmt::format("interrupted at t = {:.6g} s (step {})",
+                                               static_cast<double>(stop_step) * 1e-4, stop_step))
+            << scenarios[k].name;
       }
     }
   }
