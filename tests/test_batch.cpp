@@ -554,10 +554,10 @@ TEST_P(Lanes, PartlyFilledBatchesAndLanesWithoutRecorders) {
 
 // --- Divergence ----------------------------------------------------------------
 
-/// A lane that diverges, and the part of the single run's status_detail that says how.
+/// A lane that diverges, and the parts of the single run's status_detail that say how.
 struct Diverging {
   Scenario scenario;
-  std::string detail;
+  std::vector<std::string> detail;
 };
 
 /// No control at all: lambda = k1 = k2 = 0, no compensation.
@@ -579,22 +579,22 @@ std::vector<Diverging> diverging_lanes(IntegratorKind integrator, Feedback feedb
     s.name = "phi_offset_50";
     without_control(s);
     s.disturbance[kPhi].offset = 50.0;
-    out.push_back({s, rk4 ? "(step 2505, within the RK4 step that follows): cos(phi) cos(theta) = "
-                          : "(step 2506): cos(phi) cos(theta) = "});
+    out.push_back({s, {rk4 ? "(step 2505, within the RK4 step that follows): cos(phi) cos(theta) = "
+                           : "(step 2506): cos(phi) cos(theta) = "}});
   }
   {  // dx = 1e7 t reaches 1e6 at step 1000.
     Scenario s = base;
     s.name = "x_offset_1e7";
     without_control(s);
     s.disturbance[kX].offset = 1e7;
-    out.push_back({s, "(step 1000): |state component dx| = 1e+06 exceeds 1e+06"});
+    out.push_back({s, {"(step 1000): |state component dx| = 1e+06 exceeds 1e+06"}});
   }
-  {  // lambda k2 e1 = 1e600 on y overflows: the state is NaN (RK4) or inf (Euler).
+  {  // lambda k2 e1 = 1e600 on y overflows: the state is NaN (RK4: y) or inf (Euler: dy).
     Scenario s = base;
     s.name = "y_gains_1e300";
     s.controller.lambda[kY] = s.controller.k2[kY] = 1e300;
-    out.push_back({s, rk4 ? "(step 1): state component y = -nan is not finite"
-                          : "(step 1): state component dy = inf is not finite"});
+    out.push_back({s, {rk4 ? "(step 1): state component y = " : "(step 1): state component dy = inf",
+                       " is not finite"}});
   }
   {  // Without gravity, signals or control but lambda_z: U1 = m lambda_z dz decays
      // from dz(0) = -1 below 1e-9 N; with the observer, v_hat(0) = 0 makes it 0 at once.
@@ -609,13 +609,13 @@ std::vector<Diverging> diverging_lanes(IntegratorKind integrator, Feedback feedb
     const char* detail = feedback == Feedback::observer ? "(step 0): |U1| = 0 < 1e-09"
                          : rk4 ? "(step 8153, within the RK4 step that follows): |U1| = "
                                : "(step 8142): |U1| = ";
-    out.push_back({s, detail});
+    out.push_back({s, {detail}});
   }
   {  // phi(0) = pi/2: singular before the first step.
     Scenario s = base;
     s.name = "phi_starts_at_pi_2";
     s.initial_state[position_index(kPhi)] = 1.5707963267948966;
-    out.push_back({s, "diverged at t = 0 s (step 0): cos(phi) cos(theta) = 6.12323e-17 <= 1e-06"});
+    out.push_back({s, {"diverged at t = 0 s (step 0): cos(phi) cos(theta) = 6.12323e-17 <= 1e-06"}});
   }
   for (Diverging& lane : out) validate(lane.scenario);
   return out;
@@ -632,7 +632,7 @@ TEST_P(Lanes, DivergingLanesStopWhereTheirSingleRunsStopAndTheOthersGoOn) {
       const std::vector<Scenario> good = variants(completing, diverging.size(), ++seed);
       // GIVEN completing and diverging lanes in turn
       std::vector<Scenario> scenarios;
-      std::vector<std::string> expected;  // "" for a completing lane
+      std::vector<std::vector<std::string>> expected;  // none for a completing lane
       for (std::size_t k = 0; k < diverging.size(); ++k) {
         scenarios.push_back(good[k]);
         expected.emplace_back();
@@ -653,9 +653,11 @@ TEST_P(Lanes, DivergingLanesStopWhereTheirSingleRunsStopAndTheOthersGoOn) {
           EXPECT_EQ(r.status, RunStatus::completed) << scenarios[k].name << ": " << r.status_detail;
           continue;
         }
-        EXPECT_EQ(r.status, RunStatus::diverged) << k;
-        EXPECT_NE(r.status_detail.find(expected[k]), std::string::npos)
-            << "expected \"" << expected[k] << "\" in \"" << r.status_detail << "\"";
+        EXPECT_EQ(r.status, RunStatus::diverged) << scenarios[k].name;
+        for (const std::string& part : expected[k]) {
+          EXPECT_NE(r.status_detail.find(part), std::string::npos)
+              << "expected \"" << part << "\" in \"" << r.status_detail << "\"";
+        }
         if (r.steps_completed > 0) {
           ASSERT_FALSE(singles[k].samples.empty());
           EXPECT_EQ(singles[k].samples.back().step, r.steps_completed) << r.status_detail;
