@@ -140,7 +140,7 @@ set(CPACK_DEBIAN_DEVELOPMENT_PACKAGE_SECTION libdevel)
 string(JOIN "\n" CPACK_DEBIAN_DEVELOPMENT_DESCRIPTION
   "C++ library of quadsim: the quadrotor closed loop, metrics, YAML and HDF5"
   "quadsim's C++ library: headers, static archives and the CMake package"
-  "(find_package(quadsim 0.1): quadsim::core, quadsim::io). Two examples are in"
+  "(find_package(quadsim 0.1): quadsim::core, quadsim::io). Three examples are in"
   "/usr/share/quadsim/examples.")
 # The runtime Depends are the shared libraries the executable loads, as
 # dpkg-shlibdeps (package dpkg-dev, which scripts/setup.sh installs) finds them;

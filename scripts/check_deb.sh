@@ -127,6 +127,7 @@ grep -qx 'quadsim_DIR:PATH=/usr/lib/cmake/quadsim' "$work/examples/CMakeCache.tx
 cmake --build "$work/examples" -j "$(nproc)" >/dev/null
 "$work/examples/case2_gain"
 "$work/examples/yaml_to_hdf5" /usr/share/quadsim/configs/case4.yaml "$work/case4.h5" >/dev/null
+"$work/examples/batch_k1_grid" /usr/share/quadsim/configs/case3.yaml >/dev/null
 quadsim check "$work/case4.h5" tests/golden/case4.csv
 
 trap - EXIT

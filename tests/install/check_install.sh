@@ -118,6 +118,17 @@ head -1 case3.txt
 "$prefix/bin/quadsim" --version | grep -q "0\.1" || fail "quadsim --version: $("$prefix/bin/quadsim" --version)"
 "$prefix/bin/quadsim" "$prefix/share/quadsim/configs/case1.yaml" --quiet --no-trajectory -o case1.h5
 "$prefix/bin/quadsim" check case1.h5 "$golden/case1.csv"
+
+# Example 3: case 3 with k1 = 0.5 ... 4 in batches on the widest lane path. Eight
+# lanes, all completed (exit 0); the k1 = 1 lane is case 3 itself, so its ISE_z is
+# the golden table's within SPEC §6's agreement (1e-4 relative for ISE).
+"$work/examples/batch_k1_grid" "$prefix/share/quadsim/configs/case3.yaml" | tee batch_k1_grid.txt
+[[ $(grep -c '^k1 = ' batch_k1_grid.txt) == 8 ]] || fail "batch_k1_grid printed $(grep -c '^k1 = ' batch_k1_grid.txt) lanes, not 8"
+grid_ise=$(sed -n 's/^k1 = 1\.0: ISE_z = \([^ ]*\) .*/\1/p' batch_k1_grid.txt)
+golden_ise3=$(awk -F, '$1 == "tracking" && $2 == "z" && $3 == "ISE" {print $4}' "$golden/case3.csv")
+awk -v got="$grid_ise" -v want="$golden_ise3" 'BEGIN {
+  d = got - want; if (d < 0) d = -d; exit !(got != "" && d <= 1e-4 * want) }' ||
+  fail "batch_k1_grid's k1 = 1 lane has ISE_z = '$grid_ise', golden $golden_ise3: beyond 1e-4 relative"
 # An installed sweep finds its base scenario (../case2.yaml) beside it: 2 of its 100 runs.
 "$prefix/bin/quadsim" sweep "$prefix/share/quadsim/configs/sweeps/throughput.yaml" \
   --shard 0/50 --metrics-only -j 1 -o sweep >sweep.log 2>&1 || { cat sweep.log; fail "sweep failed"; }
