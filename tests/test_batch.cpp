@@ -406,14 +406,23 @@ TEST_P(Lanes, PaperCasesEqualTheirSingleRunsEverySample) {
 }
 
 TEST_P(Lanes, PaperCasesWithNewNumbersFillTheLanesOverTheirWholeDuration) {
-  // GIVEN each case as shipped (15 s) and with new numbers in the other lanes
+  // GIVEN the four cases as shipped (15 s), cases 1 to 3 in one batch (sign) and
+  // case 4 in another (tanh), the lanes left filled with new numbers
+  std::vector<Scenario> cases;
   for (int n = 1; n <= 4; ++n) {
-    const Scenario shipped = config("case" + std::to_string(n), {"simulation.duration=15"});
-    const std::vector<Scenario> batch = variants(shipped, lanes(), 100 + static_cast<std::uint64_t>(n));
-    expect_one_key(batch);
-    // WHEN they run, a sample every 97 steps and the last THEN each lane is its single run
-    expect_lanes_equal_single_runs(batch, path(), every(97));
+    cases.push_back(config("case" + std::to_string(n), {"simulation.duration=15"}));
   }
+  std::vector<Scenario> sign_batch(cases.begin(), cases.begin() + 3);
+  std::mt19937_64 rng(100);
+  while (sign_batch.size() < lanes()) {
+    sign_batch.push_back(perturbed(cases[2], rng, static_cast<int>(sign_batch.size())));
+  }
+  const std::vector<Scenario> tanh_batch = variants(cases[3], lanes(), 101);
+  expect_one_key(sign_batch);
+  expect_one_key(tanh_batch);
+  // WHEN they run, a sample every 97 steps and the last THEN each lane is its single run
+  expect_batches_equal_single_runs(sign_batch, path(), every(97));
+  expect_batches_equal_single_runs(tanh_batch, path(), every(97));
 }
 
 TEST_P(Lanes, BeyondConfigsEqualTheirSingleRunsOrAreRefused) {
