@@ -63,9 +63,10 @@ int main(int argc, char** argv) {
   bool all_completed = true;
   for (std::size_t k = 0; k < variants.size(); ++k) {
     const quadsim::RunResult& result = results[k];
-    fmt::print("k1 = {:.1f}: ISE_z = {:.10g} m^2 s{}\n", variants[k].controller.k1[kZ],
-               result.metrics.tracking[kZ].ISE,
-               result.status == quadsim::RunStatus::completed ? "" : " (" + result.status_detail + ")");
+    fmt::print(
+        "k1 = {:.1f}: ISE_z = {:.10g} m^2 s{}\n", variants[k].controller.k1[kZ],
+        result.metrics.tracking[kZ].ISE,
+        result.status == quadsim::RunStatus::completed ? "" : " (" + result.status_detail + ")");
     all_completed = all_completed && result.status == quadsim::RunStatus::completed;
   }
   return all_completed ? 0 : 3;

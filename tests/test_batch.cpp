@@ -45,18 +45,22 @@ class Differences {
       add(std::string(name) + ": batch " + hex(batch) + ", single " + hex(single));
     }
   }
-  void values(std::string_view name, std::span<const double> batch, std::span<const double> single) {
+  void values(std::string_view name, std::span<const double> batch,
+              std::span<const double> single) {
     for (std::size_t i = 0; i < batch.size(); ++i) {
       value(std::string(name) + "[" + std::to_string(i) + "]", batch[i], single[i]);
     }
   }
   void integer(std::string_view name, long long batch, long long single) {
     if (batch != single) {
-      add(std::string(name) + ": batch " + std::to_string(batch) + ", single " + std::to_string(single));
+      add(std::string(name) + ": batch " + std::to_string(batch) + ", single " +
+          std::to_string(single));
     }
   }
   void text(std::string_view name, const std::string& batch, const std::string& single) {
-    if (batch != single) add(std::string(name) + ": batch \"" + batch + "\", single \"" + single + "\"");
+    if (batch != single) {
+      add(std::string(name) + ": batch \"" + batch + "\", single \"" + single + "\"");
+    }
   }
 
   [[nodiscard]] bool empty() const { return count_ == 0; }
@@ -110,9 +114,9 @@ static_assert(sizeof(DisturbanceMetrics) == 4 * sizeof(double));
 static_assert(sizeof(ControlMetrics) == 3 * sizeof(double));
 static_assert(sizeof(ActuatorMetrics) == 3 * sizeof(double));
 // tracking, disturbance, control, has_actuators (padded to a double), actuators.
-static_assert(sizeof(MetricTables) == sizeof(MetricTables::tracking) + sizeof(MetricTables::disturbance) +
-                                          sizeof(MetricTables::control) + sizeof(double) +
-                                          sizeof(MetricTables::actuators));
+static_assert(sizeof(MetricTables) ==
+              sizeof(MetricTables::tracking) + sizeof(MetricTables::disturbance) +
+                  sizeof(MetricTables::control) + sizeof(double) + sizeof(MetricTables::actuators));
 
 template <class Metrics, std::size_t N>
 void compare_table(Differences& d, std::string_view table, const std::array<Metrics, N>& batch,
@@ -141,17 +145,19 @@ void compare_metrics(Differences& d, const MetricTables& batch, const MetricTabl
 // of all their fields (no padding) and a new member fails here until it is listed.
 static_assert(sizeof(Sample) ==
               sizeof(Sample::step) + sizeof(Sample::time) + sizeof(Sample::state) +
-                  sizeof(Sample::reference) + sizeof(Sample::estimate) + sizeof(Sample::disturbance) +
-                  sizeof(Sample::disturbance_estimate) + sizeof(Sample::control) +
-                  sizeof(Sample::sliding_surface) + sizeof(Sample::lumped_disturbance) +
-                  sizeof(Sample::measurement) + sizeof(Sample::rotor_speed) +
-                  sizeof(Sample::applied_control));
+                  sizeof(Sample::reference) + sizeof(Sample::estimate) +
+                  sizeof(Sample::disturbance) + sizeof(Sample::disturbance_estimate) +
+                  sizeof(Sample::control) + sizeof(Sample::sliding_surface) +
+                  sizeof(Sample::lumped_disturbance) + sizeof(Sample::measurement) +
+                  sizeof(Sample::rotor_speed) + sizeof(Sample::applied_control));
 
-void compare_sample(Differences& d, const std::string& at, const Sample& batch, const Sample& single) {
+void compare_sample(Differences& d, const std::string& at, const Sample& batch,
+                    const Sample& single) {
   if (std::memcmp(&batch, &single, sizeof(Sample)) == 0) return;
   d.integer(at + ".step", batch.step, single.step);
   d.value(at + ".time", batch.time, single.time);
-  const auto field = [&](std::string_view name, std::span<const double> b, std::span<const double> s) {
+  const auto field = [&](std::string_view name, std::span<const double> b,
+                         std::span<const double> s) {
     d.values(at + "." + std::string(name), b, s);
   };
   field("state", batch.state, single.state);
@@ -208,10 +214,10 @@ bool records(Recording recording, std::size_t lane) {
 /// Runs `scenarios` as one batch on `path` and each alone with the same options,
 /// expects lane k to equal single run k bit for bit, and returns the single runs.
 /// `before_each_run` (if any) is called before the batch and before each single run.
-std::vector<Outcome> expect_lanes_equal_single_runs(std::span<const Scenario> scenarios, LanePath path,
-                                                const RunOptions& options,
-                                                Recording recording = Recording::every_lane,
-                                                void (*before_each_run)() = nullptr) {
+std::vector<Outcome> expect_lanes_equal_single_runs(std::span<const Scenario> scenarios,
+                                                    LanePath path, const RunOptions& options,
+                                                    Recording recording = Recording::every_lane,
+                                                    void (*before_each_run)() = nullptr) {
   std::vector<KeepAll> lane_recorders(scenarios.size());
   std::vector<Recorder*> recorders;
   if (recording != Recording::none) {
@@ -227,12 +233,15 @@ std::vector<Outcome> expect_lanes_equal_single_runs(std::span<const Scenario> sc
   for (std::size_t k = 0; k < scenarios.size(); ++k) {
     KeepAll recorder;
     if (before_each_run != nullptr) before_each_run();
-    Outcome single{simulate(scenarios[k], options, records(recording, k) ? &recorder : nullptr), {}};
+    Outcome single{simulate(scenarios[k], options, records(recording, k) ? &recorder : nullptr),
+                   {}};
     single.samples = std::move(recorder.samples);
     if (k < batch.size()) {
-      const Differences d = differences(Outcome{batch[k], std::move(lane_recorders[k].samples)}, single);
+      const Differences d =
+          differences(Outcome{batch[k], std::move(lane_recorders[k].samples)}, single);
       EXPECT_TRUE(d.empty()) << "lane " << k << " of " << scenarios.size() << " on "
-                             << name_of(path) << ", scenario " << scenarios[k].name << " (single run: "
+                             << name_of(path) << ", scenario " << scenarios[k].name
+                             << " (single run: "
                              << (single.result.status_detail.empty() ? "completed"
                                                                      : single.result.status_detail)
                              << "): " << d.summary();
@@ -245,9 +254,9 @@ std::vector<Outcome> expect_lanes_equal_single_runs(std::span<const Scenario> sc
 /// The same for any number of scenarios of one batch_key: in batches of the
 /// path's lane count, in order. Returns the single runs in the scenarios' order.
 std::vector<Outcome> expect_batches_equal_single_runs(const std::vector<Scenario>& scenarios,
-                                                  LanePath path, const RunOptions& options,
-                                                  Recording recording = Recording::every_lane,
-                                                  void (*before_each_run)() = nullptr) {
+                                                      LanePath path, const RunOptions& options,
+                                                      Recording recording = Recording::every_lane,
+                                                      void (*before_each_run)() = nullptr) {
   std::vector<Outcome> singles;
   const std::size_t lanes = lanes_of(path);
   for (std::size_t first = 0; first < scenarios.size(); first += lanes) {
@@ -277,7 +286,8 @@ constexpr double kDuration = 1.0;  // [s]: 10,000 steps at the paper's dt
 
 /// A config file shortened to kDuration, with more KEY=VALUE overrides.
 Scenario load(const fs::path& file, const std::vector<std::string>& overrides = {}) {
-  std::vector<io::Override> parsed = {io::parse_override("simulation.duration=" + std::to_string(kDuration))};
+  std::vector<io::Override> parsed = {
+      io::parse_override("simulation.duration=" + std::to_string(kDuration))};
   for (const std::string& text : overrides) parsed.push_back(io::parse_override(text));
   return io::load_scenario_file(file, parsed);
 }
@@ -429,7 +439,8 @@ TEST_P(Lanes, BeyondConfigsEqualTheirSingleRunsOrAreRefused) {
   // Every configs/beyond/ file: with its own seed and numbers in each lane when
   // its structure runs in lanes; refused when its batch_key is empty.
   std::vector<fs::path> files;
-  for (const auto& entry : fs::directory_iterator(fs::path(QUADSIM_SOURCE_DIR) / "configs/beyond")) {
+  for (const auto& entry :
+       fs::directory_iterator(fs::path(QUADSIM_SOURCE_DIR) / "configs/beyond")) {
     if (entry.path().extension() == ".yaml") files.push_back(entry.path());
   }
   std::sort(files.begin(), files.end());
@@ -472,7 +483,8 @@ TEST_P(Lanes, DifferentSignalsVehiclesAndInitialStatesShareABatch) {
   std::vector<Scenario> all;
   for (int n = 1; n <= 4; ++n) all.push_back(config("case" + std::to_string(n)));
   for (const char* name : {"dryden_helix", "gusts_and_steps", "spectrum_bench", "sensor_noise"}) {
-    const fs::path file = fs::path(QUADSIM_SOURCE_DIR) / "configs/beyond" / (std::string(name) + ".yaml");
+    const fs::path file =
+        fs::path(QUADSIM_SOURCE_DIR) / "configs/beyond" / (std::string(name) + ".yaml");
     all.push_back(load(file));
     fit_events_into_run(all.back(), io::load_scenario_file(file).simulation.duration);
   }
@@ -529,7 +541,8 @@ TEST_P(Lanes, SensorNoiseDrawsItsOwnStreamInEachLane) {
         std::vector<std::string> overrides = {"seed=" + std::to_string(k + 1),
                                               std::string("controller.feedback=") + feedback};
         if (!quantized) overrides.emplace_back("sensors.quantization=0");
-        batch.push_back(load(fs::path(QUADSIM_SOURCE_DIR) / "configs/beyond/sensor_noise.yaml", overrides));
+        batch.push_back(
+            load(fs::path(QUADSIM_SOURCE_DIR) / "configs/beyond/sensor_noise.yaml", overrides));
         if (k % 2 == 1) batch.back() = perturbed(batch.back(), rng, static_cast<int>(k));
       }
       expect_one_key(batch);
@@ -588,8 +601,9 @@ std::vector<Diverging> diverging_lanes(IntegratorKind integrator, Feedback feedb
     s.name = "phi_offset_50";
     without_control(s);
     s.disturbance[kPhi].offset = 50.0;
-    out.push_back({s, {rk4 ? "(step 2505, within the RK4 step that follows): cos(phi) cos(theta) = "
-                           : "(step 2506): cos(phi) cos(theta) = "}});
+    out.push_back({s,
+                   {rk4 ? "(step 2505, within the RK4 step that follows): cos(phi) cos(theta) = "
+                        : "(step 2506): cos(phi) cos(theta) = "}});
   }
   {  // dx = 1e7 t reaches 1e6 at step 1000.
     Scenario s = base;
@@ -602,8 +616,9 @@ std::vector<Diverging> diverging_lanes(IntegratorKind integrator, Feedback feedb
     Scenario s = base;
     s.name = "y_gains_1e300";
     s.controller.lambda[kY] = s.controller.k2[kY] = 1e300;
-    out.push_back({s, {rk4 ? "(step 1): state component y = " : "(step 1): state component dy = inf",
-                       " is not finite"}});
+    out.push_back({s,
+                   {rk4 ? "(step 1): state component y = " : "(step 1): state component dy = inf",
+                    " is not finite"}});
   }
   {  // Without gravity, signals or control but lambda_z: U1 = m lambda_z dz decays
      // from dz(0) = -1 below 1e-9 N; with the observer, v_hat(0) = 0 makes it 0 at once.
@@ -624,7 +639,8 @@ std::vector<Diverging> diverging_lanes(IntegratorKind integrator, Feedback feedb
     Scenario s = base;
     s.name = "phi_starts_at_pi_2";
     s.initial_state[position_index(kPhi)] = 1.5707963267948966;
-    out.push_back({s, {"diverged at t = 0 s (step 0): cos(phi) cos(theta) = 6.12323e-17 <= 1e-06"}});
+    out.push_back(
+        {s, {"diverged at t = 0 s (step 0): cos(phi) cos(theta) = 6.12323e-17 <= 1e-06"}});
   }
   for (Diverging& lane : out) validate(lane.scenario);
   return out;
@@ -686,7 +702,8 @@ bool stop_requested() { return ++polls >= stop_at_poll; }
 TEST_P(Lanes, AStopRequestInterruptsEveryRunningLaneAtTheSamePollAsItsSingleRun) {
   // GIVEN completing lanes and lanes that diverge in the loop's passes 999
   // (x_offset_1e7), 2505 (phi_offset_50) and 8153 (thrust_decays)
-  const std::vector<Diverging> diverging = diverging_lanes(IntegratorKind::rk4, Feedback::true_state);
+  const std::vector<Diverging> diverging =
+      diverging_lanes(IntegratorKind::rk4, Feedback::true_state);
   Scenario completing = config("case3");
   completing.controller.feedback = Feedback::true_state;
   std::vector<Scenario> scenarios = variants(completing, 3, 700);
@@ -820,8 +837,10 @@ TEST(BatchKey, NumbersShareAKeyStructureDoesNot) {
   const std::vector<std::pair<std::string, std::string>> others = {
       {"switching tanh", changed([](Scenario& s) { s.controller.switching = Switching::tanh; })},
       {"switching sat", changed([](Scenario& s) { s.controller.switching = Switching::sat; })},
-      {"feedback true_state", changed([](Scenario& s) { s.controller.feedback = Feedback::true_state; })},
-      {"integrator euler", changed([](Scenario& s) { s.simulation.integrator = IntegratorKind::euler; })},
+      {"feedback true_state",
+       changed([](Scenario& s) { s.controller.feedback = Feedback::true_state; })},
+      {"integrator euler",
+       changed([](Scenario& s) { s.simulation.integrator = IntegratorKind::euler; })},
       // the same step count at twice the step
       {"dt", changed([](Scenario& s) {
          s.simulation.dt *= 2;
@@ -857,10 +876,14 @@ TEST(LanePaths, CountsNamesAndWhatThisCpuRuns) {
   ASSERT_GE(paths.size(), 2U);
   EXPECT_EQ(paths[0], LanePath::scalar);
   EXPECT_EQ(paths[1], LanePath::sse2);
-  const auto has = [&](LanePath p) { return std::find(paths.begin(), paths.end(), p) != paths.end(); };
+  const auto has = [&](LanePath p) {
+    return std::find(paths.begin(), paths.end(), p) != paths.end();
+  };
   EXPECT_EQ(has(LanePath::avx2), __builtin_cpu_supports("avx2") != 0);
   EXPECT_EQ(has(LanePath::avx512), __builtin_cpu_supports("avx512f") != 0);
-  for (std::size_t k = 1; k < paths.size(); ++k) EXPECT_LT(lanes_of(paths[k - 1]), lanes_of(paths[k]));
+  for (std::size_t k = 1; k < paths.size(); ++k) {
+    EXPECT_LT(lanes_of(paths[k - 1]), lanes_of(paths[k]));
+  }
 
   EXPECT_EQ(widest_lane_path(), paths.back());
   EXPECT_EQ(widest_lane_path(0), paths.back());
