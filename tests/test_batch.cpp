@@ -476,7 +476,7 @@ TEST_P(Lanes, BeyondConfigsEqualTheirSingleRunsOrAreRefused) {
   }
 }
 
-TEST_P(Lanes, DifferentSignalsVehiclesAndInitialStatesShareABatch) {
+TEST_P(Lanes, DifferentSignalsCompensationAndObserverStartsShareABatch) {
   // GIVEN every config that runs in lanes (sines, a spectrum of 1024 or 256
   // components, steps, gusts, with or without compensation) and case 3 with the
   // observer started at zero, grouped by their batch_key
@@ -501,12 +501,12 @@ TEST_P(Lanes, TwoBatchesOnTwoThreadsEqualTheirSingleRuns) {
   std::thread other([&] { first_results = simulate_batch(first, every(10), {}, path()); });
   second_results = simulate_batch(second, every(10), {}, path());
   other.join();
-  for (const auto* pair : {&first, &second}) {
-    const std::vector<RunResult>& results = pair == &first ? first_results : second_results;
-    ASSERT_EQ(results.size(), pair->size());
+  for (const auto* scenarios : {&first, &second}) {
+    const std::vector<RunResult>& results = scenarios == &first ? first_results : second_results;
+    ASSERT_EQ(results.size(), scenarios->size());
     for (std::size_t k = 0; k < results.size(); ++k) {
       const Differences d = differences(Outcome{results[k], {}},
-                                        Outcome{simulate((*pair)[k], every(10), nullptr), {}});
+                                        Outcome{simulate((*scenarios)[k], every(10), nullptr), {}});
       EXPECT_TRUE(d.empty()) << "lane " << k << ": " << d.summary();
     }
   }
@@ -532,7 +532,8 @@ TEST_P(Lanes, RandomGainsAndSeedsUnderEverySwitchingIntegratorAndFeedback) {
 
 TEST_P(Lanes, SensorNoiseDrawsItsOwnStreamInEachLane) {
   // GIVEN the sensor scenario with a seed of its own per lane, quantized (as
-  // shipped) or not, with the observer or the true state fed back
+  // shipped) or not (then every third lane with its bias alone, no noise), with
+  // the observer or the true state fed back
   for (bool quantized : {true, false}) {
     for (const char* feedback : {"observer", "true_state"}) {
       std::vector<Scenario> batch;
@@ -541,6 +542,7 @@ TEST_P(Lanes, SensorNoiseDrawsItsOwnStreamInEachLane) {
         std::vector<std::string> overrides = {"seed=" + std::to_string(k + 1),
                                               std::string("controller.feedback=") + feedback};
         if (!quantized) overrides.emplace_back("sensors.quantization=0");
+        if (!quantized && k % 3 == 2) overrides.emplace_back("sensors.noise=0");
         batch.push_back(
             load(fs::path(QUADSIM_SOURCE_DIR) / "configs/beyond/sensor_noise.yaml", overrides));
         if (k % 2 == 1) batch.back() = perturbed(batch.back(), rng, static_cast<int>(k));
