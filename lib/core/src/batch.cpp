@@ -87,22 +87,12 @@ std::string batch_key(const Scenario& s) {
   if (!runs_in_lanes(s)) return {};
   bool quantized = false;
   for (double step : s.sensors.quantization) quantized = quantized || step > 0.0;
-  // The sines of each signal, which a batch turns in lanes (sine_terms.hpp); a
-  // sine of amplitude 0 is not there.
-  std::string sines;
-  for (std::size_t i = 0; i < kChannels; ++i) {
-    for (const Signal* signal : {&s.reference[i], &s.disturbance[i]}) {
-      std::size_t count = 0;
-      for (const SineTerm& sine : signal->sines) count += sine.amplitude != 0.0 ? 1 : 0;
-      sines += fmt::format("{},", count);
-    }
-  }
   return fmt::format("paper sensor={} quantized={} switching={} feedback={} integrator={} "
-                     "dt={:a} steps={} every={} trajectory={} sines={}",
+                     "dt={:a} steps={} every={} trajectory={}",
                      s.sensors.active(), quantized, name_of(kSwitchingNames, s.controller.switching),
                      name_of(kFeedbackNames, s.controller.feedback),
                      name_of(kIntegratorNames, s.simulation.integrator), s.simulation.dt,
-                     s.steps(), s.output.every, s.output.trajectory, sines);
+                     s.steps(), s.output.every, s.output.trajectory);
 }
 
 std::vector<RunResult> simulate_batch(std::span<const Scenario> scenarios,

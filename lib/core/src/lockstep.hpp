@@ -123,31 +123,55 @@ void run_lanes(const Scenario* scenarios, std::size_t count, const RunOptions& o
     for (std::size_t k = 0; k < count; ++k) sensors[k]->draw();
     if constexpr (!simd::kScalar<T>) batch_sensor->held();
   };
-  // The signals: a single run's source; in a batch the lanes' sines turned at
-  // once (their terms match, batch_key), each lane's source adding the rest.
+  // The signals: a single run's source. In a batch whose lanes' sines are the
+  // same terms (each its own values) the sines turn at once and each lane's
+  // source adds the rest; otherwise each lane's source gives all of its signals.
   std::optional<SineTermsOf<T>> batch_sines;
   bool beyond_sines = false;
   if constexpr (!simd::kScalar<T>) {
-    batch_sines.emplace(SineTermsOf<T>::gather(
-        [&](std::size_t k) -> const SineTermsOf<double>& { return signals[k]->sines(); }));
-    for (std::size_t k = 0; k < count; ++k) beyond_sines = beyond_sines || signals[k]->beyond_sines();
+    bool same_terms = true;
+    const SineTermsOf<double>& first_sines = signals[0]->sines();
+    for (std::size_t k = 1; k < count; ++k) {
+      const SineTermsOf<double>& sines = signals[k]->sines();
+      same_terms = same_terms && sines.size() == first_sines.size();
+      for (std::size_t j = 0; same_terms && j < sines.size(); ++j) {
+        same_terms = sines.signal_of(j) == first_sines.signal_of(j);
+      }
+    }
+    if (same_terms) {
+      batch_sines.emplace(SineTermsOf<T>::gather(
+          [&](std::size_t k) -> const SineTermsOf<double>& { return signals[k]->sines(); }));
+      for (std::size_t k = 0; k < count; ++k) {
+        beyond_sines = beyond_sines || signals[k]->beyond_sines();
+      }
+    }
   }
+  // Lane k of `out` from `one`, lane k's signals.
+  const auto set_lane = [](Exo& out, std::size_t k, const Exogenous& one) {
+    for (std::size_t i = 0; i < kChannels; ++i) {
+      simd::set_lane(out.reference[i], k, one.reference[i]);
+      simd::set_lane(out.reference_rate[i], k, one.reference_rate[i]);
+      simd::set_lane(out.reference_acceleration[i], k, one.reference_acceleration[i]);
+      simd::set_lane(out.disturbance[i], k, one.disturbance[i]);
+    }
+  };
   // The signals at t_k, or at its midpoint t.
   const auto signals_at = [&](bool midpoint, double t, Exo& out) {
     if constexpr (simd::kScalar<T>) {
       midpoint ? signals[0]->at_midpoint(out) : signals[0]->at_step(out);
-    } else {
+    } else if (batch_sines) {
       batch_sines->at(midpoint, t, out);
       if (!beyond_sines) return;
       for (std::size_t k = 0; k < kLanes; ++k) {
         Exogenous one = lane_of(out, k < count ? k : count - 1);
         if (k < count) signals[k]->add_terms_beyond_sines(midpoint, t, one);
-        for (std::size_t i = 0; i < kChannels; ++i) {
-          out.reference[i][k] = one.reference[i];
-          out.reference_rate[i][k] = one.reference_rate[i];
-          out.reference_acceleration[i][k] = one.reference_acceleration[i];
-          out.disturbance[i][k] = one.disturbance[i];
-        }
+        set_lane(out, k, one);
+      }
+    } else {
+      Exogenous one;
+      for (std::size_t k = 0; k < kLanes; ++k) {
+        if (k < count) midpoint ? signals[k]->at_midpoint(one) : signals[k]->at_step(one);
+        set_lane(out, k, one);
       }
     }
   };
@@ -155,7 +179,7 @@ void run_lanes(const Scenario* scenarios, std::size_t count, const RunOptions& o
   const auto advance_signals = [&](long long next) {
     if constexpr (simd::kScalar<T>) {
       signals[0]->advance();
-    } else {
+    } else if (batch_sines) {
       if (next % ExogenousSource::kResyncSteps == 0) {
         batch_sines->resync(static_cast<double>(next) * dt);
       } else {
@@ -164,6 +188,8 @@ void run_lanes(const Scenario* scenarios, std::size_t count, const RunOptions& o
       if (beyond_sines) {
         for (std::size_t k = 0; k < count; ++k) signals[k]->advance_beyond_sines();
       }
+    } else {
+      for (std::size_t k = 0; k < count; ++k) signals[k]->advance();
     }
   };
 
