@@ -41,6 +41,15 @@ quadsim_unit_test(test_beyond test_beyond.cpp)
 # Batches: each lane of simulate_batch() against simulate(), bit for bit, on every
 # lane path the CPU runs.
 quadsim_unit_test(test_batch test_batch.cpp)
+# The AVX2 and AVX-512F batch kernels bring no copy of shared code built for
+# their instruction set (scripts/check_lane_isa.py), in a test binary and in the CLI.
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$")
+  foreach(binary test_batch quadsim)
+    add_test(NAME BatchKernels.OnlyTheKernelsUseAvxIn_${binary}
+             COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/check_lane_isa.py
+                     $<TARGET_FILE:${binary}>)
+  endforeach()
+endif()
 
 # Golden metric tables of the paper's four cases, of a spectrum and a gust scenario
 # (SPEC §12.2) and of the sensor scenario (§12.3), checked through `quadsim check`;
