@@ -217,7 +217,7 @@ TEST(TuneCmaes, FindsTheOptimumThatAFineGridBrackets) {
         base, "case3", std::vector<io::Override>{{"simulation.duration", "0.5"},
                                                  {"observer.filter_tau", fmt::format("{:.17g}", taus.back())}}));
   }
-  const std::vector<sweep::ScenarioRun> runs = sweep::run_scenarios(scenarios, 0, nullptr);
+  const std::vector<sweep::ScenarioRun> runs = sweep::run_scenarios(scenarios, {});
   std::vector<double> fit;
   for (const sweep::ScenarioRun& run : runs) fit.push_back(run.metrics.disturbance[5].FIT);
   const auto peak = static_cast<std::size_t>(std::max_element(fit.begin(), fit.end()) - fit.begin());

@@ -42,10 +42,15 @@ struct TuneArguments {
   std::string tune_file;
   std::string output;
   unsigned jobs = 0;
+  unsigned lanes = 0;  // 0: the widest this CPU runs
   bool resume = false;
   bool quiet = false;
 };
 int run_tune(const TuneArguments& args);
+
+/// --lanes N of `sweep` and `tune` (sweep_command.cpp): runs per batch, checked
+/// against what this CPU runs (a usage error otherwise).
+void add_lanes_option(CLI::App& command, unsigned& lanes);
 
 /// SIGINT and SIGTERM only set a flag that the simulation loops poll
 /// (RunOptions::should_stop), so a run ends through its normal path and its

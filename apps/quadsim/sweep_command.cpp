@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -87,10 +88,19 @@ class ProgressDisplay {
   Clock::time_point last_drawn_{};
 };
 
+/// How the runs ran: "8 batches of up to 8 lanes on avx512, 3 runs alone".
+std::string batching_text(const sweep::SweepOutcome& outcome) {
+  const std::size_t lanes = lanes_of(outcome.path);
+  if (lanes == 1) return fmt::format("no batches, {} runs alone", outcome.runs_alone);
+  return fmt::format("{} batches of up to {} lanes on {}, {} runs alone", outcome.batches, lanes,
+                     name_of(outcome.path), outcome.runs_alone);
+}
+
 struct SweepArguments {
   std::string sweep_file;
   std::string output;
   unsigned jobs = 0;
+  unsigned lanes = 0;
   std::string shard = "0/1";
   bool resume = false;
   bool metrics_only = false;
@@ -102,6 +112,7 @@ int run_sweep_command(const SweepArguments& args) {
   options.sweep_file = args.sweep_file;
   options.output_dir = args.output;
   options.jobs = args.jobs;
+  options.lanes = args.lanes;
   options.shard = sweep::parse_shard(args.shard);
   options.resume = args.resume;
   options.metrics_only = args.metrics_only;
@@ -130,13 +141,14 @@ int run_sweep_command(const SweepArguments& args) {
   if (!args.quiet || progress.errors > 0) {
     const std::size_t completed = progress.done - progress.diverged - progress.errors;
     fmt::print(stderr,
-               "quadsim: sweep: {} runs{} in {:.1f} s ({:.2f} runs/s, -j {}): {} completed, {} "
+               "quadsim: sweep: {} runs{} in {:.1f} s ({:.2f} runs/s, -j {}, {}): {} completed, {} "
                "diverged, {} errors, {} kept from before\n",
                progress.total,
                options.shard.count > 1
                    ? fmt::format(" (shard {} of {} runs)", options.shard.text(), outcome.runs_total)
                    : std::string(),
-               progress.elapsed_s, run_rate(progress), outcome.jobs, completed, progress.diverged,
+               progress.elapsed_s, run_rate(progress), outcome.jobs, batching_text(outcome),
+               completed, progress.diverged,
                progress.errors, progress.reused);
     fmt::print(stderr, "quadsim: wrote {0}/summary.csv, {0}/summary.h5 and {0}/manifest.yaml\n",
                outcome.output_dir.string());
@@ -202,13 +214,36 @@ int run_collect_command(const CollectArguments& args) {
 
 }  // namespace
 
+void add_lanes_option(CLI::App& command, unsigned& lanes) {
+  const auto runs_here = [](std::string& text) -> std::string {
+    unsigned count = 0;
+    if (!CLI::detail::lexical_cast(text, count) || count == 0) {
+      return fmt::format("{} lanes: this CPU runs {}", text, sweep::lane_counts_here());
+    }
+    try {
+      static_cast<void>(sweep::lane_path_for(count));
+    } catch (const std::invalid_argument& error) {
+      return error.what();
+    }
+    return {};
+  };
+  command
+      .add_option("--lanes", lanes,
+                  fmt::format("Runs of one structure per batch, in lockstep: 1 (no batches), 2, "
+                              "4 or 8 (default: {}, the widest this CPU runs)",
+                              lanes_of(widest_lane_path())))
+      ->check(CLI::Validator(runs_here, ""));
+}
+
 Command add_sweep_options(CLI::App& sweep) {
   auto args = std::make_shared<SweepArguments>();
   sweep.add_option("sweep", args->sweep_file, "Sweep YAML file")->required();
   sweep.add_option("-o,--output", args->output,
                    "Sweep folder (default: results/<sweep file name>)");
-  sweep.add_option("-j,--jobs", args->jobs, "Runs at once (default: the CPUs available)")
+  sweep.add_option("-j,--jobs", args->jobs,
+                   "Batches (or runs alone) at once (default: the CPUs available)")
       ->check(CLI::PositiveNumber);
+  add_lanes_option(sweep, args->lanes);
   sweep.add_option("--shard", args->shard,
                    "Run only shard K of N (runs r with r mod N = K), e.g. "
                    "--shard $SLURM_ARRAY_TASK_ID/$SLURM_ARRAY_TASK_COUNT");

@@ -37,6 +37,7 @@ int run_tune(const TuneArguments& args) {
   options.tune_file = args.tune_file;
   options.output_dir = args.output;
   options.jobs = args.jobs;
+  options.lanes = args.lanes;
   options.resume = args.resume;
   options.should_stop = stop_requested;
   install_stop_handlers();

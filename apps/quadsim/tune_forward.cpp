@@ -29,6 +29,7 @@ int run_tune(const TuneArguments& args) {
   std::vector<std::string> words = {tune.string(), "tune"};
   if (!args.output.empty()) words.insert(words.end(), {"-o", args.output});
   if (args.jobs > 0) words.insert(words.end(), {"-j", fmt::format("{}", args.jobs)});
+  if (args.lanes > 0) words.insert(words.end(), {"--lanes", fmt::format("{}", args.lanes)});
   if (args.resume) words.emplace_back("--resume");
   if (args.quiet) words.emplace_back("-q");
   words.insert(words.end(), {"--", args.tune_file});

@@ -13,6 +13,7 @@ Command add_tune_options(CLI::App& tune) {
                   "Tuning folder (default: results/tune-<tuning file name>)");
   tune.add_option("-j,--jobs", args->jobs, "Runs at once (default: the CPUs available)")
       ->check(CLI::PositiveNumber);
+  add_lanes_option(tune, args->lanes);
   tune.add_flag("--resume", args->resume,
                 "Continue an interrupted tune in the folder: its completed generations are "
                 "replayed, not run again");

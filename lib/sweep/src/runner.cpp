@@ -15,11 +15,16 @@
 #include <functional>
 #include <iterator>
 #include <limits>
+#include <map>
+#include <memory>
 #include <mutex>
+#include <numeric>
 #include <optional>
+#include <stdexcept>
 #include <system_error>
 #include <thread>
 
+#include "quadsim/core/batch.hpp"
 #include "quadsim/core/simulation.hpp"
 #include "quadsim/io/result_file.hpp"
 #include "quadsim/io/scenario_yaml.hpp"
@@ -97,14 +102,43 @@ void parallel_for(std::size_t count, unsigned jobs, Work&& work, KeepGoing&& kee
   worker();
 }
 
-/// Hashes of every run of the shard, resolving each. On failure, throws the
-/// error of the lowest failing run whatever the number of threads: indices are
-/// handed out in order and no index past a known failure is started, so every
-/// lower one has been tried.
-std::vector<std::uint64_t> resolve_hashes(const Resolver& resolver,
-                                          const std::vector<std::size_t>& runs, unsigned jobs,
-                                          const SweepOptions& options) {
-  std::vector<std::uint64_t> hashes(runs.size());
+/// One number per batch_key: runs of equal numbers can share a batch. Not
+/// thread-safe.
+class BatchKinds {
+ public:
+  [[nodiscard]] std::size_t of(std::string key) {
+    if (key.empty()) return kRunsAlone;
+    return kinds_.try_emplace(std::move(key), kinds_.size()).first->second;
+  }
+
+ private:
+  std::map<std::string, std::size_t> kinds_;
+};
+
+/// The scenario of `run` as the sweep runs it: --metrics-only turns its
+/// trajectory off (which batch_key sees; scenario_hash does not).
+Scenario sweep_scenario(const Resolver& resolver, std::size_t run, const SweepOptions& options) {
+  Scenario scenario = resolver.scenario(resolver.plan.point(run));
+  if (options.metrics_only) scenario.output.trajectory = false;
+  return scenario;
+}
+
+/// What the runs need from the first pass over them: each run's hash and, when
+/// the sweep runs batches, its kind (BatchKinds; else kRunsAlone).
+struct ResolvedRuns {
+  std::vector<std::uint64_t> hashes;
+  std::vector<std::size_t> kinds;
+};
+
+/// Resolves every run of the shard. On failure, throws the error of the lowest
+/// failing run whatever the number of threads: indices are handed out in order
+/// and no index past a known failure is started, so every lower one has been
+/// tried.
+ResolvedRuns resolve_runs(const Resolver& resolver, const std::vector<std::size_t>& runs,
+                          unsigned jobs, bool batches, const SweepOptions& options) {
+  ResolvedRuns resolved{std::vector<std::uint64_t>(runs.size()),
+                        std::vector<std::size_t>(runs.size(), kRunsAlone)};
+  BatchKinds kinds;
   std::mutex mutex;
   std::size_t first_failure = std::numeric_limits<std::size_t>::max();
   std::string failure;
@@ -117,7 +151,13 @@ std::vector<std::uint64_t> resolve_hashes(const Resolver& resolver,
           if (i > first_failure) return;
         }
         try {
-          hashes[i] = scenario_hash(resolver.scenario(resolver.plan.point(runs[i])));
+          const Scenario scenario = sweep_scenario(resolver, runs[i], options);
+          resolved.hashes[i] = scenario_hash(scenario);
+          if (batches) {
+            std::string key = batch_key(scenario);
+            const std::scoped_lock lock(mutex);
+            resolved.kinds[i] = kinds.of(std::move(key));
+          }
         } catch (const std::exception& error) {
           const std::scoped_lock lock(mutex);
           if (i < first_failure) {
@@ -129,7 +169,7 @@ std::vector<std::uint64_t> resolve_hashes(const Resolver& resolver,
       },
       [&] { return !stop_requested(options); });
   if (failed) throw io::ScenarioError(failure);
-  return hashes;
+  return resolved;
 }
 
 /// One run's outcome, as its summary row will show it.
@@ -247,35 +287,101 @@ RunOptions options_for(const Scenario& scenario, bool (*should_stop)()) {
   return run_options;
 }
 
-/// Runs (or, with --resume, keeps) the run at `position`. A run with a
-/// trajectory streams into its file as it goes and ends here; a metrics-only run
-/// hands its result to `files` and ends when that writes it (nullopt here).
-/// `refused` says why --resume ran again a run whose file was there.
-std::optional<RunRecord> run_one(const Resolver& resolver, std::size_t position, std::size_t run,
-                                 const fs::path& file, const SweepOptions& options,
-                                 ResultFileThread& files, std::string& refused) {
-  if (options.resume) {
-    if (std::optional<RunRecord> kept = reusable(file, refused)) return kept;
+/// What the jobs of a sweep's pool share. `finish` ends a run at its position
+/// in the shard's run list (RunRecord{}: interrupted).
+struct SweepJobs {
+  const Resolver& resolver;
+  const SweepOptions& options;
+  const fs::path& dir;
+  const std::vector<std::size_t>& runs;
+  const std::vector<std::uint64_t>& hashes;
+  LanePath path;
+  ResultFileThread& results;
+  std::function<void(std::size_t position, RunRecord record)> finish;
+
+  [[nodiscard]] fs::path file(std::size_t position) const {
+    return dir / run_file(runs[position], resolver.plan.size(), hashes[position]);
   }
+  [[nodiscard]] Scenario scenario(std::size_t position) const {
+    Scenario scenario = sweep_scenario(resolver, runs[position], options);
+    scenario.output.file = file(position).string();
+    return scenario;
+  }
+};
+
+/// Runs the run at `position` through simulate(). A run with a trajectory
+/// streams into its file as it goes and ends here; a metrics-only run hands its
+/// result to the file thread, which ends it once the file is written.
+void run_alone(const SweepJobs& jobs, std::size_t position) {
   try {
-    Scenario scenario = resolver.scenario(resolver.plan.point(run));
-    scenario.output.file = file.string();
-    if (options.metrics_only) scenario.output.trajectory = false;
-    const RunOptions run_options = options_for(scenario, options.should_stop);
+    Scenario scenario = jobs.scenario(position);
+    const RunOptions run_options = options_for(scenario, jobs.options.should_stop);
     if (!scenario.output.trajectory) {
       RunResult result = simulate(scenario, run_options, nullptr);
-      if (result.status == RunStatus::interrupted) return RunRecord{};
-      files.push({position, file, std::move(scenario), std::move(result)});
-      return std::nullopt;
+      if (result.status == RunStatus::interrupted) return jobs.finish(position, RunRecord{});
+      jobs.results.push({position, scenario.output.file, std::move(scenario), std::move(result)});
+      return;
     }
-    io::ResultWriter writer(file, scenario, io::to_yaml(scenario), true);
+    io::ResultWriter writer(scenario.output.file, scenario, io::to_yaml(scenario), true);
     const RunResult result = simulate(scenario, run_options, &writer);
     // Interrupted: the writer's destructor removes its temporary file.
-    if (result.status == RunStatus::interrupted) return RunRecord{};
+    if (result.status == RunStatus::interrupted) return jobs.finish(position, RunRecord{});
     writer.finish(result);
-    return finished_record(result);
+    jobs.finish(position, finished_record(result));
   } catch (const std::exception& error) {
-    return error_record(error);
+    jobs.finish(position, error_record(error));
+  }
+}
+
+/// Runs the runs at `positions` (of one batch_key) in lockstep on jobs.path,
+/// each lane with a writer of its own when they keep trajectories. A lane whose
+/// file cannot be started is an error row and stays out of the batch. A batch
+/// that throws (a trajectory write failed) runs its runs again alone, so that
+/// the error is the row of the run that caused it, as without batches.
+void run_batch(const SweepJobs& jobs, std::span<const std::size_t> positions) {
+  std::vector<std::size_t> lanes;  // the positions in the batch
+  std::vector<Scenario> scenarios;
+  std::vector<std::unique_ptr<io::ResultWriter>> writers;
+  for (const std::size_t position : positions) {
+    try {
+      Scenario scenario = jobs.scenario(position);
+      if (scenario.output.trajectory) {  // the same in every lane (batch_key)
+        writers.push_back(std::make_unique<io::ResultWriter>(
+            scenario.output.file, scenario, io::to_yaml(scenario), true));
+      }
+      scenarios.push_back(std::move(scenario));
+      lanes.push_back(position);
+    } catch (const std::exception& error) {
+      jobs.finish(position, error_record(error));
+    }
+  }
+  if (scenarios.empty()) return;
+  std::vector<Recorder*> recorders;
+  for (const std::unique_ptr<io::ResultWriter>& writer : writers) recorders.push_back(writer.get());
+  std::vector<RunResult> results;
+  try {
+    results = simulate_batch(scenarios, options_for(scenarios.front(), jobs.options.should_stop),
+                             recorders, jobs.path);
+  } catch (const std::exception&) {
+    writers.clear();  // removes their temporary files
+    for (const std::size_t position : lanes) run_alone(jobs, position);
+    return;
+  }
+  for (std::size_t k = 0; k < lanes.size(); ++k) {
+    RunResult& result = results[k];
+    if (result.status == RunStatus::interrupted) {
+      jobs.finish(lanes[k], RunRecord{});
+    } else if (writers.empty()) {
+      fs::path file = scenarios[k].output.file;
+      jobs.results.push({lanes[k], std::move(file), std::move(scenarios[k]), std::move(result)});
+    } else {
+      try {
+        writers[k]->finish(result);
+        jobs.finish(lanes[k], finished_record(result));
+      } catch (const std::exception& error) {
+        jobs.finish(lanes[k], error_record(error));
+      }
+    }
   }
 }
 
@@ -320,26 +426,83 @@ unsigned available_cpus() {
   return std::max(1u, std::thread::hardware_concurrency());
 }
 
-std::vector<ScenarioRun> run_scenarios(std::span<const Scenario> scenarios, unsigned jobs,
-                                       bool (*should_stop)()) {
+std::string lane_counts_here() {
+  std::vector<std::string> counts;
+  std::vector<std::string_view> names;
+  for (const LanePath path : available_lane_paths()) {
+    counts.push_back(fmt::format("{}", lanes_of(path)));
+    names.push_back(name_of(path));
+  }
+  const std::string last = counts.back();
+  counts.pop_back();
+  return fmt::format("{} or {} lanes ({})", fmt::join(counts, ", "), last, fmt::join(names, ", "));
+}
+
+LanePath lane_path_for(unsigned lanes) {
+  if (lanes == 0) return widest_lane_path();
+  const LanePath path = widest_lane_path(lanes);
+  if (lanes_of(path) != lanes) {
+    throw std::invalid_argument(
+        fmt::format("{} lanes: this CPU runs {}", lanes, lane_counts_here()));
+  }
+  return path;
+}
+
+std::vector<std::vector<std::size_t>> batch_runs(std::span<const std::size_t> kinds,
+                                                 std::size_t lanes) {
+  std::vector<std::vector<std::size_t>> jobs;
+  std::map<std::size_t, std::size_t> open;  // kind -> its job that is not full yet
+  for (std::size_t i = 0; i < kinds.size(); ++i) {
+    if (kinds[i] == kRunsAlone || lanes <= 1) {
+      jobs.push_back({i});
+      continue;
+    }
+    const auto [job, opened] = open.try_emplace(kinds[i], jobs.size());
+    if (opened) jobs.emplace_back();
+    jobs[job->second].push_back(i);
+    if (jobs[job->second].size() == lanes) open.erase(job);
+  }
+  return jobs;
+}
+
+std::vector<ScenarioRun> run_scenarios(std::span<const Scenario> scenarios,
+                                       const ScenarioRunOptions& options) {
+  const LanePath path = lane_path_for(options.lanes);
+  std::vector<std::size_t> kinds(scenarios.size(), kRunsAlone);
+  if (lanes_of(path) > 1) {
+    BatchKinds keys;
+    for (std::size_t i = 0; i < scenarios.size(); ++i) kinds[i] = keys.of(batch_key(scenarios[i]));
+  }
+  const std::vector<std::vector<std::size_t>> jobs = batch_runs(kinds, lanes_of(path));
   std::vector<ScenarioRun> runs(scenarios.size());
   const unsigned threads = static_cast<unsigned>(std::clamp<std::size_t>(
-      jobs == 0 ? available_cpus() : jobs, 1, std::max<std::size_t>(1, scenarios.size())));
-  // Exceptions stay on their thread; the one of the lowest run is rethrown.
-  std::vector<std::exception_ptr> errors(scenarios.size());
+      options.jobs == 0 ? available_cpus() : options.jobs, 1, std::max<std::size_t>(1, jobs.size())));
+  // Exceptions stay on their thread; the one of the lowest job is rethrown.
+  std::vector<std::exception_ptr> errors(jobs.size());
   parallel_for(
-      scenarios.size(), threads,
-      [&](std::size_t i) {
+      jobs.size(), threads,
+      [&](std::size_t j) {
+        const std::vector<std::size_t>& job = jobs[j];
         try {
-          RunOptions metrics_only = options_for(scenarios[i], should_stop);
+          RunOptions metrics_only = options_for(scenarios[job.front()], options.should_stop);
           metrics_only.record = false;
-          RunResult result = simulate(scenarios[i], metrics_only, nullptr);
-          runs[i] = {result.status, std::move(result.status_detail), result.metrics};
+          std::vector<RunResult> results;
+          if (kinds[job.front()] == kRunsAlone) {
+            results.push_back(simulate(scenarios[job.front()], metrics_only, nullptr));
+          } else {
+            std::vector<Scenario> batch;
+            for (const std::size_t i : job) batch.push_back(scenarios[i]);
+            results = simulate_batch(batch, metrics_only, {}, path);
+          }
+          for (std::size_t k = 0; k < job.size(); ++k) {
+            runs[job[k]] = {results[k].status, std::move(results[k].status_detail),
+                            results[k].metrics};
+          }
         } catch (...) {
-          errors[i] = std::current_exception();
+          errors[j] = std::current_exception();
         }
       },
-      [&] { return should_stop == nullptr || !should_stop(); });
+      [&] { return options.should_stop == nullptr || !options.should_stop(); });
   for (const std::exception_ptr& error : errors) {
     if (error) std::rethrow_exception(error);
   }
@@ -370,7 +533,10 @@ SweepOutcome run_sweep(const SweepOptions& options, const ProgressCallback& on_p
   outcome.jobs = static_cast<unsigned>(
       std::clamp<std::size_t>(requested_jobs, 1, std::max<std::size_t>(1, runs.size())));
 
-  const std::vector<std::uint64_t> hashes = resolve_hashes(resolver, runs, outcome.jobs, options);
+  outcome.path = lane_path_for(options.lanes);
+  const bool batched = lanes_of(outcome.path) > 1;
+  const ResolvedRuns resolved = resolve_runs(resolver, runs, outcome.jobs, batched, options);
+  const std::vector<std::uint64_t>& hashes = resolved.hashes;
   if (stop_requested(options)) {
     outcome.interrupted = true;
     return outcome;
@@ -427,14 +593,44 @@ SweepOutcome run_sweep(const SweepOptions& options, const ProgressCallback& on_p
   const Clock::time_point start = Clock::now();
   std::jthread pool([&] {
     {
-      ResultFileThread files(2 * std::size_t{outcome.jobs}, finish);
+      const std::size_t lanes = lanes_of(outcome.path);
+      ResultFileThread files(2 * lanes * outcome.jobs, finish);
+      const SweepJobs jobs{resolver, options, dir, runs, hashes, outcome.path, files, finish};
+      // --resume first, so that only the runs to run go into batches.
+      std::vector<std::size_t> to_run;
+      if (options.resume) {
+        std::vector<char> kept(runs.size(), 0);
+        parallel_for(
+            runs.size(), outcome.jobs,
+            [&](std::size_t i) {
+              if (std::optional<RunRecord> record = reusable(jobs.file(i), refused[i])) {
+                kept[i] = 1;
+                finish(i, std::move(*record));
+              }
+            },
+            [&] { return !stop_requested(options); });
+        for (std::size_t i = 0; i < runs.size(); ++i) {
+          if (kept[i] == 0) to_run.push_back(i);
+        }
+      } else {
+        to_run.resize(runs.size());
+        std::iota(to_run.begin(), to_run.end(), std::size_t{0});
+      }
+      std::vector<std::size_t> kinds;
+      for (const std::size_t i : to_run) kinds.push_back(resolved.kinds[i]);
+      std::vector<std::vector<std::size_t>> batches = batch_runs(kinds, lanes);
+      for (std::vector<std::size_t>& batch : batches) {
+        for (std::size_t& k : batch) k = to_run[k];
+        (resolved.kinds[batch.front()] == kRunsAlone ? outcome.runs_alone : outcome.batches) += 1;
+      }
       parallel_for(
-          runs.size(), outcome.jobs,
-          [&](std::size_t i) {
-            const fs::path file = dir / run_file(runs[i], plan.size(), hashes[i]);
-            if (std::optional<RunRecord> record =
-                    run_one(resolver, i, runs[i], file, options, files, refused[i])) {
-              finish(i, std::move(*record));
+          batches.size(), outcome.jobs,
+          [&](std::size_t b) {
+            const std::vector<std::size_t>& batch = batches[b];
+            if (resolved.kinds[batch.front()] == kRunsAlone) {
+              run_alone(jobs, batch.front());
+            } else {
+              run_batch(jobs, batch);
             }
           },
           [&] { return !stop_requested(options); });

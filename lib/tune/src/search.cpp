@@ -62,12 +62,11 @@ bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; 
 
 class Evaluator {
  public:
-  Evaluator(const TuneSpec& spec, std::string base_text, unsigned jobs, bool (*should_stop)(),
+  Evaluator(const TuneSpec& spec, std::string base_text, const sweep::ScenarioRunOptions& runner,
             std::vector<Evaluation> replay)
       : spec_(spec),
         base_text_(std::move(base_text)),
-        jobs_(jobs),
-        should_stop_(should_stop),
+        runner_(runner),
         replay_(std::move(replay)) {
     const std::vector<std::string>& columns = sweep::metric_columns();
     for (const std::string& metric : spec_.recorded_metrics()) {
@@ -128,7 +127,7 @@ class Evaluator {
   /// Evaluates candidates (points of the unit cube), every seed of each, in one
   /// batch of the runner; returns what pagmo minimises for each.
   std::vector<std::vector<double>> evaluate(std::span<const std::vector<double>> units) {
-    if (should_stop_ != nullptr && should_stop_()) throw Interrupted{};
+    if (runner_.should_stop != nullptr && runner_.should_stop()) throw Interrupted{};
     const std::size_t first = evaluations_.size();
     std::vector<Evaluation> batch(units.size());
     std::vector<std::size_t> to_run;
@@ -153,7 +152,7 @@ class Evaluator {
     }
     if (!scenarios.empty()) {
       const std::vector<sweep::ScenarioRun> runs =
-          sweep::run_scenarios(scenarios, jobs_, should_stop_);
+          sweep::run_scenarios(scenarios, runner_);
       for (const sweep::ScenarioRun& run : runs) {
         if (run.status == RunStatus::interrupted) throw Interrupted{};
       }
@@ -216,8 +215,7 @@ class Evaluator {
 
   const TuneSpec& spec_;
   std::string base_text_;
-  unsigned jobs_;
-  bool (*should_stop_)();
+  sweep::ScenarioRunOptions runner_;
   std::vector<Evaluation> replay_;
   std::vector<std::size_t> columns_;  // of recorded_metrics() in metric_columns()
   std::vector<Evaluation> evaluations_;
@@ -406,13 +404,14 @@ GenerationProgress progress_of(const TuneSpec& spec, const Evaluator& evaluator,
 /// best.yaml and best.csv (one objective), rerunning the best candidate, which
 /// must give its row's objective bit for bit.
 std::vector<std::string> write_best(const fs::path& dir, const TuneSpec& spec,
-                                    const Evaluator& evaluator, const Evaluation& best) {
+                                    const Evaluator& evaluator, const Evaluation& best,
+                                    unsigned lanes) {
   std::vector<Scenario> scenarios;
   for (std::size_t s = 0; s < evaluator.runs_per_candidate(); ++s) {
     scenarios.push_back(evaluator.scenario(
         best.values, spec.seeds > 0 ? std::optional<std::size_t>(s + 1) : std::nullopt));
   }
-  const std::vector<sweep::ScenarioRun> runs = sweep::run_scenarios(scenarios, 0, nullptr);
+  const std::vector<sweep::ScenarioRun> runs = sweep::run_scenarios(scenarios, {0, lanes, nullptr});
   const std::vector<double> metrics = evaluator.aggregate_metrics(runs);
   if (!same_bits(metrics.front(), best.metrics.front())) {
     throw std::runtime_error(fmt::format(
@@ -458,6 +457,7 @@ TuneOutcome run_tune(const TuneOptions& options,
   outcome.output_dir = options.output_dir.empty()
                            ? fs::path("results") / ("tune-" + options.tune_file.stem().string())
                            : options.output_dir;
+  static_cast<void>(sweep::lane_path_for(options.lanes));  // before anything is written
   const std::size_t batch = std::size_t{spec.algorithm.population} * std::max<std::size_t>(1, spec.seeds);
   outcome.jobs = static_cast<unsigned>(std::clamp<std::size_t>(
       options.jobs == 0 ? sweep::available_cpus() : options.jobs, 1, batch));
@@ -472,7 +472,8 @@ TuneOutcome run_tune(const TuneOptions& options,
   check_folder(dir, manifest);
   std::vector<Evaluation> replay = options.resume ? stored_evaluations(dir, spec)
                                                   : std::vector<Evaluation>{};
-  Evaluator evaluator(spec, base_text, outcome.jobs, options.should_stop, std::move(replay));
+  Evaluator evaluator(spec, base_text, {outcome.jobs, options.lanes, options.should_stop},
+                      std::move(replay));
   evaluator.check_bounds();
 
   std::error_code error;
@@ -519,7 +520,7 @@ TuneOutcome run_tune(const TuneOptions& options,
 
   if (spec.objectives.size() == 1) {
     if (const std::optional<std::size_t> best = best_evaluation(spec, evaluations)) {
-      outcome.files = write_best(dir, spec, evaluator, evaluations[*best]);
+      outcome.files = write_best(dir, spec, evaluator, evaluations[*best], options.lanes);
     }
   } else if (outcome.feasible > 0) {
     outcome.files = write_front(dir, spec, evaluator);

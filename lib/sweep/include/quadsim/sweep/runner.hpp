@@ -7,9 +7,16 @@
 // Order of work: (1) every run of the shard is resolved through
 // io::load_scenario_string with its overrides, so a bad value stops the sweep
 // before anything is written (io::ScenarioError naming the sweep file's line);
-// (2) DIR/manifest.yaml; (3) the runs; (4) the summary (and, unsharded, the
+// (2) DIR/manifest.yaml; (3) the runs (with --resume, first the files it keeps,
+// then the rest in batches); (4) the summary (and, unsharded, the
 // statistics of statistics.hpp), only when no run was interrupted. Results do not depend on the number of threads: every run is a
 // deterministic function of its scenario and the rows are ordered by run.
+//
+// Batches: the runs to run (after --resume kept its files) that share a
+// non-empty batch_key run in lockstep, lanes_of(path) at a time, in run order
+// within each key; the others run alone through simulate(). A batch is one job
+// of the pool. Lane k of a batch gives what simulate() gives for its run, bit
+// for bit, so no file and no row depends on the lanes either.
 #pragma once
 
 #include <cstdint>
@@ -19,6 +26,7 @@
 #include <string>
 #include <vector>
 
+#include "quadsim/core/batch.hpp"
 #include "quadsim/core/scenario.hpp"
 #include "quadsim/core/simulation.hpp"
 #include "quadsim/sweep/plan.hpp"
@@ -28,7 +36,8 @@ namespace quadsim::sweep {
 struct SweepOptions {
   std::filesystem::path sweep_file;
   std::filesystem::path output_dir;  // empty: results/<sweep file stem>
-  unsigned jobs = 0;                 // 0: available_cpus()
+  unsigned jobs = 0;                 // 0: available_cpus(); batches at once
+  unsigned lanes = 0;                // runs per batch: 0 the widest the CPU runs (lane_path_for)
   Shard shard;
   /// Keep every result file that reads back as completed or diverged; run the
   /// rest (missing, unreadable, truncated or corrupt files, the last three
@@ -53,6 +62,9 @@ struct SweepOutcome {
   std::filesystem::path output_dir;
   std::size_t runs_total = 0;  // the whole sweep
   unsigned jobs = 1;
+  LanePath path = LanePath::scalar;  // lanes_of(path): the most runs a batch held
+  std::size_t batches = 0;           // jobs of more than one lane or of a batchable run
+  std::size_t runs_alone = 0;        // through simulate(): an empty batch_key, or --lanes 1
   SweepProgress progress;
   bool interrupted = false;                // no summary was written
   std::vector<std::string> error_details;  // "run N: why", for status "error"
@@ -78,14 +90,39 @@ struct ScenarioRun {
   MetricTables metrics;
 };
 
-/// Runs already resolved scenarios, metrics only, on `jobs` threads (0:
-/// available_cpus()), as a sweep runs its runs, and writes nothing: for callers
-/// that hand the runner batches of runs themselves (`quadsim tune`). Results are
-/// in the order of `scenarios` and do not depend on `jobs`. `should_stop` (may
-/// be null) is polled between runs and inside them; the runs it stops, and
-/// those not started, are `interrupted`.
-std::vector<ScenarioRun> run_scenarios(std::span<const Scenario> scenarios, unsigned jobs,
-                                       bool (*should_stop)());
+struct ScenarioRunOptions {
+  unsigned jobs = 0;   // 0: available_cpus(); batches at once
+  unsigned lanes = 0;  // as SweepOptions::lanes
+  /// Polled between runs and inside them; the runs it stops, and those not
+  /// started, are `interrupted`. May be null.
+  bool (*should_stop)() = nullptr;
+};
+
+/// Runs already resolved scenarios, metrics only, as a sweep runs its runs (in
+/// batches, on a pool of threads), and writes nothing: for callers that hand
+/// the runner groups of runs themselves (`quadsim tune`). Results are in the
+/// order of `scenarios` and depend neither on `jobs` nor on `lanes`.
+std::vector<ScenarioRun> run_scenarios(std::span<const Scenario> scenarios,
+                                       const ScenarioRunOptions& options);
+
+/// The lane path of `--lanes N`: N = 1, 2, 4 or 8 (1: no batches), 0 for the
+/// widest this CPU runs. Throws std::invalid_argument, saying what this CPU
+/// runs, for any other N or one wider than the CPU runs.
+LanePath lane_path_for(unsigned lanes);
+
+/// What this CPU runs, for messages: "1, 2, 4 or 8 lanes (scalar, sse2, avx2, avx512)".
+std::string lane_counts_here();
+
+/// The kind of a run for batch_runs: runs of one kind can share a batch;
+/// kRunsAlone never does.
+inline constexpr std::size_t kRunsAlone = static_cast<std::size_t>(-1);
+
+/// The jobs of a pool: indices 0..kinds.size()-1 grouped into batches of at
+/// most `lanes` indices of one kind, in increasing order within each kind; an
+/// index of kind kRunsAlone is a job of its own. Jobs are ordered by their
+/// first index, so the pool works through the runs in run order.
+std::vector<std::vector<std::size_t>> batch_runs(std::span<const std::size_t> kinds,
+                                                 std::size_t lanes);
 
 /// CPUs this process may run on (its affinity mask, as Slurm and taskset set it).
 unsigned available_cpus();

@@ -6,7 +6,8 @@
 // seeds run together; for the algorithms that evaluate a generation as a batch
 // (pagmo's batch fitness evaluation: nsga2, pso_gen), and for every initial
 // population, the whole generation goes to the runner at once, so `-j` spreads
-// it over the CPUs. Results do not depend on `-j`: every run is a deterministic
+// it over the CPUs and its runs of one structure share batches (`--lanes`).
+// Results depend neither on `-j` nor on the lanes: every run is a deterministic
 // function of its scenario, pagmo's algorithms run on one thread from their
 // seed, and evaluations are recorded in the order the algorithm asks for them.
 //
@@ -81,6 +82,7 @@ struct TuneOptions {
   std::filesystem::path tune_file;
   std::filesystem::path output_dir;  // empty: results/tune-<tuning file stem>
   unsigned jobs = 0;                 // 0: the CPUs available
+  unsigned lanes = 0;                // runs per batch (sweep::ScenarioRunOptions::lanes)
   bool resume = false;
   bool (*should_stop)() = nullptr;   // SIGINT; may be null
 };
