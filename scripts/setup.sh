@@ -17,7 +17,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   python3-numpy python3-h5py python3-matplotlib python3-yaml time hyperfine
   parallel clang libclang-rt-dev
-  lintian man-db bash-completion
+  lintian man-db bash-completion hdf5-tools
 )
 
 missing=()

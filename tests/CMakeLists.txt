@@ -88,6 +88,11 @@ add_dependencies(test_faults quadsim)
 quadsim_unit_test(test_sweep test_sweep.cpp)
 target_link_libraries(test_sweep PRIVATE quadsim::sweep)
 add_dependencies(test_sweep quadsim)
+# Batches: --lanes 1 against wider batches in sweeps and tunes, bit for bit
+# (h5diff of the run files where hdf5-tools is installed).
+quadsim_unit_test(test_sweep_batches test_sweep_batches.cpp)
+target_link_libraries(test_sweep_batches PRIVATE quadsim::sweep)
+add_dependencies(test_sweep_batches quadsim)
 # scripts/sweep_gains.sh (shell loop) and scripts/sweep_parallel.sh (GNU parallel)
 # give the same `quadsim collect` table; skipped without GNU parallel.
 add_test(NAME Sweep.shell_scripts
