@@ -49,6 +49,7 @@ expect $'case.yaml\nfolder' quadsim sweep ""
 expect $'folder\nresult.h5' quadsim metrics ""
 expect $'folder\ngolden.csv' quadsim check result.h5 ""
 expect $'csv\njson\ntable' quadsim case.yaml --format ""
+expect $'1\n2\n4\n8' quadsim sweep --lanes ""
 
 # Every option each subcommand's --help prints, and no other.
 subcommands=$("$quadsim" --help | awk '/^Subcommands:/ { inside = 1; next } /^[^ ]/ { inside = 0 } inside { print $1 }')
