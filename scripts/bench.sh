@@ -7,6 +7,7 @@
 #
 #   scripts/bench.sh                 uses build/quadsim
 #   RUNS=21 QUADSIM=other/quadsim scripts/bench.sh
+#   ROWS='^64 ' scripts/bench.sh     only the rows whose label matches the regex
 #
 # Run it on an otherwise idle machine: the trajectory writer compresses on a
 # second thread, so other load on the second core shows up in the --every rows.
@@ -19,6 +20,7 @@ cd "$(dirname "${BASH_SOURCE[0]}")/.."
 
 quadsim=${QUADSIM:-build/quadsim}
 runs=${RUNS:-11}
+rows=${ROWS:-}
 out_dir=$(mktemp -d)
 trap 'rm -rf "$out_dir"' EXIT
 # Start-up: configs/sweeps/startup_grid.yaml's 20 runs as a shell loop of single
@@ -59,6 +61,21 @@ cases=(
   "case 3 with sensor noise on all six channels, --no-trajectory|150000|configs/case3.yaml --no-trajectory --set sensors.noise=0.001"
   "case 3 in attitude mode with rotors, --no-trajectory|150000|configs/beyond/helix_attitude.yaml --no-trajectory --set actuators.model=rotors"
 )
+# Batches (docs/sweeps.md): 64 runs of 15 s each, in batches of the widest lanes
+# the CPU runs and, for comparison, with --lanes 1 (every run alone).
+gains="sweep configs/sweeps/bench_case3_gains.yaml"
+for lanes in "" " --lanes 1"; do
+  cases+=(
+    "64 runs of case 3's gains, --metrics-only, sweep -j 1$lanes|9600000|$gains --metrics-only -j 1$lanes|sweep"
+    "64 runs of case 3's gains, --metrics-only, sweep -j 2$lanes|9600000|$gains --metrics-only -j 2$lanes|sweep"
+    "64 seeds of dryden_helix.yaml, --metrics-only, sweep -j 1$lanes|9600000|sweep configs/sweeps/bench_dryden_seeds.yaml --metrics-only -j 1$lanes|sweep"
+    "64 runs in attitude mode with rotors, --metrics-only, sweep -j 1$lanes|9600000|sweep configs/sweeps/bench_attitude_rotors.yaml --metrics-only -j 1$lanes|sweep"
+    "64 runs of case 3's gains, every 10th step kept, sweep -j 1$lanes|9600000|$gains -j 1$lanes|sweep"
+  )
+done
+# A binary from before batches has no --lanes: its rows stay empty.
+lanes_option=false
+if "$quadsim" sweep --help | grep -q -- --lanes; then lanes_option=true; fi
 
 load_before=$(cut -d' ' -f1-3 /proc/loadavg)
 declare -A median_ms
@@ -66,6 +83,13 @@ table="| run | median [ms] | min [ms] | max [ms] | per RK4 step [ns] | steps/s |
 |---|---|---|---|---|---|---|"
 for entry in "${cases[@]}"; do
   IFS='|' read -r label steps args mode <<<"$entry"
+  [[ $label =~ $rows ]] || continue
+  if [[ $args == *--lanes* && $lanes_option == false ]]; then
+    row="| $label | - | - | - | - | - | - |"
+    table+=$'\n'"$row"
+    echo "$row (no --lanes in $quadsim)" >&2
+    continue
+  fi
   command_line="$quadsim $args -q -o $out_dir/result.h5"
   fresh_file=(--prepare "rm -f $out_dir/result.h5")
   case $mode in
@@ -94,11 +118,23 @@ for entry in "${cases[@]}"; do
   median_ms[$label]=$(awk -F, 'NR == 2 {printf "%.3f", $4 * 1e3}' "$out_dir/times.csv")
 done
 
+# Row against row: "-" when one of them did not run (ROWS, no --lanes).
+ratio() {
+  awk -v a="${median_ms[$1]:-}" -v b="${median_ms[$2]:-}" \
+    'BEGIN {if (a == "" || b == "") printf "-"; else printf "%.2fx", a / b}'
+}
 # The cost of a trajectory: --every 10 against --no-trajectory (target 1.25x).
-ratio() { awk -v a="${median_ms[$1]}" -v b="${median_ms[$2]}" 'BEGIN {printf "%.2f", a / b}'; }
-ratios="--every 10 / --no-trajectory: $(ratio "case 3, --every 10 (default)" "case 3 (sign), --no-trajectory")x at 15 s, $(ratio "case 3, 150 s, --every 10" "case 3, 150 s, --no-trajectory")x at 150 s."
+ratios="--every 10 / --no-trajectory: $(ratio "case 3, --every 10 (default)" "case 3 (sign), --no-trajectory") at 15 s, $(ratio "case 3, 150 s, --every 10" "case 3, 150 s, --no-trajectory") at 150 s."
 # Start-up: the shell loop against the in-process sweep (target 1.6x).
-ratios+=$'\n'"shell loop / quadsim sweep -j 1 (20 runs of 1 s): $(ratio "20 runs of 1 s: a shell loop of processes" "20 runs of 1 s: quadsim sweep -j 1")x."
+ratios+=$'\n'"shell loop / quadsim sweep -j 1 (20 runs of 1 s): $(ratio "20 runs of 1 s: a shell loop of processes" "20 runs of 1 s: quadsim sweep -j 1")."
+# Batches: --lanes 1 against the widest lanes, row by row.
+batch_ratios=""
+for entry in "${cases[@]}"; do
+  IFS='|' read -r label _ <<<"$entry"
+  [[ $label == *" --lanes 1" ]] || continue
+  batch_ratios+="${batch_ratios:+; }${label% --lanes 1}: $(ratio "$label" "${label% --lanes 1}")"
+done
+ratios+=$'\n'"--lanes 1 / batches: $batch_ratios."
 
 machine="$(nproc) cores, $(awk -F': ' '/model name/ {print $2; exit}' /proc/cpuinfo), $(free -g | awk '/Mem:/ {print $2}') GiB"
 report="Measured $(date -u +%Y-%m-%d) on $machine (load average $load_before before), median of $runs runs after one warm-up, whole process (\`scripts/bench.sh\`).
