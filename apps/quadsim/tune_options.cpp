@@ -11,7 +11,8 @@ Command add_tune_options(CLI::App& tune) {
   tune.add_option("tune", args->tune_file, "Tuning YAML file")->required();
   tune.add_option("-o,--output", args->output,
                   "Tuning folder (default: results/tune-<tuning file name>)");
-  tune.add_option("-j,--jobs", args->jobs, "Runs at once (default: the CPUs available)")
+  tune.add_option("-j,--jobs", args->jobs,
+                  "Batches (or runs alone) at once (default: the CPUs available)")
       ->check(CLI::PositiveNumber);
   add_lanes_option(tune, args->lanes);
   tune.add_flag("--resume", args->resume,

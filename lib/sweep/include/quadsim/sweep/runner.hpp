@@ -62,8 +62,8 @@ struct SweepOutcome {
   std::filesystem::path output_dir;
   std::size_t runs_total = 0;  // the whole sweep
   unsigned jobs = 1;
-  LanePath path = LanePath::scalar;  // lanes_of(path): the most runs a batch held
-  std::size_t batches = 0;           // jobs of more than one lane or of a batchable run
+  LanePath path = LanePath::scalar;  // lanes_of(path): the most runs a batch holds
+  std::size_t batches = 0;           // through simulate_batch, each of 1 to lanes_of(path) runs
   std::size_t runs_alone = 0;        // through simulate(): an empty batch_key, or --lanes 1
   SweepProgress progress;
   bool interrupted = false;                // no summary was written
