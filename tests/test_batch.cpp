@@ -12,6 +12,7 @@
 #include <cstring>
 #include <filesystem>
 #include <map>
+#include <optional>
 #include <random>
 #include <set>
 #include <span>
@@ -328,6 +329,7 @@ Scenario perturbed(const Scenario& base, std::mt19937_64& rng, int index) {
     s.controller.k2[i] *= wide(rng);
     s.observer.lambda[i] *= wide(rng);
     s.observer.alpha[i] *= wide(rng);
+    s.observer.bandwidth[i] *= wide(rng);
     s.sensors.noise[i] *= wide(rng);
     s.sensors.bias[i] *= narrow(rng);
     s.sensors.quantization[i] *= narrow(rng);
@@ -338,6 +340,15 @@ Scenario perturbed(const Scenario& base, std::mt19937_64& rng, int index) {
   for (double& inertia : s.vehicle.inertia) inertia *= narrow(rng);
   s.vehicle.arm_length *= narrow(rng);
   s.vehicle.gravity *= narrow(rng);
+  // The controller's own model (SPEC §13.4): only what it sets, so that it stays
+  // a mismatch or none.
+  ControllerModelConfig& model = s.controller.model;
+  if (model.mass) *model.mass *= narrow(rng);
+  if (model.inertia) {
+    for (double& inertia : *model.inertia) inertia *= narrow(rng);
+  }
+  if (model.arm_length) *model.arm_length *= narrow(rng);
+  if (model.gravity) *model.gravity *= narrow(rng);
   for (double& x : s.initial_state) x += shift(rng);
   for (auto* signals : {&s.reference, &s.disturbance}) {
     for (Signal& signal : *signals) {
@@ -471,7 +482,9 @@ TEST_P(Lanes, BeyondConfigsEqualTheirSingleRunsOrAreRefused) {
     expect_lanes_equal_single_runs(batch, path(), every(10));
   }
   // The paper's structure with spectra, steps and gusts, and with a sensor.
-  for (const char* name : {"dryden_helix", "gusts_and_steps", "sensor_noise", "spectrum_bench"}) {
+  // The ESO and a mismatched model, continuous.
+  for (const char* name : {"dryden_helix", "gusts_and_steps", "sensor_noise", "spectrum_bench",
+                           "sto_vs_eso", "mass_mismatch"}) {
     EXPECT_TRUE(batched.contains(name)) << name << " should run in lanes";
   }
 }
@@ -552,6 +565,62 @@ TEST_P(Lanes, SensorNoiseDrawsItsOwnStreamInEachLane) {
       const std::vector<Outcome> singles = expect_lanes_equal_single_runs(batch, path(), every(3));
       if (singles.size() > 1) {  // and the lanes' draws are not one stream
         EXPECT_NE(singles[0].samples.at(1).measurement, singles[1].samples.at(1).measurement);
+      }
+    }
+  }
+}
+
+/// The structures beyond the paper's pieces that run in lanes: the ESO, a
+/// controller's model of its own (SPEC §13.4, §13.5), or both.
+struct GeneralStructure {
+  ObserverKind observer;
+  bool mismatch;
+};
+constexpr GeneralStructure kGeneralStructures[] = {
+    {ObserverKind::eso, false}, {ObserverKind::sto, true}, {ObserverKind::eso, true}};
+
+/// `s` with the observer and model of `structure`: the model 20 % heavier and
+/// with 10 % less inertia than the vehicle (heavier, so that the thrust of the
+/// diverging lane thrust_decays still falls below its bound within the run).
+void apply(const GeneralStructure& structure, Scenario& s) {
+  s.observer.kind = structure.observer;
+  if (structure.mismatch) {
+    s.controller.model.mass = 1.2 * s.vehicle.mass;
+    std::array<double, 3> inertia = s.vehicle.inertia;
+    for (double& value : inertia) value *= 0.9;
+    s.controller.model.inertia = inertia;
+  }
+  validate(s);
+}
+
+TEST_P(Lanes, EsoAndMismatchedModelsWithRandomNumbersUnderEveryIntegratorFeedbackAndSensor) {
+  std::uint64_t seed = 450;
+  for (const GeneralStructure& structure : kGeneralStructures) {
+    for (IntegratorKind integrator : {IntegratorKind::rk4, IntegratorKind::euler}) {
+      for (Feedback feedback : {Feedback::observer, Feedback::true_state}) {
+        for (bool sensor : {false, true}) {
+          // GIVEN case 3 with the ESO, a mismatched model or both, each lane with
+          // its own gains, bandwidths, vehicle, model and seed
+          Scenario base = config("case3");
+          base.simulation.integrator = integrator;
+          base.controller.feedback = feedback;
+          if (sensor) base.sensors.noise = filled(1e-3);
+          apply(structure, base);
+          SCOPED_TRACE(batch_key(base));
+          const std::vector<Scenario> batch = variants(base, lanes(), ++seed);
+          expect_one_key(batch);
+          // WHEN they run THEN every lane is its single run, delta's metrics and
+          // records too
+          const std::vector<Outcome> singles =
+              expect_lanes_equal_single_runs(batch, path(), every(7));
+          ASSERT_FALSE(singles.empty());
+          EXPECT_EQ(singles[0].result.status, RunStatus::completed)
+              << singles[0].result.status_detail;
+          if (structure.mismatch) {  // delta is not d (SPEC §13.7)
+            const Sample& sample = singles[0].samples.at(1);
+            EXPECT_NE(sample.lumped_disturbance, sample.disturbance);
+          }
+        }
       }
     }
   }
@@ -649,45 +718,54 @@ std::vector<Diverging> diverging_lanes(IntegratorKind integrator, Feedback feedb
 }
 
 TEST_P(Lanes, DivergingLanesStopWhereTheirSingleRunsStopAndTheOthersGoOn) {
+  // The paper's pieces (no structure applied), then the ESO, a mismatched model
+  // and both, where the messages (found for the paper's pieces) are not checked.
+  std::vector<std::optional<GeneralStructure>> structures = {std::nullopt};
+  for (const GeneralStructure& structure : kGeneralStructures) structures.emplace_back(structure);
   std::uint64_t seed = 600;
-  for (IntegratorKind integrator : {IntegratorKind::rk4, IntegratorKind::euler}) {
-    for (Feedback feedback : {Feedback::observer, Feedback::true_state}) {
-      const std::vector<Diverging> diverging = diverging_lanes(integrator, feedback);
-      Scenario completing = config("case3");
-      completing.simulation.integrator = integrator;
-      completing.controller.feedback = feedback;
-      const std::vector<Scenario> good = variants(completing, diverging.size(), ++seed);
-      // GIVEN completing and diverging lanes in turn
-      std::vector<Scenario> scenarios;
-      std::vector<std::vector<std::string>> expected;  // none for a completing lane
-      for (std::size_t k = 0; k < diverging.size(); ++k) {
-        scenarios.push_back(good[k]);
-        expected.emplace_back();
-        scenarios.push_back(diverging[k].scenario);
-        expected.push_back(diverging[k].detail);
-      }
-      expect_one_key(scenarios);
-      SCOPED_TRACE(batch_key(scenarios.front()));
-      // WHEN they run, a sample every 997 steps (so the last good one is off the
-      // stride and recorded on its own) THEN every lane is its single run
-      const std::vector<Outcome> singles =
-          expect_batches_equal_single_runs(scenarios, path(), every(997));
-      // and the single runs diverge as intended, the last good sample recorded.
-      ASSERT_EQ(singles.size(), scenarios.size());
-      for (std::size_t k = 0; k < singles.size(); ++k) {
-        const RunResult& r = singles[k].result;
-        if (expected[k].empty()) {
-          EXPECT_EQ(r.status, RunStatus::completed) << scenarios[k].name << ": " << r.status_detail;
-          continue;
+  for (const std::optional<GeneralStructure>& structure : structures) {
+    for (IntegratorKind integrator : {IntegratorKind::rk4, IntegratorKind::euler}) {
+      for (Feedback feedback : {Feedback::observer, Feedback::true_state}) {
+        std::vector<Diverging> diverging = diverging_lanes(integrator, feedback);
+        Scenario completing = config("case3");
+        completing.simulation.integrator = integrator;
+        completing.controller.feedback = feedback;
+        if (structure) apply(*structure, completing);
+        const std::vector<Scenario> good = variants(completing, diverging.size(), ++seed);
+        // GIVEN completing and diverging lanes in turn
+        std::vector<Scenario> scenarios;
+        std::vector<std::vector<std::string>> expected;  // none for a completing lane
+        for (std::size_t k = 0; k < diverging.size(); ++k) {
+          scenarios.push_back(good[k]);
+          expected.emplace_back();
+          if (structure) apply(*structure, diverging[k].scenario);
+          scenarios.push_back(diverging[k].scenario);
+          expected.push_back(diverging[k].detail);
         }
-        EXPECT_EQ(r.status, RunStatus::diverged) << scenarios[k].name;
-        for (const std::string& part : expected[k]) {
-          EXPECT_NE(r.status_detail.find(part), std::string::npos)
-              << "expected \"" << part << "\" in \"" << r.status_detail << "\"";
-        }
-        if (r.steps_completed > 0) {
-          ASSERT_FALSE(singles[k].samples.empty());
-          EXPECT_EQ(singles[k].samples.back().step, r.steps_completed) << r.status_detail;
+        expect_one_key(scenarios);
+        SCOPED_TRACE(batch_key(scenarios.front()));
+        // WHEN they run, a sample every 997 steps (so the last good one is off the
+        // stride and recorded on its own) THEN every lane is its single run
+        const std::vector<Outcome> singles =
+            expect_batches_equal_single_runs(scenarios, path(), every(997));
+        // and the single runs diverge as intended, the last good sample recorded.
+        ASSERT_EQ(singles.size(), scenarios.size());
+        for (std::size_t k = 0; k < singles.size(); ++k) {
+          const RunResult& r = singles[k].result;
+          if (expected[k].empty()) {
+            EXPECT_EQ(r.status, RunStatus::completed)
+                << scenarios[k].name << ": " << r.status_detail;
+            continue;
+          }
+          EXPECT_EQ(r.status, RunStatus::diverged) << scenarios[k].name;
+          for (const std::string& part : structure ? std::vector<std::string>{} : expected[k]) {
+            EXPECT_NE(r.status_detail.find(part), std::string::npos)
+                << "expected \"" << part << "\" in \"" << r.status_detail << "\"";
+          }
+          if (r.steps_completed > 0) {
+            ASSERT_FALSE(singles[k].samples.empty());
+            EXPECT_EQ(singles[k].samples.back().step, r.steps_completed) << r.status_detail;
+          }
         }
       }
     }
@@ -852,6 +930,9 @@ TEST(BatchKey, NumbersShareAKeyStructureDoesNot) {
       {"output.every", changed([](Scenario& s) { s.output.every = 7; })},
       {"output.trajectory", changed([](Scenario& s) { s.output.trajectory = false; })},
       {"sensor on", changed([](Scenario& s) { s.sensors.noise[kX] = 1e-3; })},
+      {"observer eso", changed([](Scenario& s) { s.observer.kind = ObserverKind::eso; })},
+      {"a model of the controller's own",
+       changed([](Scenario& s) { s.controller.model.mass = 1.5; })},
       {"sensor on, quantized", changed([](Scenario& s) {
          s.sensors.noise[kX] = 1e-3;
          s.sensors.quantization[kY] = 1e-3;

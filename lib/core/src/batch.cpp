@@ -30,11 +30,11 @@ bool cpu_has(LanePath path) {
 constexpr LanePath kPaths[] = {LanePath::scalar, LanePath::sse2, LanePath::avx2,
                                LanePath::avx512};
 
-/// The structures the lane-generic loop runs: the paper's pieces (SPEC §2-§6),
-/// with or without a sensor (§12.3).
+/// The structures the lane-generic loop runs: continuous control (SPEC §2-§6)
+/// with ideal actuators, without attitude mode, with either observer (§13.5), the
+/// controller's own model or the vehicle's (§13.4), a sensor or none (§12.3).
 bool runs_in_lanes(const Scenario& s) {
-  return !s.attitude_mode() && !s.rotors() && s.observer.kind == ObserverKind::sto &&
-         s.controller.model.empty() && s.sample_steps() == 0;
+  return !s.attitude_mode() && !s.rotors() && s.sample_steps() == 0;
 }
 
 }  // namespace
@@ -87,9 +87,13 @@ std::string batch_key(const Scenario& s) {
   if (!runs_in_lanes(s)) return {};
   bool quantized = false;
   for (double step : s.sensors.quantization) quantized = quantized || step > 0.0;
-  return fmt::format("paper sensor={} quantized={} switching={} feedback={} integrator={} "
-                     "dt={:a} steps={} every={} trajectory={}",
-                     s.sensors.active(), quantized, name_of(kSwitchingNames, s.controller.switching),
+  // The observer kind and whether the controller has a model of its own choose
+  // the layout (the paper's or the general one) and what the loop computes.
+  return fmt::format("continuous observer={} mismatch={} sensor={} quantized={} switching={} "
+                     "feedback={} integrator={} dt={:a} steps={} every={} trajectory={}",
+                     name_of(kObserverKindNames, s.observer.kind), !s.controller.model.empty(),
+                     s.sensors.active(), quantized,
+                     name_of(kSwitchingNames, s.controller.switching),
                      name_of(kFeedbackNames, s.controller.feedback),
                      name_of(kIntegratorNames, s.simulation.integrator), s.simulation.dt,
                      s.steps(), s.output.every, s.output.trajectory);

@@ -11,7 +11,9 @@ namespace quadsim::batch_kernels {
 void QUADSIM_KERNEL(const Scenario* scenarios, std::size_t count, const RunOptions& options,
                     Recorder* const* recorders, RunResult* results) {
   using T = simd::Lanes<QUADSIM_LANES>;
-  if (scenarios[0].sensors.active()) {
+  if (!run_support::paper_pieces(scenarios[0])) {
+    lockstep::run_lanes<LayoutOf<false, false>, T>(scenarios, count, options, recorders, results);
+  } else if (scenarios[0].sensors.active()) {
     lockstep::run_lanes<MeasuredLayout, T>(scenarios, count, options, recorders, results);
   } else {
     lockstep::run_lanes<AugmentedLayout, T>(scenarios, count, options, recorders, results);

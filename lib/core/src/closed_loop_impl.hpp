@@ -150,7 +150,7 @@ inline PerChannelOf<T> ClosedLoopOf<T>::plant_acceleration(const PerChannelOf<T>
                                                            const AttitudeTermsOf<T>& attitude,
                                                            const MixedInputs& applied,
                                                            const InputsOf<T>& law) const {
-  if constexpr (!simd::kScalar<T>) {  // a batch runs the paper's pieces
+  if constexpr (!simd::kScalar<T>) {  // a batch: ideal actuators, no attitude mode
     return plant_model_.nominal_acceleration(v, law, attitude.cos_phi_cos_theta);
   } else {
     if (!rotors_on<Layout>() && !Layout::has_command_filter) {
@@ -219,7 +219,8 @@ FailureOf<T> ClosedLoopOf<T>::derivative(const Exo& exo, const Sensor& sensor,
                                          Outputs& outputs) const {
   using namespace loop_detail;
   using L = Layout;
-  static_assert(simd::kScalar<T> || L::paper_pieces, "a batch runs the paper's pieces");
+  static_assert(simd::kScalar<T> || (!L::has_command_filter && !L::has_rotor_lag),
+                "attitude mode and rotors run one scenario at a time");
   const ChannelBlocksOf<T> c = read_channels<Layout, T>(x);
   const FailureOf<T> failure = evaluate_law<Layout>(exo, sensor, c, x, outputs);
   // A single run stops at a failure; a batch's failed lanes compute on, unused.
@@ -269,10 +270,7 @@ FailureOf<T> ClosedLoopOf<T>::derivative(const Exo& exo, const Sensor& sensor,
                                   f_observer[i]);
     });
   };
-  if constexpr (!simd::kScalar<T>) {
-    super_twisting();
-    return failure;
-  } else if (eso_on<Layout>()) {
+  if (eso_on<Layout>()) {
     rows([&](std::size_t i) {
       return extended_state_rates(eso_gains_[i], y[i], c.q_hat[i], c.v_hat[i], c.d_hat[i],
                                   f_observer[i]);
@@ -293,7 +291,7 @@ FailureOf<T> ClosedLoopOf<T>::derivative(const Exo& exo, const Sensor& sensor,
     simd::store(out + L::rotor_speed, simd::Double2{rate[0], rate[1]});
     simd::store(out + L::rotor_speed + 2, simd::Double2{rate[2], rate[3]});
   }
-  return {};
+  return failure;  // none in a single run, which returned at a failure above
 }
 
 template <class T>
@@ -368,19 +366,30 @@ PlantView ClosedLoopOf<T>::plant_view(const Exo& exo, const StateOf<Layout, T>& 
   PlantView view;
   view.applied = applied_inputs<Layout>(x, law);
   if (rotors_on<Layout>()) view.rotor_speed = rotor_speeds<Layout>(x, law);
+  view.lumped_disturbance = lumped_disturbance<Layout>(exo, x, law, view.applied, law_at_x);
+  return view;
+}
+
+template <class T>
+template <class Layout>
+PerChannelOf<T> ClosedLoopOf<T>::lumped_disturbance(const Exo& exo, const StateOf<Layout, T>& x,
+                                                    const Outputs& law, const MixedInputs& applied,
+                                                    bool law_at_x) const {
+  using namespace loop_detail;
   // delta = d + (f - f_hat) at the true state (SPEC §13.7): f the plant's with the
   // applied inputs, f_hat the model's with the commanded ones.
-  const ChannelBlocks c = read_channels<Layout, T>(x);
-  const AttitudeTerms true_attitude =
+  const ChannelBlocksOf<T> c = read_channels<Layout, T>(x);
+  const AttitudeTermsOf<T> true_attitude =
       law_at_x && !Layout::paper_pieces ? law.true_attitude
                                         : attitude_terms<Layout::has_command_filter>(c.q);
-  const PerChannel f_plant =
-      plant_acceleration<Layout>(c.v, true_attitude, view.applied, law.control);
-  const PerChannel f_model = model_acceleration<Layout>(c.v, law.control, true_attitude);
+  const PerChannelOf<T> f_plant =
+      plant_acceleration<Layout>(c.v, true_attitude, applied, law.control);
+  const PerChannelOf<T> f_model = model_acceleration<Layout>(c.v, law.control, true_attitude);
+  PerChannelOf<T> lumped;
   for (std::size_t i = 0; i < kChannels; ++i) {
-    view.lumped_disturbance[i] = exo.disturbance[i] + (f_plant[i] - f_model[i]);
+    lumped[i] = exo.disturbance[i] + (f_plant[i] - f_model[i]);
   }
-  return view;
+  return lumped;
 }
 
 }  // namespace quadsim

@@ -59,12 +59,14 @@ std::array<double, Layout::size> lane_of(const StateOf<Layout, T>& x, std::size_
   return one;
 }
 
-/// Runs scenarios[0..count) (count <= lanes of T, one batch_key, the paper's
-/// pieces of Layout) into results[0..count), with recorders[k] (or none).
+/// Runs scenarios[0..count) (count <= lanes of T, one batch_key: continuous
+/// control, ideal actuators, no attitude mode) into results[0..count), with
+/// recorders[k] (or none).
 template <class Layout, class T>
 void run_lanes(const Scenario* scenarios, std::size_t count, const RunOptions& options,
                Recorder* const* recorders, RunResult* results) {
-  static_assert(Layout::paper_pieces, "a batch runs the paper's pieces");
+  static_assert(!Layout::has_command_filter && !Layout::has_rotor_lag,
+                "attitude mode and rotors run one scenario at a time");
   constexpr std::size_t kLanes = simd::kLaneCount<T>;
   using State = StateOf<Layout, T>;
   using Exo = ExogenousOf<T>;
@@ -193,8 +195,10 @@ void run_lanes(const Scenario* scenarios, std::size_t count, const RunOptions& o
     }
   };
 
-  // Without mismatch or rotors f - f_hat is exactly 0 and delta = d (SPEC §13.7).
-  MetricsAccumulatorOf<T> metrics(dt, true);
+  // Without mismatch (the batch_key's) f - f_hat is exactly 0 and delta = d
+  // (SPEC §13.7): the paper's pieces have none.
+  const bool lumped_is_disturbance = Layout::paper_pieces || first.controller.model.empty();
+  MetricsAccumulatorOf<T> metrics(dt, lumped_is_disturbance);
   Rk4Workspace<State> workspace;
   State k1;
   LoopOutputsOf<T> outputs;
@@ -203,6 +207,7 @@ void run_lanes(const Scenario* scenarios, std::size_t count, const RunOptions& o
   Exo* exo_start = &exo_a;  // signals at t_k
   Exo* exo_end = &exo_b;    // signals at t_{k+1}
   PerChannelOf<T> tracking_error{}, d_hat{};
+  PerChannelOf<T> lumped{};  // delta at t_k, with mismatch
   long long last_recorded = -1;
   long long steps_to_record = 0;  // counts down to the next k that is a multiple of every
   long long last_good = -1;       // last sample whose inputs were computed
@@ -285,7 +290,13 @@ void run_lanes(const Scenario* scenarios, std::size_t count, const RunOptions& o
       tracking_error[i] = exo_start->reference[i] - x[Layout::plant + position_index(i)];
       d_hat[i] = x[Layout::disturbance_estimate + i];
     }
-    metrics.add(t, tracking_error, exo_start->disturbance, d_hat, outputs.control);
+    if (lumped_is_disturbance) {
+      metrics.add(t, tracking_error, exo_start->disturbance, d_hat, outputs.control);
+    } else {
+      // The law was evaluated at x itself; ideal actuators: U1..U4 are the law's.
+      lumped = loop.template lumped_disturbance<Layout>(*exo_start, x, outputs, {}, true);
+      metrics.add(t, tracking_error, exo_start->disturbance, d_hat, outputs.control, lumped);
+    }
     // A countdown rather than k % every: a division a step costs more than the
     // recording it decides.
     const bool on_stride = steps_to_record == 0;
@@ -294,8 +305,13 @@ void run_lanes(const Scenario* scenarios, std::size_t count, const RunOptions& o
       for (std::size_t j = 0; j < count; ++j) {
         if (!running[j] || recorders[j] == nullptr) continue;
         const auto state = lane_of<Layout, T>(x, j);
-        run_support::record<Layout>(*recorders[j], k, t, state.data(), lane_of(*exo_start, j),
-                                    lane_of(outputs, j));
+        const Exogenous exo = lane_of(*exo_start, j);
+        PerChannel lane_lumped = exo.disturbance;
+        if (!lumped_is_disturbance) {
+          for (std::size_t i = 0; i < kChannels; ++i) lane_lumped[i] = simd::lane(lumped[i], j);
+        }
+        run_support::record<Layout>(*recorders[j], k, t, state.data(), exo, lane_of(outputs, j),
+                                    lane_lumped);
       }
       last_recorded = k;
     }

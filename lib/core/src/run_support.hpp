@@ -24,6 +24,10 @@ void destroy(LanePieces* pieces);
 [[nodiscard]] ExogenousSource& signals_of(LanePieces& pieces);
 [[nodiscard]] SensorModel& sensor_of(LanePieces& pieces);
 
+/// Whether the scenario has the pieces LayoutOf's kPaperPieces fixes: the STO,
+/// the vehicle's own model, ideal actuators, continuous control, no attitude mode.
+[[nodiscard]] bool paper_pieces(const Scenario& scenario);
+
 /// "interrupted at t = ... s (step k)".
 std::string interrupted(double t, long long k);
 /// The failure of the law at t_k; `law` holds what the failed evaluation computed.
@@ -44,11 +48,12 @@ template <class Layout>
 void initial_state(const ClosedLoop& loop, const Exogenous& exo, const SensorModel& sensor,
                    double* x);
 
-/// Records sample k of the paper's pieces (delta = d, applied inputs U1..U4 as
-/// commanded) from the state x at t_k and what the law computed there.
+/// Records sample k of continuous control with ideal actuators (applied inputs
+/// U1..U4 as commanded) from the state x at t_k, what the law computed there and
+/// the lumped disturbance delta (SPEC §13.7; d without mismatch).
 template <class Layout>
 void record(Recorder& recorder, long long k, double t, const double* x, const Exogenous& exo,
-            const LoopOutputs& law);
+            const LoopOutputs& law, const PerChannel& lumped_disturbance);
 
 /// On divergence: records the last good sample k (state x at t_k) again from the
 /// scenario's signals and the law at x, as the single run does.

@@ -361,6 +361,11 @@ const ClosedLoop& loop_of(const LanePieces& pieces) { return pieces.loop; }
 ExogenousSource& signals_of(LanePieces& pieces) { return pieces.signals; }
 SensorModel& sensor_of(LanePieces& pieces) { return pieces.sensor; }
 
+bool paper_pieces(const Scenario& s) {
+  return !s.attitude_mode() && !s.rotors() && s.observer.kind == ObserverKind::sto &&
+         s.controller.model.empty() && s.sample_steps() == 0;
+}
+
 std::string interrupted(double t, long long k) {
   return fmt::format("interrupted at t = {:.6g} s (step {})", t, k);
 }
@@ -393,11 +398,11 @@ void initial_state(const ClosedLoop& loop, const Exogenous& exo, const SensorMod
 
 template <class Layout>
 void record(Recorder& recorder, long long k, double t, const double* x, const Exogenous& exo,
-            const LoopOutputs& law) {
+            const LoopOutputs& law, const PerChannel& lumped_disturbance) {
   const Eigen::Map<const StateOf<Layout>> state(x);
   PlantView view;
   view.applied = {law.control[kU1], law.control[kU2], law.control[kU3], law.control[kU4]};
-  view.lumped_disturbance = exo.disturbance;
+  view.lumped_disturbance = lumped_disturbance;
   Sample sample;
   fill_sample<Layout>(k, t, state, exo, law, estimates_of<Layout>(state), view, sample);
   recorder.record(sample);
@@ -414,7 +419,11 @@ void record_replayed(Recorder& recorder, const Scenario& scenario, const ClosedL
   StateOf<Layout> unused;
   LoopOutputs replayed;
   loop.derivative<Layout>(exo, sensor, state, unused, replayed);
-  record<Layout>(recorder, k, t, x, exo, replayed);
+  const PerChannel lumped =
+      Layout::paper_pieces || scenario.controller.model.empty()
+          ? exo.disturbance
+          : loop.plant_view<Layout>(exo, state, replayed, true).lumped_disturbance;
+  record<Layout>(recorder, k, t, x, exo, replayed, lumped);
 }
 
 #define QUADSIM_INSTANTIATE_SUPPORT(Layout)                                                  \
@@ -422,11 +431,13 @@ void record_replayed(Recorder& recorder, const Scenario& scenario, const ClosedL
   template void initial_state<Layout>(const ClosedLoop&, const Exogenous&, const SensorModel&, \
                                       double*);                                             \
   template void record<Layout>(Recorder&, long long, double, const double*, const Exogenous&, \
-                               const LoopOutputs&);                                         \
+                               const LoopOutputs&, const PerChannel&);                      \
   template void record_replayed<Layout>(Recorder&, const Scenario&, const ClosedLoop&,       \
                                         const SensorModel&, const double*, long long, double);
 QUADSIM_INSTANTIATE_SUPPORT(AugmentedLayout)
 QUADSIM_INSTANTIATE_SUPPORT(MeasuredLayout)
+using GeneralLayout = LayoutOf<false, false>;  // the macro takes no comma
+QUADSIM_INSTANTIATE_SUPPORT(GeneralLayout)
 #undef QUADSIM_INSTANTIATE_SUPPORT
 
 }  // namespace run_support
@@ -437,21 +448,22 @@ RunResult simulate(const Scenario& scenario, const RunOptions& options, Recorder
   if (filter && lag) return run<LayoutOf<true, true>>(scenario, options, recorder);
   if (filter) return run<LayoutOf<true, false>>(scenario, options, recorder);
   if (lag) return run<LayoutOf<false, true>>(scenario, options, recorder);
-  // The paper's pieces: every piece LayoutOf's kPaperPieces fixes at its default.
-  const bool paper_pieces = !scenario.rotors() && scenario.observer.kind == ObserverKind::sto &&
-                            scenario.controller.model.empty() && scenario.sample_steps() == 0;
-  // The paper's pieces: the lockstep loop of one lane.
-  if (paper_pieces) {
-    RunResult result;
-    Recorder* const recorders[1] = {recorder};
-    if (scenario.sensors.active()) {
-      lockstep::run_lanes<MeasuredLayout, double>(&scenario, 1, options, recorders, &result);
-    } else {
-      lockstep::run_lanes<AugmentedLayout, double>(&scenario, 1, options, recorders, &result);
-    }
-    return result;
+  // Ideal rotors (tau_m = 0) and sampled control: the loop of one scenario.
+  if (scenario.rotors() || scenario.sample_steps() > 0) {
+    return run<LayoutOf<false, false>>(scenario, options, recorder);
   }
-  return run<LayoutOf<false, false>>(scenario, options, recorder);
+  // Continuous control, ideal actuators: the lockstep loop of one lane, on the
+  // paper's layouts where every piece LayoutOf's kPaperPieces fixes is at its default.
+  RunResult result;
+  Recorder* const recorders[1] = {recorder};
+  if (!run_support::paper_pieces(scenario)) {
+    lockstep::run_lanes<LayoutOf<false, false>, double>(&scenario, 1, options, recorders, &result);
+  } else if (scenario.sensors.active()) {
+    lockstep::run_lanes<MeasuredLayout, double>(&scenario, 1, options, recorders, &result);
+  } else {
+    lockstep::run_lanes<AugmentedLayout, double>(&scenario, 1, options, recorders, &result);
+  }
+  return result;
 }
 
 }  // namespace quadsim

@@ -90,8 +90,8 @@ struct ChannelBlocksOf {
 };
 
 /// What one evaluation of the law computed besides the derivative. The lanes of
-/// a batch carry what the paper's pieces compute; attitude mode and rotors run
-/// one scenario at a time.
+/// a batch carry what continuous control without rotors or attitude mode
+/// computes; attitude mode and rotors run one scenario at a time.
 template <class T>
 struct LoopOutputsOf {
   InputsOf<T> control{};              // commanded u_c (attitude mode: the desired ux, uy)
@@ -124,7 +124,8 @@ struct PlantView {
 };
 
 /// T is double (one scenario) or a lane type (simd.hpp) whose lane k is
-/// scenario k's, for the paper's pieces (LayoutOf's kPaperPieces).
+/// scenario k's, for continuous control of the layouts without command filter or
+/// rotor lag, with ideal actuators (batch.cpp's batch_key).
 template <class T>
 class ClosedLoopOf {
  public:
@@ -168,6 +169,13 @@ class ClosedLoopOf {
   template <class Layout>
   [[nodiscard]] PlantView plant_view(const Exo& exo, const StateOf<Layout, T>& x,
                                      const LoopOutputs& law, bool law_at_x) const;
+  /// delta = d + (f - f_hat) at the state x of t_k (SPEC §13.7), plant_view's; in a
+  /// batch (ideal actuators, continuous control) `applied` is not read: U1..U4 are
+  /// the law's.
+  template <class Layout>
+  [[nodiscard]] PerChannelOf<T> lumped_disturbance(const Exo& exo, const StateOf<Layout, T>& x,
+                                                   const Outputs& law, const MixedInputs& applied,
+                                                   bool law_at_x) const;
 
   /// A batch's lane 0.
   [[nodiscard]] const Scenario& scenario() const {
@@ -268,7 +276,7 @@ class ClosedLoopOf {
   VehicleModelOf<T> control_model_;  // controller.model (SPEC §13.4)
   SlidingModeControllerOf<T> controller_;
   std::array<ObserverGainsOf<T>, kChannels> observer_gains_{};
-  std::array<EsoGains, kChannels> eso_gains_{};
+  std::array<EsoGainsOf<T>, kChannels> eso_gains_{};
   CommandFilter command_filter_;
   RotorSet rotors_;
   bool feedback_observer_;
@@ -299,6 +307,12 @@ ClosedLoopOf<T> ClosedLoopOf<T>::gather(Of&& of) {
     out.observer_gains_[i] = {lanes([](const ObserverGains& g) { return g.lambda; }),
                               lanes([](const ObserverGains& g) { return g.alpha; }),
                               lanes([](const ObserverGains& g) { return g.inverse_tau; })};
+    const auto eso_lanes = [&](auto member) {
+      return simd::gather<T>([&](std::size_t k) { return member(of(k).eso_gains_[i]); });
+    };
+    out.eso_gains_[i] = {eso_lanes([](const EsoGains& g) { return g.three_omega; }),
+                         eso_lanes([](const EsoGains& g) { return g.three_omega_sq; }),
+                         eso_lanes([](const EsoGains& g) { return g.omega_cubed; })};
   }
   return out;
 }

@@ -35,14 +35,20 @@ struct Rk4Workspace {
 
 /// out = x + h k, and x += h6 (k1 + 2 k2 + 2 k3 + k4): for a State with
 /// element-wise arithmetic (an Eigen vector). A batch's state overloads both
-/// with the same operations in one pass (closed_loop.hpp).
+/// with the same operations in one pass (closed_loop.hpp). Forced inline and
+/// flattened: Eigen's assignment loop, left out of line once several loops of one
+/// file use it, cost case 3 1.2 M more instructions (callgrind).
 template <class State>
-void add_scaled(State& out, const State& x, double h, const State& k) {
+[[gnu::always_inline, gnu::flatten]] inline void add_scaled(State& out, const State& x, double h,
+                                                            const State& k) {
   out = x + h * k;
 }
 template <class State>
-void add_rk4_increment(State& x, double h6, const State& k1, const State& k2, const State& k3,
-                       const State& k4) {
+[[gnu::always_inline, gnu::flatten]] inline void add_rk4_increment(State& x, double h6,
+                                                                   const State& k1,
+                                                                   const State& k2,
+                                                                   const State& k3,
+                                                                   const State& k4) {
   x += h6 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
 }
 

@@ -81,20 +81,24 @@ inline ChannelEstimate super_twisting_sample_step(const ObserverGains& gains, do
 
 // Linear extended-state observer, bandwidth omega_o (SPEC §13.5):
 //   e = y - q_hat;  dq_hat = v_hat + 3 w e;  dv_hat = f + d_hat + 3 w^2 e;  dd_hat = w^3 e
-struct EsoGains {
-  double three_omega = 0.0;     // 3 w
-  double three_omega_sq = 0.0;  // 3 w^2
-  double omega_cubed = 0.0;     // w^3
-  static EsoGains from_bandwidth(double omega) {
+template <class T>
+struct EsoGainsOf {
+  T three_omega{};     // 3 w
+  T three_omega_sq{};  // 3 w^2
+  T omega_cubed{};     // w^3
+  static EsoGainsOf from_bandwidth(double omega)
+    requires simd::kScalar<T>
+  {
     return {3.0 * omega, 3.0 * omega * omega, omega * omega * omega};
   }
 };
+using EsoGains = EsoGainsOf<double>;
 
-inline ObserverRates extended_state_rates(const EsoGains& gains, double measured,
-                                          double position_estimate, double velocity_estimate,
-                                          double disturbance_estimate,
-                                          double nominal_acceleration) {
-  const double e = measured - position_estimate;
+template <class T>
+[[gnu::always_inline]] inline ObserverRatesOf<T> extended_state_rates(
+    const EsoGainsOf<T>& gains, T measured, T position_estimate, T velocity_estimate,
+    T disturbance_estimate, T nominal_acceleration) {
+  const T e = measured - position_estimate;
   return {velocity_estimate + gains.three_omega * e,
           nominal_acceleration + disturbance_estimate + gains.three_omega_sq * e,
           gains.omega_cubed * e};
@@ -104,8 +108,8 @@ inline ObserverRates extended_state_rates(const EsoGains& gains, double measured
 inline ChannelEstimate extended_state_sample_step(const EsoGains& gains, double sample_time,
                                                   double measured, const ChannelEstimate& now,
                                                   double nominal_acceleration) {
-  const ObserverRates rates = extended_state_rates(gains, measured, now.position, now.velocity,
-                                                   now.disturbance, nominal_acceleration);
+  const ObserverRates rates = extended_state_rates<double>(
+      gains, measured, now.position, now.velocity, now.disturbance, nominal_acceleration);
   return {now.position + sample_time * rates.position_estimate,
           now.velocity + sample_time * rates.velocity_estimate,
           now.disturbance + sample_time * rates.disturbance_estimate};
