@@ -349,6 +349,12 @@ Scenario perturbed(const Scenario& base, std::mt19937_64& rng, int index) {
   }
   if (model.arm_length) *model.arm_length *= narrow(rng);
   if (model.gravity) *model.gravity *= narrow(rng);
+  // The rotors' numbers (SPEC §13.2); a lag stays a lag, none stays none.
+  s.actuators.thrust_coefficient *= narrow(rng);
+  s.actuators.drag_coefficient *= narrow(rng);
+  s.actuators.min_speed *= narrow(rng);
+  s.actuators.max_speed *= narrow(rng);
+  s.actuators.time_constant *= narrow(rng);
   for (double& x : s.initial_state) x += shift(rng);
   for (auto* signals : {&s.reference, &s.disturbance}) {
     for (Signal& signal : *signals) {
@@ -482,9 +488,9 @@ TEST_P(Lanes, BeyondConfigsEqualTheirSingleRunsOrAreRefused) {
     expect_lanes_equal_single_runs(batch, path(), every(10));
   }
   // The paper's structure with spectra, steps and gusts, and with a sensor.
-  // The ESO and a mismatched model, continuous.
+  // The ESO, a mismatched model and rotors, continuous.
   for (const char* name : {"dryden_helix", "gusts_and_steps", "sensor_noise", "spectrum_bench",
-                           "sto_vs_eso", "mass_mismatch"}) {
+                           "sto_vs_eso", "mass_mismatch", "rotors_saturation"}) {
     EXPECT_TRUE(batched.contains(name)) << name << " should run in lanes";
   }
 }
@@ -620,6 +626,47 @@ TEST_P(Lanes, EsoAndMismatchedModelsWithRandomNumbersUnderEveryIntegratorFeedbac
             const Sample& sample = singles[0].samples.at(1);
             EXPECT_NE(sample.lumped_disturbance, sample.disturbance);
           }
+        }
+      }
+    }
+  }
+}
+
+TEST_P(Lanes, RotorsWithAndWithoutALagWithTheirOwnNumbersInEachLane) {
+  // GIVEN case 3 on rotors (SPEC §13.2), each lane with its own geometry,
+  // coefficients, speed limits (max_speed low enough in some lanes to clamp),
+  // lag and gains, with the STO or the ESO and a mismatched model or none
+  std::uint64_t seed = 470;
+  for (bool lag : {true, false}) {
+    for (IntegratorKind integrator : {IntegratorKind::rk4, IntegratorKind::euler}) {
+      for (const GeneralStructure& structure :
+           {GeneralStructure{ObserverKind::sto, false}, kGeneralStructures[2]}) {
+        Scenario base = config("case3");
+        base.simulation.integrator = integrator;
+        base.actuators.model = ActuatorModel::rotors;
+        base.actuators.time_constant = lag ? 0.02 : 0.0;
+        apply(structure, base);
+        std::vector<Scenario> batch = variants(base, lanes(), ++seed);
+        for (std::size_t k = 0; k < batch.size(); ++k) {
+          if (k % 2 == 1) batch[k].actuators.geometry = RotorGeometry::x;
+          if (k % 3 == 2) batch[k].actuators.max_speed = 600.0;  // hover needs about 590
+          validate(batch[k]);
+        }
+        expect_one_key(batch);
+        SCOPED_TRACE(batch_key(base));
+        // WHEN they run THEN every lane is its single run, the actuator table too
+        const std::vector<Outcome> singles =
+            expect_lanes_equal_single_runs(batch, path(), every(7));
+        ASSERT_FALSE(singles.empty());
+        EXPECT_TRUE(singles[0].result.metrics.has_actuators);
+        EXPECT_EQ(singles[0].result.status, RunStatus::completed)
+            << singles[0].result.status_detail;
+        if (singles.size() > 2) {  // and the limit clamps in lane 2
+          double saturated = 0.0;
+          for (const ActuatorMetrics& rotor : singles[2].result.metrics.actuators) {
+            saturated += rotor.saturated_time;
+          }
+          EXPECT_GT(saturated, 0.0);
         }
       }
     }
@@ -931,6 +978,12 @@ TEST(BatchKey, NumbersShareAKeyStructureDoesNot) {
       {"output.trajectory", changed([](Scenario& s) { s.output.trajectory = false; })},
       {"sensor on", changed([](Scenario& s) { s.sensors.noise[kX] = 1e-3; })},
       {"observer eso", changed([](Scenario& s) { s.observer.kind = ObserverKind::eso; })},
+      {"rotors with a lag",
+       changed([](Scenario& s) { s.actuators.model = ActuatorModel::rotors; })},
+      {"rotors without a lag", changed([](Scenario& s) {
+         s.actuators.model = ActuatorModel::rotors;
+         s.actuators.time_constant = 0.0;
+       })},
       {"a model of the controller's own",
        changed([](Scenario& s) { s.controller.model.mass = 1.5; })},
       {"sensor on, quantized", changed([](Scenario& s) {

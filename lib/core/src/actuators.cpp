@@ -6,14 +6,14 @@
 
 namespace quadsim {
 
-RotorSet::RotorSet(const ActuatorConfig& config)
+template <>
+RotorSetOf<double>::RotorSetOf(const ActuatorConfig& config)
     : thrust_coefficient_(config.thrust_coefficient),
       inverse_thrust_coefficient_(1.0 / config.thrust_coefficient),
       min_speed_sq_(config.min_speed * config.min_speed),
       max_speed_sq_(config.max_speed * config.max_speed),
       min_speed_sq_pair_{min_speed_sq_, min_speed_sq_},
       max_speed_sq_pair_{max_speed_sq_, max_speed_sq_},
-      time_constant_(config.time_constant),
       inverse_time_constant_(config.time_constant > 0.0 ? 1.0 / config.time_constant : 0.0) {
   const double c = config.drag_coefficient / config.thrust_coefficient;
   const double h = 1.0 / std::sqrt(2.0);
@@ -32,8 +32,8 @@ RotorSet::RotorSet(const ActuatorConfig& config)
     }
     return out;
   };
-  mixer_pairs_ = paired(mixer);
-  inverse_mixer_pairs_ = paired(mixer.inverse());
+  mixer_ = paired(mixer);
+  inverse_mixer_ = paired(mixer.inverse());
 }
 
 }  // namespace quadsim

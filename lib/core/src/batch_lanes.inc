@@ -11,7 +11,9 @@ namespace quadsim::batch_kernels {
 void QUADSIM_KERNEL(const Scenario* scenarios, std::size_t count, const RunOptions& options,
                     Recorder* const* recorders, RunResult* results) {
   using T = simd::Lanes<QUADSIM_LANES>;
-  if (!run_support::paper_pieces(scenarios[0])) {
+  if (run_support::rotor_lag(scenarios[0])) {
+    lockstep::run_lanes<LayoutOf<false, true>, T>(scenarios, count, options, recorders, results);
+  } else if (!run_support::paper_pieces(scenarios[0])) {
     lockstep::run_lanes<LayoutOf<false, false>, T>(scenarios, count, options, recorders, results);
   } else if (scenarios[0].sensors.active()) {
     lockstep::run_lanes<MeasuredLayout, T>(scenarios, count, options, recorders, results);

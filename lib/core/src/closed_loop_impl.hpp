@@ -22,7 +22,10 @@ template <class Layout, class T>
   return out;
 }
 
-inline MixedInputs mixed_part(const Inputs& u) { return {u[kU1], u[kU2], u[kU3], u[kU4]}; }
+template <class T>
+[[gnu::always_inline]] inline MixedInputsOf<T> mixed_part(const InputsOf<T>& u) {
+  return {u[kU1], u[kU2], u[kU3], u[kU4]};
+}
 
 template <class Layout>
 FilterState filter_state(const StateOf<Layout>& x, std::size_t angle) {
@@ -117,18 +120,17 @@ inline FailureOf<T> ClosedLoopOf<T>::evaluate_law(const Exo& exo, const Sensor& 
 template <class T>
 template <class Layout>
 inline void ClosedLoopOf<T>::command_rotors(Outputs& outputs) const {
-  if constexpr (simd::kScalar<T>) {
-    if (rotors_on<Layout>()) {
-      rotors_.command(loop_detail::mixed_part(outputs.control), outputs.rotor_command);
-    }
+  if (rotors_on<Layout>()) {
+    rotors_.command(loop_detail::mixed_part(outputs.control), outputs.rotor_command);
   }
 }
 
 template <class T>
 template <class Layout>
-RotorValues ClosedLoopOf<T>::rotor_speeds(const StateOf<Layout, T>& x, const Outputs& law) const {
+RotorValuesOf<T> ClosedLoopOf<T>::rotor_speeds(const StateOf<Layout, T>& x,
+                                               const Outputs& law) const {
   if constexpr (Layout::has_rotor_lag) {
-    RotorValues speed;
+    RotorValuesOf<T> speed;
     for (std::size_t i = 0; i < kRotors; ++i) speed[i] = x[Layout::rotor_speed + i];
     return speed;
   } else {
@@ -138,7 +140,7 @@ RotorValues ClosedLoopOf<T>::rotor_speeds(const StateOf<Layout, T>& x, const Out
 
 template <class T>
 template <class Layout>
-inline MixedInputs ClosedLoopOf<T>::applied_inputs(const StateOf<Layout, T>& x,
+inline MixedInputsOf<T> ClosedLoopOf<T>::applied_inputs(const StateOf<Layout, T>& x,
                                                    const Outputs& law) const {
   if (!rotors_on<Layout>()) return loop_detail::mixed_part(law.control);
   return rotors_.applied(rotor_speeds<Layout>(x, law));
@@ -148,21 +150,17 @@ template <class T>
 template <class Layout>
 inline PerChannelOf<T> ClosedLoopOf<T>::plant_acceleration(const PerChannelOf<T>& v,
                                                            const AttitudeTermsOf<T>& attitude,
-                                                           const MixedInputs& applied,
+                                                           const MixedInputsOf<T>& applied,
                                                            const InputsOf<T>& law) const {
-  if constexpr (!simd::kScalar<T>) {  // a batch: ideal actuators, no attitude mode
+  if (!rotors_on<Layout>() && !Layout::has_command_filter) {
     return plant_model_.nominal_acceleration(v, law, attitude.cos_phi_cos_theta);
-  } else {
-    if (!rotors_on<Layout>() && !Layout::has_command_filter) {
-      return plant_model_.nominal_acceleration(v, law, attitude.cos_phi_cos_theta);
-    }
-    Inputs u = {applied[0], applied[1], applied[2], applied[3], law[kUx], law[kUy]};
-    if constexpr (Layout::has_command_filter) {
-      u[kUx] = attitude.direction.x;
-      u[kUy] = attitude.direction.y;
-    }
-    return plant_model_.nominal_acceleration(v, u, attitude.cos_phi_cos_theta);
   }
+  InputsOf<T> u = {applied[0], applied[1], applied[2], applied[3], law[kUx], law[kUy]};
+  if constexpr (Layout::has_command_filter) {  // single runs (attitude mode)
+    u[kUx] = attitude.direction.x;
+    u[kUy] = attitude.direction.y;
+  }
+  return plant_model_.nominal_acceleration(v, u, attitude.cos_phi_cos_theta);
 }
 
 template <class T>
@@ -219,8 +217,8 @@ FailureOf<T> ClosedLoopOf<T>::derivative(const Exo& exo, const Sensor& sensor,
                                          Outputs& outputs) const {
   using namespace loop_detail;
   using L = Layout;
-  static_assert(simd::kScalar<T> || (!L::has_command_filter && !L::has_rotor_lag),
-                "attitude mode and rotors run one scenario at a time");
+  static_assert(simd::kScalar<T> || !L::has_command_filter,
+                "attitude mode runs one scenario at a time");
   const ChannelBlocksOf<T> c = read_channels<Layout, T>(x);
   const FailureOf<T> failure = evaluate_law<Layout>(exo, sensor, c, x, outputs);
   // A single run stops at a failure; a batch's failed lanes compute on, unused.
@@ -238,8 +236,7 @@ FailureOf<T> ClosedLoopOf<T>::derivative(const Exo& exo, const Sensor& sensor,
   const AttitudeTermsOf<T> plant_attitude =
       measured ? attitude_terms<L::has_command_filter>(c.q) : outputs.attitude;
   if constexpr (!L::paper_pieces) outputs.true_attitude = plant_attitude;  // for plant_view
-  MixedInputs applied{};
-  if constexpr (simd::kScalar<T>) applied = applied_inputs<Layout>(x, outputs);
+  const MixedInputsOf<T> applied = applied_inputs<Layout>(x, outputs);
   const PerChannelOf<T> f_true =
       plant_acceleration<Layout>(c.v, plant_attitude, applied, outputs.control);
   // Observer (SPEC §3, §13.5) on y, with the model's f(y, v_hat, u_c).
@@ -286,10 +283,10 @@ FailureOf<T> ClosedLoopOf<T>::derivative(const Exo& exo, const Sensor& sensor,
   }
   if constexpr (L::has_rotor_lag) {  // SPEC §13.2
     command_rotors<Layout>(outputs);
-    const RotorValues rate =
+    const RotorValuesOf<T> rate =
         rotors_.lag_rate(outputs.rotor_command.speed, rotor_speeds<L>(x, outputs));
-    simd::store(out + L::rotor_speed, simd::Double2{rate[0], rate[1]});
-    simd::store(out + L::rotor_speed + 2, simd::Double2{rate[2], rate[3]});
+    store_pair(out + L::rotor_speed, rate[0], rate[1]);
+    store_pair(out + L::rotor_speed + 2, rate[2], rate[3]);
   }
   return failure;  // none in a single run, which returned at a failure above
 }
@@ -360,22 +357,12 @@ void ClosedLoopOf<T>::held_derivative(const Exo& exo, const LoopOutputs& held,
 
 template <class T>
 template <class Layout>
-PlantView ClosedLoopOf<T>::plant_view(const Exo& exo, const StateOf<Layout, T>& x,
-                                      const LoopOutputs& law, bool law_at_x) const {
+PlantViewOf<T> ClosedLoopOf<T>::plant_view(const Exo& exo, const StateOf<Layout, T>& x,
+                                           const Outputs& law, bool law_at_x) const {
   using namespace loop_detail;
-  PlantView view;
+  PlantViewOf<T> view;
   view.applied = applied_inputs<Layout>(x, law);
   if (rotors_on<Layout>()) view.rotor_speed = rotor_speeds<Layout>(x, law);
-  view.lumped_disturbance = lumped_disturbance<Layout>(exo, x, law, view.applied, law_at_x);
-  return view;
-}
-
-template <class T>
-template <class Layout>
-PerChannelOf<T> ClosedLoopOf<T>::lumped_disturbance(const Exo& exo, const StateOf<Layout, T>& x,
-                                                    const Outputs& law, const MixedInputs& applied,
-                                                    bool law_at_x) const {
-  using namespace loop_detail;
   // delta = d + (f - f_hat) at the true state (SPEC §13.7): f the plant's with the
   // applied inputs, f_hat the model's with the commanded ones.
   const ChannelBlocksOf<T> c = read_channels<Layout, T>(x);
@@ -383,13 +370,12 @@ PerChannelOf<T> ClosedLoopOf<T>::lumped_disturbance(const Exo& exo, const StateO
       law_at_x && !Layout::paper_pieces ? law.true_attitude
                                         : attitude_terms<Layout::has_command_filter>(c.q);
   const PerChannelOf<T> f_plant =
-      plant_acceleration<Layout>(c.v, true_attitude, applied, law.control);
+      plant_acceleration<Layout>(c.v, true_attitude, view.applied, law.control);
   const PerChannelOf<T> f_model = model_acceleration<Layout>(c.v, law.control, true_attitude);
-  PerChannelOf<T> lumped;
   for (std::size_t i = 0; i < kChannels; ++i) {
-    lumped[i] = exo.disturbance[i] + (f_plant[i] - f_model[i]);
+    view.lumped_disturbance[i] = exo.disturbance[i] + (f_plant[i] - f_model[i]);
   }
-  return lumped;
+  return view;
 }
 
 }  // namespace quadsim

@@ -52,6 +52,19 @@ LoopOutputs lane_of(const LoopOutputsOf<T>& law, std::size_t k) {
   return one;
 }
 
+template <class T>
+PlantView lane_of(const PlantViewOf<T>& view, std::size_t k) {
+  PlantView one;
+  for (std::size_t i = 0; i < kRotors; ++i) {
+    one.applied[i] = simd::lane(view.applied[i], k);
+    one.rotor_speed[i] = simd::lane(view.rotor_speed[i], k);
+  }
+  for (std::size_t i = 0; i < kChannels; ++i) {
+    one.lumped_disturbance[i] = simd::lane(view.lumped_disturbance[i], k);
+  }
+  return one;
+}
+
 template <class Layout, class T>
 std::array<double, Layout::size> lane_of(const StateOf<Layout, T>& x, std::size_t k) {
   std::array<double, Layout::size> one;
@@ -60,13 +73,11 @@ std::array<double, Layout::size> lane_of(const StateOf<Layout, T>& x, std::size_
 }
 
 /// Runs scenarios[0..count) (count <= lanes of T, one batch_key: continuous
-/// control, ideal actuators, no attitude mode) into results[0..count), with
-/// recorders[k] (or none).
+/// control, no attitude mode) into results[0..count), with recorders[k] (or none).
 template <class Layout, class T>
 void run_lanes(const Scenario* scenarios, std::size_t count, const RunOptions& options,
                Recorder* const* recorders, RunResult* results) {
-  static_assert(!Layout::has_command_filter && !Layout::has_rotor_lag,
-                "attitude mode and rotors run one scenario at a time");
+  static_assert(!Layout::has_command_filter, "attitude mode runs one scenario at a time");
   constexpr std::size_t kLanes = simd::kLaneCount<T>;
   using State = StateOf<Layout, T>;
   using Exo = ExogenousOf<T>;
@@ -195,10 +206,13 @@ void run_lanes(const Scenario* scenarios, std::size_t count, const RunOptions& o
     }
   };
 
-  // Without mismatch (the batch_key's) f - f_hat is exactly 0 and delta = d
-  // (SPEC §13.7): the paper's pieces have none.
-  const bool lumped_is_disturbance = Layout::paper_pieces || first.controller.model.empty();
+  // Without mismatch or rotors (the batch_key's) f - f_hat is exactly 0 and
+  // delta = d (SPEC §13.7): the paper's pieces have neither.
+  const bool rotors = !Layout::paper_pieces && first.rotors();
+  const bool lumped_is_disturbance =
+      Layout::paper_pieces || (first.controller.model.empty() && !rotors);
   MetricsAccumulatorOf<T> metrics(dt, lumped_is_disturbance);
+  ActuatorMetricsAccumulatorOf<T> actuator_metrics(dt);
   Rk4Workspace<State> workspace;
   State k1;
   LoopOutputsOf<T> outputs;
@@ -207,7 +221,7 @@ void run_lanes(const Scenario* scenarios, std::size_t count, const RunOptions& o
   Exo* exo_start = &exo_a;  // signals at t_k
   Exo* exo_end = &exo_b;    // signals at t_{k+1}
   PerChannelOf<T> tracking_error{}, d_hat{};
-  PerChannelOf<T> lumped{};  // delta at t_k, with mismatch
+  PlantViewOf<T> view{};  // applied inputs, rotor speeds and delta at t_k, with mismatch or rotors
   long long last_recorded = -1;
   long long steps_to_record = 0;  // counts down to the next k that is a multiple of every
   long long last_good = -1;       // last sample whose inputs were computed
@@ -235,6 +249,10 @@ void run_lanes(const Scenario* scenarios, std::size_t count, const RunOptions& o
     result.steps_completed = last_good < 0 ? 0 : last_good;
     result.end_time = last_good_time;
     result.metrics = metrics.lane(k).finish();
+    if (rotors) {
+      result.metrics.has_actuators = true;
+      result.metrics.actuators = actuator_metrics.lane(k).finish();
+    }
     running[k] = false;
     --lanes_running;
   };
@@ -293,10 +311,12 @@ void run_lanes(const Scenario* scenarios, std::size_t count, const RunOptions& o
     if (lumped_is_disturbance) {
       metrics.add(t, tracking_error, exo_start->disturbance, d_hat, outputs.control);
     } else {
-      // The law was evaluated at x itself; ideal actuators: U1..U4 are the law's.
-      lumped = loop.template lumped_disturbance<Layout>(*exo_start, x, outputs, {}, true);
-      metrics.add(t, tracking_error, exo_start->disturbance, d_hat, outputs.control, lumped);
+      // The law was evaluated at x itself.
+      view = loop.template plant_view<Layout>(*exo_start, x, outputs, true);
+      metrics.add(t, tracking_error, exo_start->disturbance, d_hat, outputs.control,
+                  view.lumped_disturbance);
     }
+    if (rotors) actuator_metrics.add(loop.rotors().clamped(outputs.rotor_command), view.rotor_speed);
     // A countdown rather than k % every: a division a step costs more than the
     // recording it decides.
     const bool on_stride = steps_to_record == 0;
@@ -306,12 +326,15 @@ void run_lanes(const Scenario* scenarios, std::size_t count, const RunOptions& o
         if (!running[j] || recorders[j] == nullptr) continue;
         const auto state = lane_of<Layout, T>(x, j);
         const Exogenous exo = lane_of(*exo_start, j);
-        PerChannel lane_lumped = exo.disturbance;
-        if (!lumped_is_disturbance) {
-          for (std::size_t i = 0; i < kChannels; ++i) lane_lumped[i] = simd::lane(lumped[i], j);
+        const LoopOutputs law = lane_of(outputs, j);
+        PlantView lane_view;
+        if (lumped_is_disturbance) {  // U1..U4 as commanded, delta = d
+          for (std::size_t i = 0; i < kRotors; ++i) lane_view.applied[i] = law.control[i];
+          lane_view.lumped_disturbance = exo.disturbance;
+        } else {
+          lane_view = lane_of(view, j);
         }
-        run_support::record<Layout>(*recorders[j], k, t, state.data(), exo, lane_of(outputs, j),
-                                    lane_lumped);
+        run_support::record<Layout>(*recorders[j], k, t, state.data(), exo, law, lane_view);
       }
       last_recorded = k;
     }

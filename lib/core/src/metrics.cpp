@@ -59,20 +59,10 @@ MetricTables MetricsAccumulatorOf<T>::finish() const
 
 template class MetricsAccumulatorOf<double>;
 
-void ActuatorMetricsAccumulator::add(const std::array<bool, 4>& clamped,
-                                     const std::array<double, 4>& speed) {
-  for (std::size_t r = 0; r < 4; ++r) {
-    const double indicator = clamped[r] ? 1.0 : 0.0;
-    if (count_ == 0) first_clamped_[r] = indicator;
-    last_clamped_[r] = indicator;
-    clamped_sum_[r] += indicator;
-    speed_sum_[r] += speed[r];
-    max_speed_[r] = std::max(max_speed_[r], speed[r]);
-  }
-  ++count_;
-}
-
-std::array<ActuatorMetrics, 4> ActuatorMetricsAccumulator::finish() const {
+template <class T>
+std::array<ActuatorMetrics, 4> ActuatorMetricsAccumulatorOf<T>::finish() const
+  requires simd::kScalar<T>
+{
   std::array<ActuatorMetrics, 4> table{};
   for (std::size_t r = 0; r < 4; ++r) {
     table[r].saturated_time =
@@ -82,5 +72,7 @@ std::array<ActuatorMetrics, 4> ActuatorMetricsAccumulator::finish() const {
   }
   return table;
 }
+
+template class ActuatorMetricsAccumulatorOf<double>;
 
 }  // namespace quadsim

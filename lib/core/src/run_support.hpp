@@ -27,6 +27,8 @@ void destroy(LanePieces* pieces);
 /// Whether the scenario has the pieces LayoutOf's kPaperPieces fixes: the STO,
 /// the vehicle's own model, ideal actuators, continuous control, no attitude mode.
 [[nodiscard]] bool paper_pieces(const Scenario& scenario);
+/// Whether the scenario's rotors lag (SPEC §13.2): the layout with their speeds.
+[[nodiscard]] bool rotor_lag(const Scenario& scenario);
 
 /// "interrupted at t = ... s (step k)".
 std::string interrupted(double t, long long k);
@@ -48,12 +50,11 @@ template <class Layout>
 void initial_state(const ClosedLoop& loop, const Exogenous& exo, const SensorModel& sensor,
                    double* x);
 
-/// Records sample k of continuous control with ideal actuators (applied inputs
-/// U1..U4 as commanded) from the state x at t_k, what the law computed there and
-/// the lumped disturbance delta (SPEC §13.7; d without mismatch).
+/// Records sample k of continuous control from the state x at t_k, what the law
+/// computed there and the plant's view (applied inputs, rotor speeds, delta).
 template <class Layout>
 void record(Recorder& recorder, long long k, double t, const double* x, const Exogenous& exo,
-            const LoopOutputs& law, const PerChannel& lumped_disturbance);
+            const LoopOutputs& law, const PlantView& view);
 
 /// On divergence: records the last good sample k (state x at t_k) again from the
 /// scenario's signals and the law at x, as the single run does.

@@ -366,6 +366,8 @@ bool paper_pieces(const Scenario& s) {
          s.controller.model.empty() && s.sample_steps() == 0;
 }
 
+bool rotor_lag(const Scenario& s) { return s.rotors() && s.actuators.time_constant > 0.0; }
+
 std::string interrupted(double t, long long k) {
   return fmt::format("interrupted at t = {:.6g} s (step {})", t, k);
 }
@@ -398,11 +400,8 @@ void initial_state(const ClosedLoop& loop, const Exogenous& exo, const SensorMod
 
 template <class Layout>
 void record(Recorder& recorder, long long k, double t, const double* x, const Exogenous& exo,
-            const LoopOutputs& law, const PerChannel& lumped_disturbance) {
+            const LoopOutputs& law, const PlantView& view) {
   const Eigen::Map<const StateOf<Layout>> state(x);
-  PlantView view;
-  view.applied = {law.control[kU1], law.control[kU2], law.control[kU3], law.control[kU4]};
-  view.lumped_disturbance = lumped_disturbance;
   Sample sample;
   fill_sample<Layout>(k, t, state, exo, law, estimates_of<Layout>(state), view, sample);
   recorder.record(sample);
@@ -419,11 +418,15 @@ void record_replayed(Recorder& recorder, const Scenario& scenario, const ClosedL
   StateOf<Layout> unused;
   LoopOutputs replayed;
   loop.derivative<Layout>(exo, sensor, state, unused, replayed);
-  const PerChannel lumped =
-      Layout::paper_pieces || scenario.controller.model.empty()
-          ? exo.disturbance
-          : loop.plant_view<Layout>(exo, state, replayed, true).lumped_disturbance;
-  record<Layout>(recorder, k, t, x, exo, replayed, lumped);
+  PlantView view;
+  if (Layout::paper_pieces || (scenario.controller.model.empty() && !scenario.rotors())) {
+    view.applied = {replayed.control[kU1], replayed.control[kU2], replayed.control[kU3],
+                    replayed.control[kU4]};
+    view.lumped_disturbance = exo.disturbance;
+  } else {
+    view = loop.plant_view<Layout>(exo, state, replayed, true);
+  }
+  record<Layout>(recorder, k, t, x, exo, replayed, view);
 }
 
 #define QUADSIM_INSTANTIATE_SUPPORT(Layout)                                                  \
@@ -431,13 +434,15 @@ void record_replayed(Recorder& recorder, const Scenario& scenario, const ClosedL
   template void initial_state<Layout>(const ClosedLoop&, const Exogenous&, const SensorModel&, \
                                       double*);                                             \
   template void record<Layout>(Recorder&, long long, double, const double*, const Exogenous&, \
-                               const LoopOutputs&, const PerChannel&);                      \
+                               const LoopOutputs&, const PlantView&);                       \
   template void record_replayed<Layout>(Recorder&, const Scenario&, const ClosedLoop&,       \
                                         const SensorModel&, const double*, long long, double);
 QUADSIM_INSTANTIATE_SUPPORT(AugmentedLayout)
 QUADSIM_INSTANTIATE_SUPPORT(MeasuredLayout)
 using GeneralLayout = LayoutOf<false, false>;  // the macro takes no comma
+using RotorLagLayout = LayoutOf<false, true>;
 QUADSIM_INSTANTIATE_SUPPORT(GeneralLayout)
+QUADSIM_INSTANTIATE_SUPPORT(RotorLagLayout)
 #undef QUADSIM_INSTANTIATE_SUPPORT
 
 }  // namespace run_support
@@ -447,16 +452,18 @@ RunResult simulate(const Scenario& scenario, const RunOptions& options, Recorder
   const bool lag = scenario.rotors() && scenario.actuators.time_constant > 0.0;
   if (filter && lag) return run<LayoutOf<true, true>>(scenario, options, recorder);
   if (filter) return run<LayoutOf<true, false>>(scenario, options, recorder);
-  if (lag) return run<LayoutOf<false, true>>(scenario, options, recorder);
-  // Ideal rotors (tau_m = 0) and sampled control: the loop of one scenario.
-  if (scenario.rotors() || scenario.sample_steps() > 0) {
-    return run<LayoutOf<false, false>>(scenario, options, recorder);
+  // Sampled control: the loop of one scenario.
+  if (scenario.sample_steps() > 0) {
+    return lag ? run<LayoutOf<false, true>>(scenario, options, recorder)
+               : run<LayoutOf<false, false>>(scenario, options, recorder);
   }
-  // Continuous control, ideal actuators: the lockstep loop of one lane, on the
-  // paper's layouts where every piece LayoutOf's kPaperPieces fixes is at its default.
+  // Continuous control: the lockstep loop of one lane, on the paper's layouts
+  // where every piece LayoutOf's kPaperPieces fixes is at its default.
   RunResult result;
   Recorder* const recorders[1] = {recorder};
-  if (!run_support::paper_pieces(scenario)) {
+  if (lag) {
+    lockstep::run_lanes<LayoutOf<false, true>, double>(&scenario, 1, options, recorders, &result);
+  } else if (!run_support::paper_pieces(scenario)) {
     lockstep::run_lanes<LayoutOf<false, false>, double>(&scenario, 1, options, recorders, &result);
   } else if (scenario.sensors.active()) {
     lockstep::run_lanes<MeasuredLayout, double>(&scenario, 1, options, recorders, &result);

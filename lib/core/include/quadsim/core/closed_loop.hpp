@@ -90,8 +90,8 @@ struct ChannelBlocksOf {
 };
 
 /// What one evaluation of the law computed besides the derivative. The lanes of
-/// a batch carry what continuous control without rotors or attitude mode
-/// computes; attitude mode and rotors run one scenario at a time.
+/// a batch carry what continuous control without attitude mode computes;
+/// attitude mode runs one scenario at a time.
 template <class T>
 struct LoopOutputsOf {
   InputsOf<T> control{};              // commanded u_c (attitude mode: the desired ux, uy)
@@ -104,7 +104,7 @@ struct LoopOutputsOf {
   PerChannelOf<T> measurement{};  // y; written only with a sensor (else y = q)
   TiltReferences tilt{};          // attitude mode: the phi, theta references the law used
   TiltCommand tilt_command{};     // attitude mode: phi_c, theta_c
-  RotorCommand rotor_command{};   // rotors: omega_c and f_c / k_f before the clamp
+  RotorCommandOf<T> rotor_command{};  // rotors: omega_c and f_c / k_f before the clamp
 };
 using LoopOutputs = LoopOutputsOf<double>;
 using ChannelBlocks = ChannelBlocksOf<double>;
@@ -117,15 +117,17 @@ struct HeldSample {
 };
 
 /// What the plant gets and what the records need of the true state at t_k.
-struct PlantView {
-  MixedInputs applied{};  // U1..U4 the plant gets
-  RotorValues rotor_speed{};
-  PerChannel lumped_disturbance{};  // delta (SPEC §13.7)
+template <class T>
+struct PlantViewOf {
+  MixedInputsOf<T> applied{};  // U1..U4 the plant gets
+  RotorValuesOf<T> rotor_speed{};
+  PerChannelOf<T> lumped_disturbance{};  // delta (SPEC §13.7)
 };
+using PlantView = PlantViewOf<double>;
 
 /// T is double (one scenario) or a lane type (simd.hpp) whose lane k is
-/// scenario k's, for continuous control of the layouts without command filter or
-/// rotor lag, with ideal actuators (batch.cpp's batch_key).
+/// scenario k's, for continuous control of the layouts without command filter
+/// (batch.cpp's batch_key).
 template <class T>
 class ClosedLoopOf {
  public:
@@ -167,15 +169,8 @@ class ClosedLoopOf {
   /// t_k, with the commanded inputs `law` computed there (`law_at_x`: derivative()
   /// at x itself, whose true attitude terms are x's) or held.
   template <class Layout>
-  [[nodiscard]] PlantView plant_view(const Exo& exo, const StateOf<Layout, T>& x,
-                                     const LoopOutputs& law, bool law_at_x) const;
-  /// delta = d + (f - f_hat) at the state x of t_k (SPEC §13.7), plant_view's; in a
-  /// batch (ideal actuators, continuous control) `applied` is not read: U1..U4 are
-  /// the law's.
-  template <class Layout>
-  [[nodiscard]] PerChannelOf<T> lumped_disturbance(const Exo& exo, const StateOf<Layout, T>& x,
-                                                   const Outputs& law, const MixedInputs& applied,
-                                                   bool law_at_x) const;
+  [[nodiscard]] PlantViewOf<T> plant_view(const Exo& exo, const StateOf<Layout, T>& x,
+                                          const Outputs& law, bool law_at_x) const;
 
   /// A batch's lane 0.
   [[nodiscard]] const Scenario& scenario() const {
@@ -185,7 +180,7 @@ class ClosedLoopOf {
       return *scenario_;
     }
   }
-  [[nodiscard]] const RotorSet& rotors() const { return rotors_; }
+  [[nodiscard]] const RotorSetOf<T>& rotors() const { return rotors_; }
   /// Ts / dt, 0 for a continuous controller.
   [[nodiscard]] long long sample_steps() const { return sample_steps_; }
 
@@ -202,16 +197,17 @@ class ClosedLoopOf {
   template <class Layout>
   [[gnu::always_inline]] void command_rotors(Outputs& outputs) const;
   template <class Layout>
-  [[nodiscard, gnu::always_inline]] MixedInputs applied_inputs(const StateOf<Layout, T>& x,
+  [[nodiscard, gnu::always_inline]] MixedInputsOf<T> applied_inputs(const StateOf<Layout, T>& x,
                                                               const Outputs& law) const;
   template <class Layout>
-  [[nodiscard]] RotorValues rotor_speeds(const StateOf<Layout, T>& x, const Outputs& law) const;
+  [[nodiscard]] RotorValuesOf<T> rotor_speeds(const StateOf<Layout, T>& x,
+                                              const Outputs& law) const;
   /// f(q, v, U) of the plant (SPEC §2, §13.1): applied U1..U4 and the law's ux, uy
   /// (or the thrust direction of the true angles in attitude mode), with the
   /// attitude terms of the true q.
   template <class Layout>
   [[nodiscard, gnu::always_inline]] PerChannelOf<T> plant_acceleration(
-      const PerChannelOf<T>& v, const AttitudeTermsOf<T>& attitude, const MixedInputs& applied,
+      const PerChannelOf<T>& v, const AttitudeTermsOf<T>& attitude, const MixedInputsOf<T>& applied,
       const InputsOf<T>& law) const;
   /// f_hat(q, v, u_c) of the controller's model (SPEC §3, §13.1, §13.4), with the
   /// attitude terms of q.
@@ -262,7 +258,6 @@ class ClosedLoopOf {
       : scenario_(&first.scenario_),
         controller_(std::move(controller)),
         command_filter_(first.command_filter_),
-        rotors_(first.rotors_),
         feedback_observer_(first.feedback_observer_),
         eso_(first.eso_),
         rotors_on_(first.rotors_on_),
@@ -278,7 +273,7 @@ class ClosedLoopOf {
   std::array<ObserverGainsOf<T>, kChannels> observer_gains_{};
   std::array<EsoGainsOf<T>, kChannels> eso_gains_{};
   CommandFilter command_filter_;
-  RotorSet rotors_;
+  RotorSetOf<T> rotors_;
   bool feedback_observer_;
   bool eso_;
   bool rotors_on_;
@@ -294,6 +289,9 @@ ClosedLoopOf<T> ClosedLoopOf<T>::gather(Of&& of) {
   ClosedLoopOf out(of(0), SlidingModeControllerOf<T>::gather([&](std::size_t k) -> const auto& {
                      return of(k).controller_;
                    }));
+  out.rotors_ = RotorSetOf<T>::gather([&](std::size_t k) -> const RotorSet& {
+    return of(k).rotors_;
+  });
   out.plant_model_ = VehicleModelOf<T>::gather([&](std::size_t k) -> const VehicleModel& {
     return of(k).plant_model_;
   });

@@ -207,18 +207,53 @@ MetricsAccumulatorOf<double> MetricsAccumulatorOf<T>::lane(std::size_t k) const 
   return one;
 }
 
-/// The actuator table (SPEC §13.2), one sample at a time.
-class ActuatorMetricsAccumulator {
+/// The actuator table (SPEC §13.2), one sample at a time; T as for
+/// MetricsAccumulatorOf, lane(k) scenario k's accumulator.
+template <class T>
+class ActuatorMetricsAccumulatorOf {
  public:
-  explicit ActuatorMetricsAccumulator(double dt) : dt_(dt) {}
-  void add(const std::array<bool, 4>& clamped, const std::array<double, 4>& speed);
-  [[nodiscard]] std::array<ActuatorMetrics, 4> finish() const;
+  using Rotors = std::array<T, 4>;
+
+  explicit ActuatorMetricsAccumulatorOf(double dt) : dt_(dt) {}
+  /// `clamped`: which rotors' commands the limits clamped; `speed`: the actual omega.
+  void add(const std::array<simd::MaskOf<T>, 4>& clamped, const Rotors& speed) {
+    for (std::size_t r = 0; r < 4; ++r) {
+      const T indicator =
+          simd::select<T>(clamped[r], simd::broadcast<T>(1.0), simd::broadcast<T>(0.0));
+      if (count_ == 0) first_clamped_[r] = indicator;
+      last_clamped_[r] = indicator;
+      clamped_sum_[r] += indicator;
+      speed_sum_[r] += speed[r];
+      max_speed_[r] = simd::max_of(max_speed_[r], speed[r]);  // std::max's order
+    }
+    ++count_;
+  }
+  [[nodiscard]] std::array<ActuatorMetrics, 4> finish() const
+    requires simd::kScalar<T>;
+
+  /// Lane k's accumulator: what a single run of scenario k holds after the same samples.
+  [[nodiscard]] ActuatorMetricsAccumulatorOf<double> lane(std::size_t k) const {
+    ActuatorMetricsAccumulatorOf<double> one(dt_);
+    one.count_ = count_;
+    for (std::size_t r = 0; r < 4; ++r) {
+      one.clamped_sum_[r] = simd::lane(clamped_sum_[r], k);
+      one.first_clamped_[r] = simd::lane(first_clamped_[r], k);
+      one.last_clamped_[r] = simd::lane(last_clamped_[r], k);
+      one.speed_sum_[r] = simd::lane(speed_sum_[r], k);
+      one.max_speed_[r] = simd::lane(max_speed_[r], k);
+    }
+    return one;
+  }
 
  private:
+  template <class>
+  friend class ActuatorMetricsAccumulatorOf;
   double dt_;
   long long count_ = 0;
-  std::array<double, 4> clamped_sum_{}, first_clamped_{}, last_clamped_{};
-  std::array<double, 4> speed_sum_{}, max_speed_{};
+  Rotors clamped_sum_{}, first_clamped_{}, last_clamped_{};
+  Rotors speed_sum_{}, max_speed_{};
 };
+using ActuatorMetricsAccumulator = ActuatorMetricsAccumulatorOf<double>;
+extern template class ActuatorMetricsAccumulatorOf<double>;
 
 }  // namespace quadsim
