@@ -335,6 +335,8 @@ Scenario perturbed(const Scenario& base, std::mt19937_64& rng, int index) {
     s.sensors.quantization[i] *= narrow(rng);
   }
   s.controller.boundary_layer *= wide(rng);
+  s.controller.max_tilt *= narrow(rng);
+  s.controller.command_filter_omega *= narrow(rng);
   s.observer.filter_tau *= narrow(rng);
   s.vehicle.mass *= narrow(rng);
   for (double& inertia : s.vehicle.inertia) inertia *= narrow(rng);
@@ -358,6 +360,9 @@ Scenario perturbed(const Scenario& base, std::mt19937_64& rng, int index) {
   for (double& x : s.initial_state) x += shift(rng);
   for (auto* signals : {&s.reference, &s.disturbance}) {
     for (Signal& signal : *signals) {
+      // In attitude mode the law sets the phi and theta references (SPEC §5.4).
+      const bool tilt = &signal == &s.reference[kPhi] || &signal == &s.reference[kTheta];
+      if (s.attitude_mode() && tilt) continue;
       signal.offset += shift(rng);
       signal.slope *= narrow(rng);
       for (SineTerm& sine : signal.sines) {
@@ -673,6 +678,56 @@ TEST_P(Lanes, RotorsWithAndWithoutALagWithTheirOwnNumbersInEachLane) {
   }
 }
 
+/// configs/beyond/<name>.yaml, shortened, its events fitted into the run.
+Scenario beyond(const std::string& name, const std::vector<std::string>& overrides = {}) {
+  const fs::path file = fs::path(QUADSIM_SOURCE_DIR) / "configs/beyond" / (name + ".yaml");
+  Scenario s = load(file, overrides);
+  fit_events_into_run(s, io::load_scenario_file(file).simulation.duration);
+  return s;
+}
+
+TEST_P(Lanes, AttitudeModeWithItsOwnFilterAndTiltLimitInEachLaneWithAndWithoutRotors) {
+  // GIVEN the helix in attitude mode (SPEC §13.1), each lane with its own filter
+  // omega_f, tilt limit (every third lane's low enough to clamp), gains and seed,
+  // on ideal actuators, rotors without a lag or with one, under both integrators
+  // and feedbacks; with Euler, the ESO and a mismatched model too
+  constexpr double kLowTilt = 0.05;  // [rad]: the helix asks for about 0.1
+  std::uint64_t seed = 480;
+  for (const char* rotors : {"none", "ideal", "lagged"}) {
+    for (IntegratorKind integrator : {IntegratorKind::rk4, IntegratorKind::euler}) {
+      for (Feedback feedback : {Feedback::observer, Feedback::true_state}) {
+        Scenario base = beyond("helix_attitude");
+        base.simulation.integrator = integrator;
+        base.controller.feedback = feedback;
+        if (std::string_view(rotors) != "none") {
+          base.actuators.model = ActuatorModel::rotors;
+          base.actuators.time_constant = std::string_view(rotors) == "lagged" ? 0.02 : 0.0;
+        }
+        if (feedback == Feedback::true_state) base.sensors.noise = filled(1e-4);
+        if (integrator == IntegratorKind::euler) apply(kGeneralStructures[2], base);
+        std::vector<Scenario> batch = variants(base, lanes(), ++seed);
+        for (std::size_t k = 2; k < batch.size(); k += 3) batch[k].controller.max_tilt = kLowTilt;
+        expect_one_key(batch);
+        SCOPED_TRACE(batch_key(base));
+        // WHEN they run THEN every lane is its single run, its filtered references too
+        const std::vector<Outcome> singles =
+            expect_lanes_equal_single_runs(batch, path(), every(7));
+        ASSERT_FALSE(singles.empty());
+        EXPECT_EQ(singles[0].result.status, RunStatus::completed)
+            << singles[0].result.status_detail;
+        if (singles.size() > 2) {  // and lane 2's tilt limit holds its phi reference
+          double largest = 0.0;
+          for (const Sample& sample : singles[2].samples) {
+            largest = std::max(largest, std::abs(sample.reference[0]));
+          }
+          EXPECT_LE(largest, kLowTilt * (1 + 1e-12));
+          EXPECT_GE(largest, 0.9 * kLowTilt);
+        }
+      }
+    }
+  }
+}
+
 TEST_P(Lanes, PartlyFilledBatchesAndLanesWithoutRecorders) {
   const std::vector<Scenario> all = variants(config("case3"), lanes(), 500);
   // 1, 3 and all but one scenarios in the path's lanes (3 in 8: five lanes idle).
@@ -764,57 +819,90 @@ std::vector<Diverging> diverging_lanes(IntegratorKind integrator, Feedback feedb
   return out;
 }
 
+/// Completing lanes (even positions) beside diverging ones (odd), run in batches
+/// against their single runs, a sample every 997 steps (so that the last good one
+/// is off the stride and recorded on its own). Checks that the single runs
+/// complete and diverge in turn, each diverging one's last good sample recorded,
+/// and that its message holds the parts details[k / 2] (when given).
+void expect_diverging_in_turn(const std::vector<Scenario>& good,
+                              const std::vector<Scenario>& diverging, LanePath path,
+                              const std::vector<std::vector<std::string>>& details = {}) {
+  std::vector<Scenario> scenarios;
+  for (std::size_t k = 0; k < diverging.size(); ++k) {
+    scenarios.push_back(good[k]);
+    scenarios.push_back(diverging[k]);
+  }
+  expect_one_key(scenarios);
+  SCOPED_TRACE(batch_key(scenarios.front()));
+  // WHEN they run THEN every lane is its single run
+  const std::vector<Outcome> singles =
+      expect_batches_equal_single_runs(scenarios, path, every(997));
+  // and the single runs diverge as intended, the last good sample recorded.
+  ASSERT_EQ(singles.size(), scenarios.size());
+  for (std::size_t k = 0; k < singles.size(); ++k) {
+    const RunResult& r = singles[k].result;
+    if (k % 2 == 0) {
+      EXPECT_EQ(r.status, RunStatus::completed) << scenarios[k].name << ": " << r.status_detail;
+      continue;
+    }
+    EXPECT_EQ(r.status, RunStatus::diverged) << scenarios[k].name;
+    if (r.steps_completed > 0) {
+      ASSERT_FALSE(singles[k].samples.empty());
+      EXPECT_EQ(singles[k].samples.back().step, r.steps_completed) << r.status_detail;
+    }
+    if (details.empty()) continue;
+    for (const std::string& part : details[k / 2]) {
+      EXPECT_NE(r.status_detail.find(part), std::string::npos)
+          << "expected \"" << part << "\" in \"" << r.status_detail << "\"";
+    }
+  }
+}
+
 TEST_P(Lanes, DivergingLanesStopWhereTheirSingleRunsStopAndTheOthersGoOn) {
-  // The paper's pieces (no structure applied), then the ESO, a mismatched model
-  // and both, where the messages (found for the paper's pieces) are not checked.
+  // GIVEN completing and diverging lanes in turn: the paper's pieces (with the
+  // messages found for them), then the ESO, a mismatched model and both
   std::vector<std::optional<GeneralStructure>> structures = {std::nullopt};
   for (const GeneralStructure& structure : kGeneralStructures) structures.emplace_back(structure);
   std::uint64_t seed = 600;
   for (const std::optional<GeneralStructure>& structure : structures) {
     for (IntegratorKind integrator : {IntegratorKind::rk4, IntegratorKind::euler}) {
       for (Feedback feedback : {Feedback::observer, Feedback::true_state}) {
-        std::vector<Diverging> diverging = diverging_lanes(integrator, feedback);
         Scenario completing = config("case3");
         completing.simulation.integrator = integrator;
         completing.controller.feedback = feedback;
-        if (structure) apply(*structure, completing);
-        const std::vector<Scenario> good = variants(completing, diverging.size(), ++seed);
-        // GIVEN completing and diverging lanes in turn
-        std::vector<Scenario> scenarios;
-        std::vector<std::vector<std::string>> expected;  // none for a completing lane
-        for (std::size_t k = 0; k < diverging.size(); ++k) {
-          scenarios.push_back(good[k]);
-          expected.emplace_back();
-          if (structure) apply(*structure, diverging[k].scenario);
-          scenarios.push_back(diverging[k].scenario);
-          expected.push_back(diverging[k].detail);
+        std::vector<Scenario> diverging;
+        std::vector<std::vector<std::string>> details;
+        for (Diverging& lane : diverging_lanes(integrator, feedback)) {
+          if (structure) apply(*structure, lane.scenario);
+          diverging.push_back(lane.scenario);
+          details.push_back(lane.detail);
         }
-        expect_one_key(scenarios);
-        SCOPED_TRACE(batch_key(scenarios.front()));
-        // WHEN they run, a sample every 997 steps (so the last good one is off the
-        // stride and recorded on its own) THEN every lane is its single run
-        const std::vector<Outcome> singles =
-            expect_batches_equal_single_runs(scenarios, path(), every(997));
-        // and the single runs diverge as intended, the last good sample recorded.
-        ASSERT_EQ(singles.size(), scenarios.size());
-        for (std::size_t k = 0; k < singles.size(); ++k) {
-          const RunResult& r = singles[k].result;
-          if (expected[k].empty()) {
-            EXPECT_EQ(r.status, RunStatus::completed)
-                << scenarios[k].name << ": " << r.status_detail;
-            continue;
-          }
-          EXPECT_EQ(r.status, RunStatus::diverged) << scenarios[k].name;
-          for (const std::string& part : structure ? std::vector<std::string>{} : expected[k]) {
-            EXPECT_NE(r.status_detail.find(part), std::string::npos)
-                << "expected \"" << part << "\" in \"" << r.status_detail << "\"";
-          }
-          if (r.steps_completed > 0) {
-            ASSERT_FALSE(singles[k].samples.empty());
-            EXPECT_EQ(singles[k].samples.back().step, r.steps_completed) << r.status_detail;
-          }
+        if (structure) {
+          apply(*structure, completing);
+          details.clear();
         }
+        expect_diverging_in_turn(variants(completing, diverging.size(), ++seed), diverging,
+                                 path(), details);
       }
+    }
+  }
+}
+
+TEST_P(Lanes, DivergingLanesInAttitudeModeStopWhereTheirSingleRunsStop) {
+  std::uint64_t seed = 680;
+  for (IntegratorKind integrator : {IntegratorKind::rk4, IntegratorKind::euler}) {
+    for (const char* rotors : {"none", "lagged"}) {
+      // GIVEN the helix in attitude mode, completing lanes beside lanes that
+      // diverge: the state bound, an overflow in the law, a singular start
+      Scenario base = beyond("helix_attitude");
+      base.simulation.integrator = integrator;
+      if (std::string_view(rotors) == "lagged") base.actuators.model = ActuatorModel::rotors;
+      std::vector<Scenario> diverging(3, base);
+      diverging[0].disturbance[kX].offset = 1e7;
+      diverging[1].controller.lambda[kY] = diverging[1].controller.k2[kY] = 1e300;
+      diverging[2].initial_state[position_index(kPhi)] = 1.5707963267948966;
+      for (Scenario& s : diverging) validate(s);
+      expect_diverging_in_turn(variants(base, diverging.size(), ++seed), diverging, path());
     }
   }
 }

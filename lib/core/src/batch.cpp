@@ -31,10 +31,10 @@ constexpr LanePath kPaths[] = {LanePath::scalar, LanePath::sse2, LanePath::avx2,
                                LanePath::avx512};
 
 /// The structures the lane-generic loop runs: continuous control (SPEC §2-§6)
-/// without attitude mode, with ideal actuators or rotors (§13.2), either observer
-/// (§13.5), the controller's own model or the vehicle's (§13.4), a sensor or none
-/// (§12.3).
-bool runs_in_lanes(const Scenario& s) { return !s.attitude_mode() && s.sample_steps() == 0; }
+/// with the virtual inputs or in attitude mode (§13.1), ideal actuators or rotors
+/// (§13.2), either observer (§13.5), the controller's own model or the vehicle's
+/// (§13.4), a sensor or none (§12.3).
+bool runs_in_lanes(const Scenario& s) { return s.sample_steps() == 0; }
 
 std::string_view rotors_of(const Scenario& s) {
   if (!s.rotors()) return "none";
@@ -91,13 +91,13 @@ std::string batch_key(const Scenario& s) {
   if (!runs_in_lanes(s)) return {};
   bool quantized = false;
   for (double step : s.sensors.quantization) quantized = quantized || step > 0.0;
-  // The rotors, the observer kind and whether the controller has a model of its
-  // own choose the layout (the paper's, the general one, the rotors' lag) and
-  // what the loop computes.
-  return fmt::format("continuous rotors={} observer={} mismatch={} sensor={} quantized={} "
-                     "switching={} feedback={} integrator={} dt={:a} steps={} every={} "
-                     "trajectory={}",
-                     rotors_of(s), name_of(kObserverKindNames, s.observer.kind),
+  // Attitude mode, the rotors, the observer kind and whether the controller has a
+  // model of its own choose the layout (the paper's, the general one, with the
+  // command filter, the rotors' lag) and what the loop computes.
+  return fmt::format("continuous attitude_mode={} rotors={} observer={} mismatch={} sensor={} "
+                     "quantized={} switching={} feedback={} integrator={} dt={:a} steps={} "
+                     "every={} trajectory={}",
+                     s.attitude_mode(), rotors_of(s), name_of(kObserverKindNames, s.observer.kind),
                      !s.controller.model.empty(),
                      s.sensors.active(), quantized,
                      name_of(kSwitchingNames, s.controller.switching),

@@ -10,16 +10,8 @@ namespace quadsim::batch_kernels {
 
 void QUADSIM_KERNEL(const Scenario* scenarios, std::size_t count, const RunOptions& options,
                     Recorder* const* recorders, RunResult* results) {
-  using T = simd::Lanes<QUADSIM_LANES>;
-  if (run_support::rotor_lag(scenarios[0])) {
-    lockstep::run_lanes<LayoutOf<false, true>, T>(scenarios, count, options, recorders, results);
-  } else if (!run_support::paper_pieces(scenarios[0])) {
-    lockstep::run_lanes<LayoutOf<false, false>, T>(scenarios, count, options, recorders, results);
-  } else if (scenarios[0].sensors.active()) {
-    lockstep::run_lanes<MeasuredLayout, T>(scenarios, count, options, recorders, results);
-  } else {
-    lockstep::run_lanes<AugmentedLayout, T>(scenarios, count, options, recorders, results);
-  }
+  lockstep::run_on_its_layout<simd::Lanes<QUADSIM_LANES>>(scenarios, count, options, recorders,
+                                                           results);
 }
 
 }  // namespace quadsim::batch_kernels

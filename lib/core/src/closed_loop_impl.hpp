@@ -27,8 +27,9 @@ template <class T>
   return {u[kU1], u[kU2], u[kU3], u[kU4]};
 }
 
-template <class Layout>
-FilterState filter_state(const StateOf<Layout>& x, std::size_t angle) {
+template <class Layout, class T>
+[[gnu::always_inline]] inline FilterStateOf<T> filter_state(const StateOf<Layout, T>& x,
+                                                           std::size_t angle) {
   return {x[Layout::command_filter + 2 * angle], x[Layout::command_filter + 2 * angle + 1]};
 }
 
@@ -55,6 +56,7 @@ ClosedLoopOf<T>::ClosedLoopOf(const Scenario& scenario)
           VehicleModel::from_config(scenario.controller.model.applied_to(scenario.vehicle))),
       controller_(scenario.controller, control_model_),
       command_filter_(scenario.controller.command_filter_omega),
+      max_tilt_(scenario.controller.max_tilt),
       rotors_(scenario.actuators),
       feedback_observer_(scenario.controller.feedback == Feedback::observer),
       eso_(scenario.observer.kind == ObserverKind::eso),
@@ -82,11 +84,16 @@ inline FailureOf<T> ClosedLoopOf<T>::evaluate_law(const Exo& exo, const Sensor& 
   const PerChannelOf<T>& y = sensor_on<Layout>(sensor) ? outputs.measurement : blocks.q;
   // Attitude mode: psi_d's cos and sin, which turn ux, uy into the tilt, in the lane
   // that y's phi, theta, psi leave free.
-  YawRotation yaw;
-  if constexpr (Layout::has_command_filter) {
+  YawRotationOf<T> yaw;
+  if constexpr (Layout::has_command_filter && simd::kScalar<T>) {
     const SinCos4 trig = sin_cos({y[0], y[1], y[2], exo.reference[2]});
     outputs.attitude = attitude_terms(trig);
     yaw = {trig.cos[3], trig.sin[3]};
+  } else if constexpr (Layout::has_command_filter) {  // a batch: each angle in all lanes
+    const SinCosOf<T> phi = sin_cos(y[0]), theta = sin_cos(y[1]), psi = sin_cos(y[2]);
+    const SinCosOf<T> psi_d = sin_cos(exo.reference[2]);
+    outputs.attitude = attitude_terms(phi.sin, theta.sin, psi.sin, phi.cos, theta.cos, psi.cos);
+    yaw = {psi_d.cos, psi_d.sin};
   } else {  // the direction is not used: one store, not three, on the paper's path
     outputs.attitude.cos_phi_cos_theta = attitude_terms<false>(y).cos_phi_cos_theta;
   }
@@ -95,11 +102,11 @@ inline FailureOf<T> ClosedLoopOf<T>::evaluate_law(const Exo& exo, const Sensor& 
   FailureOf<T> failure{};
   if constexpr (Layout::has_command_filter) {
     // SPEC §5.4, §13.1: ux, uy -> phi_c, theta_c -> the filter's r, dr, ddr.
-    const auto tilt = [&](double ux, double uy, TiltReferences& references)
+    const auto tilt = [&](T ux, T uy, TiltReferencesOf<T>& references)
                           __attribute__((always_inline)) {
-      outputs.tilt_command =
-          tilt_command(ux, uy, yaw, scenario_.controller.max_tilt);
-      const FilterState phi = filter_state<Layout>(x, 0), theta = filter_state<Layout>(x, 1);
+      outputs.tilt_command = tilt_command<T>(ux, uy, yaw, max_tilt_);
+      const FilterStateOf<T> phi = filter_state<Layout, T>(x, 0);
+      const FilterStateOf<T> theta = filter_state<Layout, T>(x, 1);
       references.phi = {phi.value, phi.rate,
                         command_filter_.acceleration(phi, outputs.tilt_command.phi)};
       references.theta = {theta.value, theta.rate,
@@ -172,7 +179,7 @@ inline PerChannelOf<T> ClosedLoopOf<T>::model_acceleration(const PerChannelOf<T>
   if constexpr (!Layout::has_command_filter) {
     return model.nominal_acceleration(v, u, attitude.cos_phi_cos_theta);
   } else {
-    Inputs with_direction = u;
+    InputsOf<T> with_direction = u;
     with_direction[kUx] = attitude.direction.x;
     with_direction[kUy] = attitude.direction.y;
     return model.nominal_acceleration(v, with_direction, attitude.cos_phi_cos_theta);
@@ -217,8 +224,6 @@ FailureOf<T> ClosedLoopOf<T>::derivative(const Exo& exo, const Sensor& sensor,
                                          Outputs& outputs) const {
   using namespace loop_detail;
   using L = Layout;
-  static_assert(simd::kScalar<T> || !L::has_command_filter,
-                "attitude mode runs one scenario at a time");
   const ChannelBlocksOf<T> c = read_channels<Layout, T>(x);
   const FailureOf<T> failure = evaluate_law<Layout>(exo, sensor, c, x, outputs);
   // A single run stops at a failure; a batch's failed lanes compute on, unused.
@@ -276,10 +281,9 @@ FailureOf<T> ClosedLoopOf<T>::derivative(const Exo& exo, const Sensor& sensor,
     super_twisting();
   }
   if constexpr (L::has_command_filter) {  // SPEC §13.1
-    simd::store(out + L::command_filter,
-                simd::Double2{x[L::command_filter + 1], outputs.tilt.phi.acceleration});
-    simd::store(out + L::command_filter + 2,
-                simd::Double2{x[L::command_filter + 3], outputs.tilt.theta.acceleration});
+    store_pair(out + L::command_filter, x[L::command_filter + 1], outputs.tilt.phi.acceleration);
+    store_pair(out + L::command_filter + 2, x[L::command_filter + 3],
+               outputs.tilt.theta.acceleration);
   }
   if constexpr (L::has_rotor_lag) {  // SPEC §13.2
     command_rotors<Layout>(outputs);
@@ -323,9 +327,9 @@ ControlFailure ClosedLoopOf<T>::sample(const Exo& exo, const Sensor& sensor, Sta
   }
   if constexpr (L::has_command_filter) {  // the exact ZOH step (SPEC §13.3)
     const FilterState phi = command_filter_.zero_order_hold_step(
-        filter_state<Layout>(x, 0), law.tilt_command.phi, sample_time_);
+        filter_state<Layout, T>(x, 0), law.tilt_command.phi, sample_time_);
     const FilterState theta = command_filter_.zero_order_hold_step(
-        filter_state<Layout>(x, 1), law.tilt_command.theta, sample_time_);
+        filter_state<Layout, T>(x, 1), law.tilt_command.theta, sample_time_);
     x[L::command_filter] = phi.value;
     x[L::command_filter + 1] = phi.rate;
     x[L::command_filter + 2] = theta.value;

@@ -49,6 +49,13 @@ LoopOutputs lane_of(const LoopOutputsOf<T>& law, std::size_t k) {
     one.measurement[i] = simd::lane(law.measurement[i], k);
   }
   one.attitude.cos_phi_cos_theta = simd::lane(law.attitude.cos_phi_cos_theta, k);
+  // Attitude mode: the filter's references, which the records report.
+  const auto reference = [k](const ChannelReferenceOf<T>& of) {
+    return ChannelReference{simd::lane(of.value, k), simd::lane(of.rate, k),
+                            simd::lane(of.acceleration, k)};
+  };
+  one.tilt = {reference(law.tilt.phi), reference(law.tilt.theta)};
+  one.tilt_command = {simd::lane(law.tilt_command.phi, k), simd::lane(law.tilt_command.theta, k)};
   return one;
 }
 
@@ -73,11 +80,10 @@ std::array<double, Layout::size> lane_of(const StateOf<Layout, T>& x, std::size_
 }
 
 /// Runs scenarios[0..count) (count <= lanes of T, one batch_key: continuous
-/// control, no attitude mode) into results[0..count), with recorders[k] (or none).
+/// control) into results[0..count), with recorders[k] (or none).
 template <class Layout, class T>
 void run_lanes(const Scenario* scenarios, std::size_t count, const RunOptions& options,
                Recorder* const* recorders, RunResult* results) {
-  static_assert(!Layout::has_command_filter, "attitude mode runs one scenario at a time");
   constexpr std::size_t kLanes = simd::kLaneCount<T>;
   using State = StateOf<Layout, T>;
   using Exo = ExogenousOf<T>;
@@ -308,6 +314,10 @@ void run_lanes(const Scenario* scenarios, std::size_t count, const RunOptions& o
       tracking_error[i] = exo_start->reference[i] - x[Layout::plant + position_index(i)];
       d_hat[i] = x[Layout::disturbance_estimate + i];
     }
+    if constexpr (Layout::has_command_filter) {  // the filter's phi, theta (SPEC §13.1)
+      tracking_error[0] = outputs.tilt.phi.value - x[Layout::plant + position_index(0)];
+      tracking_error[1] = outputs.tilt.theta.value - x[Layout::plant + position_index(1)];
+    }
     if (lumped_is_disturbance) {
       metrics.add(t, tracking_error, exo_start->disturbance, d_hat, outputs.control);
     } else {
@@ -428,6 +438,31 @@ void run_lanes(const Scenario* scenarios, std::size_t count, const RunOptions& o
 
   for (std::size_t j = 0; j < count; ++j) {
     if (running[j]) finish(j, RunStatus::completed, {});
+  }
+}
+
+/// run_lanes on the layout of the scenarios' structure (one batch_key): the
+/// command filter in attitude mode, the rotor speeds with a lag, the paper's
+/// layouts where every piece LayoutOf's kPaperPieces fixes is at its default.
+template <class T>
+void run_on_its_layout(const Scenario* scenarios, std::size_t count, const RunOptions& options,
+                       Recorder* const* recorders, RunResult* results) {
+  const Scenario& first = scenarios[0];
+  const bool lag = run_support::rotor_lag(first);
+  if (run_support::command_filter(first)) {
+    if (lag) {
+      run_lanes<LayoutOf<true, true>, T>(scenarios, count, options, recorders, results);
+    } else {
+      run_lanes<LayoutOf<true, false>, T>(scenarios, count, options, recorders, results);
+    }
+  } else if (lag) {
+    run_lanes<LayoutOf<false, true>, T>(scenarios, count, options, recorders, results);
+  } else if (!run_support::paper_pieces(first)) {
+    run_lanes<LayoutOf<false, false>, T>(scenarios, count, options, recorders, results);
+  } else if (first.sensors.active()) {
+    run_lanes<MeasuredLayout, T>(scenarios, count, options, recorders, results);
+  } else {
+    run_lanes<AugmentedLayout, T>(scenarios, count, options, recorders, results);
   }
 }
 

@@ -29,6 +29,9 @@ void destroy(LanePieces* pieces);
 [[nodiscard]] bool paper_pieces(const Scenario& scenario);
 /// Whether the scenario's rotors lag (SPEC §13.2): the layout with their speeds.
 [[nodiscard]] bool rotor_lag(const Scenario& scenario);
+/// Whether the scenario runs in attitude mode (SPEC §13.1): the layout with the
+/// command filter.
+[[nodiscard]] bool command_filter(const Scenario& scenario);
 
 /// "interrupted at t = ... s (step k)".
 std::string interrupted(double t, long long k);

@@ -367,6 +367,7 @@ bool paper_pieces(const Scenario& s) {
 }
 
 bool rotor_lag(const Scenario& s) { return s.rotors() && s.actuators.time_constant > 0.0; }
+bool command_filter(const Scenario& s) { return s.attitude_mode(); }
 
 std::string interrupted(double t, long long k) {
   return fmt::format("interrupted at t = {:.6g} s (step {})", t, k);
@@ -402,8 +403,10 @@ template <class Layout>
 void record(Recorder& recorder, long long k, double t, const double* x, const Exogenous& exo,
             const LoopOutputs& law, const PlantView& view) {
   const Eigen::Map<const StateOf<Layout>> state(x);
+  Exogenous scored = exo;  // the filter's phi, theta in attitude mode (SPEC §13.1)
+  if constexpr (Layout::has_command_filter) apply_tilt_references(law.tilt, scored);
   Sample sample;
-  fill_sample<Layout>(k, t, state, exo, law, estimates_of<Layout>(state), view, sample);
+  fill_sample<Layout>(k, t, state, scored, law, estimates_of<Layout>(state), view, sample);
   recorder.record(sample);
 }
 
@@ -441,35 +444,30 @@ QUADSIM_INSTANTIATE_SUPPORT(AugmentedLayout)
 QUADSIM_INSTANTIATE_SUPPORT(MeasuredLayout)
 using GeneralLayout = LayoutOf<false, false>;  // the macro takes no comma
 using RotorLagLayout = LayoutOf<false, true>;
+using AttitudeLayout = LayoutOf<true, false>;
+using AttitudeRotorLagLayout = LayoutOf<true, true>;
 QUADSIM_INSTANTIATE_SUPPORT(GeneralLayout)
 QUADSIM_INSTANTIATE_SUPPORT(RotorLagLayout)
+QUADSIM_INSTANTIATE_SUPPORT(AttitudeLayout)
+QUADSIM_INSTANTIATE_SUPPORT(AttitudeRotorLagLayout)
 #undef QUADSIM_INSTANTIATE_SUPPORT
 
 }  // namespace run_support
 
 RunResult simulate(const Scenario& scenario, const RunOptions& options, Recorder* recorder) {
-  const bool filter = scenario.attitude_mode();
-  const bool lag = scenario.rotors() && scenario.actuators.time_constant > 0.0;
-  if (filter && lag) return run<LayoutOf<true, true>>(scenario, options, recorder);
-  if (filter) return run<LayoutOf<true, false>>(scenario, options, recorder);
   // Sampled control: the loop of one scenario.
   if (scenario.sample_steps() > 0) {
-    return lag ? run<LayoutOf<false, true>>(scenario, options, recorder)
-               : run<LayoutOf<false, false>>(scenario, options, recorder);
+    const bool filter = scenario.attitude_mode();
+    const bool lag = run_support::rotor_lag(scenario);
+    if (filter && lag) return run<LayoutOf<true, true>>(scenario, options, recorder);
+    if (filter) return run<LayoutOf<true, false>>(scenario, options, recorder);
+    if (lag) return run<LayoutOf<false, true>>(scenario, options, recorder);
+    return run<LayoutOf<false, false>>(scenario, options, recorder);
   }
-  // Continuous control: the lockstep loop of one lane, on the paper's layouts
-  // where every piece LayoutOf's kPaperPieces fixes is at its default.
+  // Continuous control: the lockstep loop of one lane.
   RunResult result;
   Recorder* const recorders[1] = {recorder};
-  if (lag) {
-    lockstep::run_lanes<LayoutOf<false, true>, double>(&scenario, 1, options, recorders, &result);
-  } else if (!run_support::paper_pieces(scenario)) {
-    lockstep::run_lanes<LayoutOf<false, false>, double>(&scenario, 1, options, recorders, &result);
-  } else if (scenario.sensors.active()) {
-    lockstep::run_lanes<MeasuredLayout, double>(&scenario, 1, options, recorders, &result);
-  } else {
-    lockstep::run_lanes<AugmentedLayout, double>(&scenario, 1, options, recorders, &result);
-  }
+  lockstep::run_on_its_layout<double>(&scenario, 1, options, recorders, &result);
   return result;
 }
 

@@ -44,7 +44,9 @@ class RotorSetOf {
   static RotorSetOf gather(Of&& of);
 
   // command(), applied() and lag_rate() run at every right-hand-side evaluation:
-  // inline, so that the caller keeps its values in registers across them. They
+  // forced inline, so that the caller keeps its values in registers across them
+  // (as a call, applied() cost the sampled loop of configs/beyond/everything.yaml
+  // 1 % more instructions, callgrind). They
   // multiply by 1/k_f and 1/tau_m rather than divide: the rotor speeds end a
   // stage's longest chain of dependent operations.
 
@@ -56,7 +58,8 @@ class RotorSetOf {
   }
   /// The same, written into `out` (where the loop keeps it, so that a later load
   /// of a pair finds both halves stored as one: simd.hpp).
-  void command(const MixedInputsOf<T>& commanded, RotorCommandOf<T>& out) const {
+  [[gnu::always_inline]] void command(const MixedInputsOf<T>& commanded,
+                                      RotorCommandOf<T>& out) const {
     if constexpr (simd::kScalar<T>) {
       const std::array<simd::Double2, 2> thrust = multiply(inverse_mixer_, commanded);
       for (std::size_t h = 0; h < 2; ++h) {
@@ -96,7 +99,7 @@ class RotorSetOf {
   }
 
   /// U = M f(omega) with f_i = k_f omega_i^2: what the plant gets.
-  [[nodiscard]] MixedInputsOf<T> applied(const RotorValuesOf<T>& speed) const {
+  [[nodiscard, gnu::always_inline]] MixedInputsOf<T> applied(const RotorValuesOf<T>& speed) const {
     RotorValuesOf<T> thrust;
     for (std::size_t i = 0; i < kRotors; ++i) thrust[i] = thrust_coefficient_ * speed[i] * speed[i];
     if constexpr (simd::kScalar<T>) {
@@ -111,8 +114,8 @@ class RotorSetOf {
   }
 
   /// domega_i = (omega_c,i - omega_i) / tau_m (tau_m > 0).
-  [[nodiscard]] RotorValuesOf<T> lag_rate(const RotorValuesOf<T>& commanded,
-                                          const RotorValuesOf<T>& speed) const {
+  [[nodiscard, gnu::always_inline]] RotorValuesOf<T> lag_rate(
+      const RotorValuesOf<T>& commanded, const RotorValuesOf<T>& speed) const {
     RotorValuesOf<T> rate;
     for (std::size_t i = 0; i < kRotors; ++i) {
       rate[i] = (commanded[i] - speed[i]) * inverse_time_constant_;

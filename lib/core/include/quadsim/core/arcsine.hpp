@@ -21,10 +21,12 @@
 
 namespace quadsim {
 
-/// asin of both lanes of x, given x_sq = x^2 to within a few ulp: a caller that
-/// has x = w / sqrt(c) can pass w^2 / c, which does not wait for the square root.
-[[gnu::always_inline]] inline simd::Double2 arcsine(simd::Double2 x, simd::Double2 x_sq) {
-  using simd::Double2;
+/// asin of every lane of x (Double2, or a batch's lanes of one angle), given
+/// x_sq = x^2 to within a few ulp: a caller that has x = w / sqrt(c) can pass
+/// w^2 / c, which does not wait for the square root.
+template <class V>
+[[gnu::always_inline]] inline V arcsine(V x, V x_sq) {
+  using Double2 = V;
   // P(z) = sum c_k z^k (scripts/fit_arcsine.py); c_0 = 1/6 and c_1 = 3/40 as in
   // the Taylor series, the others fitted.
   constexpr double c0 = 0x1.5555555555556p-3, c1 = 0x1.3333333332ecap-4,
@@ -43,13 +45,16 @@ namespace quadsim {
                     (((c8 + c9 * z) + (c10 + c11 * z) * z2) + c12 * z4) * z8;
   Double2 out = x + x * z * p;
   // z <= 1/4 is false for |x| > 1/2 (up to x_sq's rounding) and for NaN.
-  for (int lane = 0; lane < 2; ++lane) {
+  for (std::size_t lane = 0; lane < simd::kLaneCount<V>; ++lane) {
     if (!(z[lane] <= 0.25)) out[lane] = elementary::asin(x[lane]);
   }
   return out;
 }
 
-/// asin of both lanes of x.
-[[gnu::always_inline]] inline simd::Double2 arcsine(simd::Double2 x) { return arcsine(x, x * x); }
+/// asin of every lane of x.
+template <class V>
+[[gnu::always_inline]] inline V arcsine(V x) {
+  return arcsine(x, x * x);
+}
 
 }  // namespace quadsim

@@ -89,9 +89,8 @@ struct ChannelBlocksOf {
   PerChannelOf<T> q, v, q_hat, v_hat, d_hat;
 };
 
-/// What one evaluation of the law computed besides the derivative. The lanes of
-/// a batch carry what continuous control without attitude mode computes;
-/// attitude mode runs one scenario at a time.
+/// What one evaluation of the law computed besides the derivative, in every lane
+/// of a batch.
 template <class T>
 struct LoopOutputsOf {
   InputsOf<T> control{};              // commanded u_c (attitude mode: the desired ux, uy)
@@ -102,8 +101,8 @@ struct LoopOutputsOf {
   // Of the true attitude q, the plant's (continuous control; not on the paper's path).
   AttitudeTermsOf<T> true_attitude{};
   PerChannelOf<T> measurement{};  // y; written only with a sensor (else y = q)
-  TiltReferences tilt{};          // attitude mode: the phi, theta references the law used
-  TiltCommand tilt_command{};     // attitude mode: phi_c, theta_c
+  TiltReferencesOf<T> tilt{};       // attitude mode: the phi, theta references the law used
+  TiltCommandOf<T> tilt_command{};  // attitude mode: phi_c, theta_c
   RotorCommandOf<T> rotor_command{};  // rotors: omega_c and f_c / k_f before the clamp
 };
 using LoopOutputs = LoopOutputsOf<double>;
@@ -126,8 +125,7 @@ struct PlantViewOf {
 using PlantView = PlantViewOf<double>;
 
 /// T is double (one scenario) or a lane type (simd.hpp) whose lane k is
-/// scenario k's, for continuous control of the layouts without command filter
-/// (batch.cpp's batch_key).
+/// scenario k's, for continuous control (batch.cpp's batch_key).
 template <class T>
 class ClosedLoopOf {
  public:
@@ -257,7 +255,6 @@ class ClosedLoopOf {
   ClosedLoopOf(const ClosedLoopOf<double>& first, SlidingModeControllerOf<T> controller)
       : scenario_(&first.scenario_),
         controller_(std::move(controller)),
-        command_filter_(first.command_filter_),
         feedback_observer_(first.feedback_observer_),
         eso_(first.eso_),
         rotors_on_(first.rotors_on_),
@@ -272,7 +269,8 @@ class ClosedLoopOf {
   SlidingModeControllerOf<T> controller_;
   std::array<ObserverGainsOf<T>, kChannels> observer_gains_{};
   std::array<EsoGainsOf<T>, kChannels> eso_gains_{};
-  CommandFilter command_filter_;
+  CommandFilterOf<T> command_filter_;
+  T max_tilt_;  // attitude mode (SPEC §5.4)
   RotorSetOf<T> rotors_;
   bool feedback_observer_;
   bool eso_;
@@ -289,6 +287,9 @@ ClosedLoopOf<T> ClosedLoopOf<T>::gather(Of&& of) {
   ClosedLoopOf out(of(0), SlidingModeControllerOf<T>::gather([&](std::size_t k) -> const auto& {
                      return of(k).controller_;
                    }));
+  out.command_filter_ = CommandFilterOf<T>::gather(
+      [&](std::size_t k) -> const CommandFilter& { return of(k).command_filter_; });
+  out.max_tilt_ = simd::gather<T>([&](std::size_t k) { return of(k).max_tilt_; });
   out.rotors_ = RotorSetOf<T>::gather([&](std::size_t k) -> const RotorSet& {
     return of(k).rotors_;
   });

@@ -13,50 +13,90 @@
 
 namespace quadsim {
 
-struct TiltCommand {
-  double phi = 0.0;    // phi_c [rad]
-  double theta = 0.0;  // theta_c [rad]
+/// T is double or a lane type (simd.hpp), lane k scenario k's.
+template <class T>
+struct TiltCommandOf {
+  T phi{};    // phi_c [rad]
+  T theta{};  // theta_c [rad]
 };
+using TiltCommand = TiltCommandOf<double>;
 
 /// cos and sin of the yaw reference psi_d, by which the tilt commands turn ux, uy.
-struct YawRotation {
-  double cos = 1.0;
-  double sin = 0.0;
+template <class T>
+struct YawRotationOf {
+  T cos = simd::broadcast<T>(1.0);
+  T sin{};
 };
+using YawRotation = YawRotationOf<double>;
+
+/// std::clamp(x, lo, hi) lane by lane, with bounds of each lane's own.
+template <class T>
+[[gnu::always_inline]] inline T clamp_to(T x, T lo, T hi) {
+  if constexpr (simd::kScalar<T>) {
+    return std::clamp(x, lo, hi);
+  } else {
+    return simd::select<T>(x < lo, lo, simd::select<T>(hi < x, hi, x));
+  }
+}
 
 /// phi_c = asin(clamp(ux s_psi - uy c_psi)), theta_c = asin(clamp((ux c_psi + uy s_psi) /
 /// cos phi_c)) with psi_d the yaw reference; theta_c divides by the cosine of phi_c
 /// before the tilt limit, then both are clamped to +-max_tilt (SPEC §5.4, §13.1).
-[[gnu::always_inline]] inline TiltCommand tilt_command(double ux, double uy, const YawRotation& yaw,
-                                                     double max_tilt) {
-  const double c_psi = yaw.cos, s_psi = yaw.sin;
-  const double sin_phi = std::clamp(ux * s_psi - uy * c_psi, -1.0, 1.0);
-  const double cos_phi_sq = (1.0 - sin_phi) * (1.0 + sin_phi);
-  const double w = ux * c_psi + uy * s_psi;
-  const double sin_theta = std::clamp(w / std::sqrt(cos_phi_sq), -1.0, 1.0);
-  // Both arcsines in one evaluation (arcsine.hpp): phi_c waits for theta_c's
-  // argument, which the rotor commands wait for anyway. theta_c's polynomial
-  // starts from w^2 / cos^2 phi_c while the square root and its division run.
-  const simd::Double2 tilt = arcsine(simd::Double2{sin_phi, sin_theta},
-                                     simd::Double2{sin_phi * sin_phi, w * w / cos_phi_sq});
-  return {std::clamp(tilt[0], -max_tilt, max_tilt), std::clamp(tilt[1], -max_tilt, max_tilt)};
+template <class T>
+[[gnu::always_inline]] inline TiltCommandOf<T> tilt_command(T ux, T uy,
+                                                          const YawRotationOf<T>& yaw,
+                                                          T max_tilt) {
+  const T c_psi = yaw.cos, s_psi = yaw.sin;
+  const T sin_phi = simd::clamp_of(ux * s_psi - uy * c_psi, -1.0, 1.0);
+  const T cos_phi_sq = (1.0 - sin_phi) * (1.0 + sin_phi);
+  const T w = ux * c_psi + uy * s_psi;
+  const T sin_theta = simd::clamp_of(w / simd::sqrt_of(cos_phi_sq), -1.0, 1.0);
+  // A single run: both arcsines in one evaluation (arcsine.hpp): phi_c waits for
+  // theta_c's argument, which the rotor commands wait for anyway. theta_c's
+  // polynomial starts from w^2 / cos^2 phi_c while the square root and its
+  // division run. A batch: each angle in all lanes at once, the same operations.
+  T phi, theta;
+  if constexpr (simd::kScalar<T>) {
+    const simd::Double2 tilt = arcsine(simd::Double2{sin_phi, sin_theta},
+                                       simd::Double2{sin_phi * sin_phi, w * w / cos_phi_sq});
+    phi = tilt[0];
+    theta = tilt[1];
+  } else {
+    phi = arcsine(sin_phi, sin_phi * sin_phi);
+    theta = arcsine(sin_theta, w * w / cos_phi_sq);
+  }
+  return {clamp_to<T>(phi, -max_tilt, max_tilt), clamp_to<T>(theta, -max_tilt, max_tilt)};
 }
 
 /// One angle's filter state a_f, da_f.
-struct FilterState {
-  double value = 0.0;
-  double rate = 0.0;
+template <class T>
+struct FilterStateOf {
+  T value{};
+  T rate{};
 };
+using FilterState = FilterStateOf<double>;
 
 /// The filter of one angle with natural frequency omega_f:
 ///   dd a_f = omega_f^2 (a_c - a_f) - 2 omega_f da_f.
-class CommandFilter {
+template <class T>
+class CommandFilterOf {
  public:
-  explicit CommandFilter(double omega)
+  CommandFilterOf() = default;  // a batch's before gather() fills it
+  explicit CommandFilterOf(double omega)
+    requires simd::kScalar<T>
       : omega_(omega), omega_sq_(omega * omega), two_omega_(2.0 * omega) {}
+  /// The lanes of the single-run filters of(0), of(1), ...
+  template <class Of>
+  static CommandFilterOf gather(Of&& of) {
+    CommandFilterOf out;
+    out.omega_ = simd::gather<T>([&](std::size_t k) { return of(k).omega_; });
+    out.omega_sq_ = simd::gather<T>([&](std::size_t k) { return of(k).omega_sq_; });
+    out.two_omega_ = simd::gather<T>([&](std::size_t k) { return of(k).two_omega_; });
+    return out;
+  }
 
   /// dd a_f, which is also the reference's second derivative r_a''.
-  [[nodiscard]] double acceleration(const FilterState& state, double command) const {
+  [[nodiscard]] T acceleration(const FilterStateOf<T>& state, T command) const {
     return omega_sq_ * (command - state.value) - two_omega_ * state.rate;
   }
 
@@ -64,7 +104,9 @@ class CommandFilter {
   /// B = da_f + omega_f eps, E = exp(-omega_f Ts):
   /// a_f <- a_c + (eps + B Ts) E,  da_f <- (da_f - omega_f B Ts) E.
   [[nodiscard]] FilterState zero_order_hold_step(const FilterState& state, double command,
-                                                 double sample_time) const {
+                                                 double sample_time) const
+    requires simd::kScalar<T>
+  {
     const double eps = state.value - command;
     const double b = state.rate + omega_ * eps;
     const double decay = exponential(-omega_ * sample_time);
@@ -73,7 +115,10 @@ class CommandFilter {
   }
 
  private:
-  double omega_, omega_sq_, two_omega_;
+  template <class>
+  friend class CommandFilterOf;
+  T omega_{}, omega_sq_{}, two_omega_{};
 };
+using CommandFilter = CommandFilterOf<double>;
 
 }  // namespace quadsim

@@ -85,15 +85,18 @@ struct ChannelReferenceOf {
 using ChannelReference = ChannelReferenceOf<double>;
 
 /// The roll and pitch references the attitude law tracks.
-struct TiltReferences {
-  ChannelReference phi;
-  ChannelReference theta;
+template <class T>
+struct TiltReferencesOf {
+  ChannelReferenceOf<T> phi;
+  ChannelReferenceOf<T> theta;
 };
+using TiltReferences = TiltReferencesOf<double>;
 
 /// The paper's setting (`horizontal: virtual`): the phi and theta references are
 /// the scenario's signals, whatever ux and uy are.
 struct SignalTiltReferences {
-  void operator()(double /*ux*/, double /*uy*/, TiltReferences& /*references*/) const {}
+  template <class T>
+  void operator()(T /*ux*/, T /*uy*/, TiltReferencesOf<T>& /*references*/) const {}
 };
 
 /// T is double (one scenario) or a lane type whose lane k is scenario k's
@@ -224,7 +227,6 @@ class SlidingModeControllerOf {
                                                    InputsOf<T>& u, PerChannelOf<T>& s,
                                                    Tilt& tilt) const {
     constexpr bool kSignalTilt = std::is_same_v<std::remove_cvref_t<Tilt>, SignalTiltReferences>;
-    static_assert(kSignalTilt || simd::kScalar<T>, "attitude mode runs one scenario at a time");
     PerChannelOf<T> a;  // every channel is set below before it is read
     // The paper's setting: every reference is a signal. Attitude mode: the yaw and
     // translational channels first, as ux, uy set the tilt.
@@ -256,7 +258,7 @@ class SlidingModeControllerOf {
     u[kUy] = a[4] * mass_per_thrust;
 
     if constexpr (!kSignalTilt) {
-      TiltReferences references{
+      TiltReferencesOf<T> references{
           {exo.reference[0], exo.reference_rate[0], exo.reference_acceleration[0]},
           {exo.reference[1], exo.reference_rate[1], exo.reference_acceleration[1]}};
       tilt(u[kUx], u[kUy], references);

@@ -85,10 +85,12 @@ using VehicleModel = VehicleModelOf<double>;
 /// The horizontal components of the thrust direction of attitude (phi, theta, psi),
 /// what the x and y rows multiply U1/m by in `horizontal: attitude` (SPEC §13.1):
 /// cphi stheta cpsi + sphi spsi and cphi stheta spsi - sphi cpsi.
-struct ThrustDirection {
-  double x = 0.0;
-  double y = 0.0;
+template <class T>
+struct ThrustDirectionOf {
+  T x{};
+  T y{};
 };
+using ThrustDirection = ThrustDirectionOf<double>;
 
 /// What the rows of f take from one attitude: cos(phi) cos(theta) (SPEC §2) and,
 /// with kThrustDirection, the thrust direction (SPEC §13.1), from one set of sines
@@ -96,24 +98,34 @@ struct ThrustDirection {
 template <class T>
 struct AttitudeTermsOf {
   T cos_phi_cos_theta = simd::broadcast<T>(1.0);
-  ThrustDirection direction{};  // attitude mode, single runs
+  ThrustDirectionOf<T> direction{};  // attitude mode
 };
 using AttitudeTerms = AttitudeTermsOf<double>;
-/// The terms of the attitude (phi, theta, psi) whose sines and cosines are lanes 0-2 of
-/// `trig` (attitude mode; sin_cos's lane 3 is free for another angle, psi_d's).
-inline AttitudeTerms attitude_terms(const SinCos4& trig) {
-  const double s_phi = trig.sin[0], s_theta = trig.sin[1], s_psi = trig.sin[2];
-  const double c_phi = trig.cos[0], c_theta = trig.cos[1], c_psi = trig.cos[2];
+/// The terms of the attitude (phi, theta, psi) from its sines and cosines.
+template <class T>
+[[gnu::always_inline]] inline AttitudeTermsOf<T> attitude_terms(T s_phi, T s_theta, T s_psi,
+                                                                T c_phi, T c_theta, T c_psi) {
   return {c_phi * c_theta,
           {c_phi * s_theta * c_psi + s_phi * s_psi, c_phi * s_theta * s_psi - s_phi * c_psi}};
 }
+/// The terms of the attitude (phi, theta, psi) whose sines and cosines are lanes 0-2 of
+/// `trig` (attitude mode; sin_cos's lane 3 is free for another angle, psi_d's).
+inline AttitudeTerms attitude_terms(const SinCos4& trig) {
+  return attitude_terms(trig.sin[0], trig.sin[1], trig.sin[2], trig.cos[0], trig.cos[1],
+                        trig.cos[2]);
+}
 /// The paper's cos(phi) cos(theta), both cosines in one evaluation, or with
-/// kThrustDirection all of attitude mode's terms.
+/// kThrustDirection all of attitude mode's terms. A batch: each angle in all
+/// lanes at once.
 template <bool kThrustDirection, class T>
 [[gnu::always_inline]] inline AttitudeTermsOf<T> attitude_terms(const PerChannelOf<T>& q) {
   if constexpr (!simd::kScalar<T>) {
-    static_assert(!kThrustDirection, "attitude mode runs one scenario at a time");
-    return {sin_cos(q[0]).cos * sin_cos(q[1]).cos};
+    if constexpr (!kThrustDirection) {
+      return {sin_cos(q[0]).cos * sin_cos(q[1]).cos};
+    } else {
+      const SinCosOf<T> phi = sin_cos(q[0]), theta = sin_cos(q[1]), psi = sin_cos(q[2]);
+      return attitude_terms(phi.sin, theta.sin, psi.sin, phi.cos, theta.cos, psi.cos);
+    }
   } else if constexpr (!kThrustDirection) {
     const SinCos2 tilt = sin_cos(simd::Double2{q[0], q[1]});
     return {tilt.cos[0] * tilt.cos[1], {}};
