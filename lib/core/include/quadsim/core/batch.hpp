@@ -27,9 +27,11 @@ enum class LanePath { scalar, sse2, avx2, avx512 };
 [[nodiscard]] LanePath widest_lane_path(std::size_t max_lanes = 0);
 
 /// Scenarios with the same non-empty key can share a batch: they differ only in
-/// numbers (gains, amplitudes, tau, seeds, model parameters, signal terms). The
-/// key names the structure: layout, switching law, feedback, integrator, dt,
-/// duration, sensor, trajectory settings. Empty: the scenario runs alone.
+/// numbers (gains, amplitudes, tau, seeds, model and rotor parameters, signal
+/// terms). The key names the structure: attitude mode, rotors and their lag, the
+/// observer kind, a model mismatch, switching law, feedback, integrator, dt,
+/// duration, sensor, trajectory settings. Empty (sampled control): the scenario
+/// runs alone.
 [[nodiscard]] std::string batch_key(const Scenario& scenario);
 
 /// Runs the scenarios (validated, all with one non-empty batch_key, at most
