@@ -12,6 +12,7 @@
 #include <cstring>
 #include <filesystem>
 #include <map>
+#include <optional>
 #include <random>
 #include <set>
 #include <span>
@@ -328,19 +329,40 @@ Scenario perturbed(const Scenario& base, std::mt19937_64& rng, int index) {
     s.controller.k2[i] *= wide(rng);
     s.observer.lambda[i] *= wide(rng);
     s.observer.alpha[i] *= wide(rng);
+    s.observer.bandwidth[i] *= wide(rng);
     s.sensors.noise[i] *= wide(rng);
     s.sensors.bias[i] *= narrow(rng);
     s.sensors.quantization[i] *= narrow(rng);
   }
   s.controller.boundary_layer *= wide(rng);
+  s.controller.max_tilt *= narrow(rng);
+  s.controller.command_filter_omega *= narrow(rng);
   s.observer.filter_tau *= narrow(rng);
   s.vehicle.mass *= narrow(rng);
   for (double& inertia : s.vehicle.inertia) inertia *= narrow(rng);
   s.vehicle.arm_length *= narrow(rng);
   s.vehicle.gravity *= narrow(rng);
+  // The controller's own model (SPEC §13.4): only what it sets, so that it stays
+  // a mismatch or none.
+  ControllerModelConfig& model = s.controller.model;
+  if (model.mass) *model.mass *= narrow(rng);
+  if (model.inertia) {
+    for (double& inertia : *model.inertia) inertia *= narrow(rng);
+  }
+  if (model.arm_length) *model.arm_length *= narrow(rng);
+  if (model.gravity) *model.gravity *= narrow(rng);
+  // The rotors' numbers (SPEC §13.2); a lag stays a lag, none stays none.
+  s.actuators.thrust_coefficient *= narrow(rng);
+  s.actuators.drag_coefficient *= narrow(rng);
+  s.actuators.min_speed *= narrow(rng);
+  s.actuators.max_speed *= narrow(rng);
+  s.actuators.time_constant *= narrow(rng);
   for (double& x : s.initial_state) x += shift(rng);
   for (auto* signals : {&s.reference, &s.disturbance}) {
     for (Signal& signal : *signals) {
+      // In attitude mode the law sets the phi and theta references (SPEC §5.4).
+      const bool tilt = &signal == &s.reference[kPhi] || &signal == &s.reference[kTheta];
+      if (s.attitude_mode() && tilt) continue;
       signal.offset += shift(rng);
       signal.slope *= narrow(rng);
       for (SineTerm& sine : signal.sines) {
@@ -471,7 +493,9 @@ TEST_P(Lanes, BeyondConfigsEqualTheirSingleRunsOrAreRefused) {
     expect_lanes_equal_single_runs(batch, path(), every(10));
   }
   // The paper's structure with spectra, steps and gusts, and with a sensor.
-  for (const char* name : {"dryden_helix", "gusts_and_steps", "sensor_noise", "spectrum_bench"}) {
+  // The ESO, a mismatched model and rotors, continuous.
+  for (const char* name : {"dryden_helix", "gusts_and_steps", "sensor_noise", "spectrum_bench",
+                           "sto_vs_eso", "mass_mismatch", "rotors_saturation"}) {
     EXPECT_TRUE(batched.contains(name)) << name << " should run in lanes";
   }
 }
@@ -552,6 +576,153 @@ TEST_P(Lanes, SensorNoiseDrawsItsOwnStreamInEachLane) {
       const std::vector<Outcome> singles = expect_lanes_equal_single_runs(batch, path(), every(3));
       if (singles.size() > 1) {  // and the lanes' draws are not one stream
         EXPECT_NE(singles[0].samples.at(1).measurement, singles[1].samples.at(1).measurement);
+      }
+    }
+  }
+}
+
+/// The structures beyond the paper's pieces that run in lanes: the ESO, a
+/// controller's model of its own (SPEC §13.4, §13.5), or both.
+struct GeneralStructure {
+  ObserverKind observer;
+  bool mismatch;
+};
+constexpr GeneralStructure kGeneralStructures[] = {
+    {ObserverKind::eso, false}, {ObserverKind::sto, true}, {ObserverKind::eso, true}};
+
+/// `s` with the observer and model of `structure`: the model 20 % heavier and
+/// with 10 % less inertia than the vehicle (heavier, so that the thrust of the
+/// diverging lane thrust_decays still falls below its bound within the run).
+void apply(const GeneralStructure& structure, Scenario& s) {
+  s.observer.kind = structure.observer;
+  if (structure.mismatch) {
+    s.controller.model.mass = 1.2 * s.vehicle.mass;
+    std::array<double, 3> inertia = s.vehicle.inertia;
+    for (double& value : inertia) value *= 0.9;
+    s.controller.model.inertia = inertia;
+  }
+  validate(s);
+}
+
+TEST_P(Lanes, EsoAndMismatchedModelsWithRandomNumbersUnderEveryIntegratorFeedbackAndSensor) {
+  std::uint64_t seed = 450;
+  for (const GeneralStructure& structure : kGeneralStructures) {
+    for (IntegratorKind integrator : {IntegratorKind::rk4, IntegratorKind::euler}) {
+      for (Feedback feedback : {Feedback::observer, Feedback::true_state}) {
+        for (bool sensor : {false, true}) {
+          // GIVEN case 3 with the ESO, a mismatched model or both, each lane with
+          // its own gains, bandwidths, vehicle, model and seed
+          Scenario base = config("case3");
+          base.simulation.integrator = integrator;
+          base.controller.feedback = feedback;
+          if (sensor) base.sensors.noise = filled(1e-3);
+          apply(structure, base);
+          SCOPED_TRACE(batch_key(base));
+          const std::vector<Scenario> batch = variants(base, lanes(), ++seed);
+          expect_one_key(batch);
+          // WHEN they run THEN every lane is its single run, delta's metrics and
+          // records too
+          const std::vector<Outcome> singles =
+              expect_lanes_equal_single_runs(batch, path(), every(7));
+          ASSERT_FALSE(singles.empty());
+          EXPECT_EQ(singles[0].result.status, RunStatus::completed)
+              << singles[0].result.status_detail;
+          if (structure.mismatch) {  // delta is not d (SPEC §13.7)
+            const Sample& sample = singles[0].samples.at(1);
+            EXPECT_NE(sample.lumped_disturbance, sample.disturbance);
+          }
+        }
+      }
+    }
+  }
+}
+
+TEST_P(Lanes, RotorsWithAndWithoutALagWithTheirOwnNumbersInEachLane) {
+  // GIVEN case 3 on rotors (SPEC §13.2), each lane with its own geometry,
+  // coefficients, speed limits (max_speed low enough in some lanes to clamp),
+  // lag and gains, with the STO or the ESO and a mismatched model or none
+  std::uint64_t seed = 470;
+  for (bool lag : {true, false}) {
+    for (IntegratorKind integrator : {IntegratorKind::rk4, IntegratorKind::euler}) {
+      for (const GeneralStructure& structure :
+           {GeneralStructure{ObserverKind::sto, false}, kGeneralStructures[2]}) {
+        Scenario base = config("case3");
+        base.simulation.integrator = integrator;
+        base.actuators.model = ActuatorModel::rotors;
+        base.actuators.time_constant = lag ? 0.02 : 0.0;
+        apply(structure, base);
+        std::vector<Scenario> batch = variants(base, lanes(), ++seed);
+        for (std::size_t k = 0; k < batch.size(); ++k) {
+          if (k % 2 == 1) batch[k].actuators.geometry = RotorGeometry::x;
+          if (k % 3 == 2) batch[k].actuators.max_speed = 600.0;  // hover needs about 590
+          validate(batch[k]);
+        }
+        expect_one_key(batch);
+        SCOPED_TRACE(batch_key(base));
+        // WHEN they run THEN every lane is its single run, the actuator table too
+        const std::vector<Outcome> singles =
+            expect_lanes_equal_single_runs(batch, path(), every(7));
+        ASSERT_FALSE(singles.empty());
+        EXPECT_TRUE(singles[0].result.metrics.has_actuators);
+        EXPECT_EQ(singles[0].result.status, RunStatus::completed)
+            << singles[0].result.status_detail;
+        if (singles.size() > 2) {  // and the limit clamps in lane 2
+          double saturated = 0.0;
+          for (const ActuatorMetrics& rotor : singles[2].result.metrics.actuators) {
+            saturated += rotor.saturated_time;
+          }
+          EXPECT_GT(saturated, 0.0);
+        }
+      }
+    }
+  }
+}
+
+/// configs/beyond/<name>.yaml, shortened, its events fitted into the run.
+Scenario beyond(const std::string& name, const std::vector<std::string>& overrides = {}) {
+  const fs::path file = fs::path(QUADSIM_SOURCE_DIR) / "configs/beyond" / (name + ".yaml");
+  Scenario s = load(file, overrides);
+  fit_events_into_run(s, io::load_scenario_file(file).simulation.duration);
+  return s;
+}
+
+TEST_P(Lanes, AttitudeModeWithItsOwnFilterAndTiltLimitInEachLaneWithAndWithoutRotors) {
+  // GIVEN the helix in attitude mode (SPEC §13.1), each lane with its own filter
+  // omega_f, tilt limit (every third lane's low enough to clamp), gains and seed,
+  // on ideal actuators, rotors without a lag or with one, under both integrators
+  // and feedbacks; with Euler, the ESO and a mismatched model too
+  constexpr double kLowTilt = 0.05;  // [rad]: the helix asks for about 0.1
+  std::uint64_t seed = 480;
+  for (const char* rotors : {"none", "ideal", "lagged"}) {
+    for (IntegratorKind integrator : {IntegratorKind::rk4, IntegratorKind::euler}) {
+      for (Feedback feedback : {Feedback::observer, Feedback::true_state}) {
+        Scenario base = beyond("helix_attitude");
+        base.simulation.integrator = integrator;
+        base.controller.feedback = feedback;
+        if (std::string_view(rotors) != "none") {
+          base.actuators.model = ActuatorModel::rotors;
+          base.actuators.time_constant = std::string_view(rotors) == "lagged" ? 0.02 : 0.0;
+        }
+        if (feedback == Feedback::true_state) base.sensors.noise = filled(1e-4);
+        if (integrator == IntegratorKind::euler) apply(kGeneralStructures[2], base);
+        std::vector<Scenario> batch = variants(base, lanes(), ++seed);
+        for (std::size_t k = 2; k < batch.size(); k += 3) batch[k].controller.max_tilt = kLowTilt;
+        expect_one_key(batch);
+        SCOPED_TRACE(batch_key(base));
+        // WHEN they run THEN every lane is its single run, its filtered references too
+        const std::vector<Outcome> singles =
+            expect_lanes_equal_single_runs(batch, path(), every(7));
+        ASSERT_FALSE(singles.empty());
+        EXPECT_EQ(singles[0].result.status, RunStatus::completed)
+            << singles[0].result.status_detail;
+        if (singles.size() > 2) {  // and lane 2's tilt limit holds its phi reference
+          double largest = 0.0;
+          for (const Sample& sample : singles[2].samples) {
+            largest = std::max(largest, std::abs(sample.reference[0]));
+          }
+          EXPECT_LE(largest, kLowTilt * (1 + 1e-12));
+          EXPECT_GE(largest, 0.9 * kLowTilt);
+        }
       }
     }
   }
@@ -648,48 +819,90 @@ std::vector<Diverging> diverging_lanes(IntegratorKind integrator, Feedback feedb
   return out;
 }
 
+/// Completing lanes (even positions) beside diverging ones (odd), run in batches
+/// against their single runs, a sample every 997 steps (so that the last good one
+/// is off the stride and recorded on its own). Checks that the single runs
+/// complete and diverge in turn, each diverging one's last good sample recorded,
+/// and that its message holds the parts details[k / 2] (when given).
+void expect_diverging_in_turn(const std::vector<Scenario>& good,
+                              const std::vector<Scenario>& diverging, LanePath path,
+                              const std::vector<std::vector<std::string>>& details = {}) {
+  std::vector<Scenario> scenarios;
+  for (std::size_t k = 0; k < diverging.size(); ++k) {
+    scenarios.push_back(good[k]);
+    scenarios.push_back(diverging[k]);
+  }
+  expect_one_key(scenarios);
+  SCOPED_TRACE(batch_key(scenarios.front()));
+  // WHEN they run THEN every lane is its single run
+  const std::vector<Outcome> singles =
+      expect_batches_equal_single_runs(scenarios, path, every(997));
+  // and the single runs diverge as intended, the last good sample recorded.
+  ASSERT_EQ(singles.size(), scenarios.size());
+  for (std::size_t k = 0; k < singles.size(); ++k) {
+    const RunResult& r = singles[k].result;
+    if (k % 2 == 0) {
+      EXPECT_EQ(r.status, RunStatus::completed) << scenarios[k].name << ": " << r.status_detail;
+      continue;
+    }
+    EXPECT_EQ(r.status, RunStatus::diverged) << scenarios[k].name;
+    if (r.steps_completed > 0) {
+      ASSERT_FALSE(singles[k].samples.empty());
+      EXPECT_EQ(singles[k].samples.back().step, r.steps_completed) << r.status_detail;
+    }
+    if (details.empty()) continue;
+    for (const std::string& part : details[k / 2]) {
+      EXPECT_NE(r.status_detail.find(part), std::string::npos)
+          << "expected \"" << part << "\" in \"" << r.status_detail << "\"";
+    }
+  }
+}
+
 TEST_P(Lanes, DivergingLanesStopWhereTheirSingleRunsStopAndTheOthersGoOn) {
+  // GIVEN completing and diverging lanes in turn: the paper's pieces (with the
+  // messages found for them), then the ESO, a mismatched model and both
+  std::vector<std::optional<GeneralStructure>> structures = {std::nullopt};
+  for (const GeneralStructure& structure : kGeneralStructures) structures.emplace_back(structure);
   std::uint64_t seed = 600;
+  for (const std::optional<GeneralStructure>& structure : structures) {
+    for (IntegratorKind integrator : {IntegratorKind::rk4, IntegratorKind::euler}) {
+      for (Feedback feedback : {Feedback::observer, Feedback::true_state}) {
+        Scenario completing = config("case3");
+        completing.simulation.integrator = integrator;
+        completing.controller.feedback = feedback;
+        std::vector<Scenario> diverging;
+        std::vector<std::vector<std::string>> details;
+        for (Diverging& lane : diverging_lanes(integrator, feedback)) {
+          if (structure) apply(*structure, lane.scenario);
+          diverging.push_back(lane.scenario);
+          details.push_back(lane.detail);
+        }
+        if (structure) {
+          apply(*structure, completing);
+          details.clear();
+        }
+        expect_diverging_in_turn(variants(completing, diverging.size(), ++seed), diverging,
+                                 path(), details);
+      }
+    }
+  }
+}
+
+TEST_P(Lanes, DivergingLanesInAttitudeModeStopWhereTheirSingleRunsStop) {
+  std::uint64_t seed = 680;
   for (IntegratorKind integrator : {IntegratorKind::rk4, IntegratorKind::euler}) {
-    for (Feedback feedback : {Feedback::observer, Feedback::true_state}) {
-      const std::vector<Diverging> diverging = diverging_lanes(integrator, feedback);
-      Scenario completing = config("case3");
-      completing.simulation.integrator = integrator;
-      completing.controller.feedback = feedback;
-      const std::vector<Scenario> good = variants(completing, diverging.size(), ++seed);
-      // GIVEN completing and diverging lanes in turn
-      std::vector<Scenario> scenarios;
-      std::vector<std::vector<std::string>> expected;  // none for a completing lane
-      for (std::size_t k = 0; k < diverging.size(); ++k) {
-        scenarios.push_back(good[k]);
-        expected.emplace_back();
-        scenarios.push_back(diverging[k].scenario);
-        expected.push_back(diverging[k].detail);
-      }
-      expect_one_key(scenarios);
-      SCOPED_TRACE(batch_key(scenarios.front()));
-      // WHEN they run, a sample every 997 steps (so the last good one is off the
-      // stride and recorded on its own) THEN every lane is its single run
-      const std::vector<Outcome> singles =
-          expect_batches_equal_single_runs(scenarios, path(), every(997));
-      // and the single runs diverge as intended, the last good sample recorded.
-      ASSERT_EQ(singles.size(), scenarios.size());
-      for (std::size_t k = 0; k < singles.size(); ++k) {
-        const RunResult& r = singles[k].result;
-        if (expected[k].empty()) {
-          EXPECT_EQ(r.status, RunStatus::completed) << scenarios[k].name << ": " << r.status_detail;
-          continue;
-        }
-        EXPECT_EQ(r.status, RunStatus::diverged) << scenarios[k].name;
-        for (const std::string& part : expected[k]) {
-          EXPECT_NE(r.status_detail.find(part), std::string::npos)
-              << "expected \"" << part << "\" in \"" << r.status_detail << "\"";
-        }
-        if (r.steps_completed > 0) {
-          ASSERT_FALSE(singles[k].samples.empty());
-          EXPECT_EQ(singles[k].samples.back().step, r.steps_completed) << r.status_detail;
-        }
-      }
+    for (const char* rotors : {"none", "lagged"}) {
+      // GIVEN the helix in attitude mode, completing lanes beside lanes that
+      // diverge: the state bound, an overflow in the law, a singular start
+      Scenario base = beyond("helix_attitude");
+      base.simulation.integrator = integrator;
+      if (std::string_view(rotors) == "lagged") base.actuators.model = ActuatorModel::rotors;
+      std::vector<Scenario> diverging(3, base);
+      diverging[0].disturbance[kX].offset = 1e7;
+      diverging[1].controller.lambda[kY] = diverging[1].controller.k2[kY] = 1e300;
+      diverging[2].initial_state[position_index(kPhi)] = 1.5707963267948966;
+      for (Scenario& s : diverging) validate(s);
+      expect_diverging_in_turn(variants(base, diverging.size(), ++seed), diverging, path());
     }
   }
 }
@@ -852,6 +1065,15 @@ TEST(BatchKey, NumbersShareAKeyStructureDoesNot) {
       {"output.every", changed([](Scenario& s) { s.output.every = 7; })},
       {"output.trajectory", changed([](Scenario& s) { s.output.trajectory = false; })},
       {"sensor on", changed([](Scenario& s) { s.sensors.noise[kX] = 1e-3; })},
+      {"observer eso", changed([](Scenario& s) { s.observer.kind = ObserverKind::eso; })},
+      {"rotors with a lag",
+       changed([](Scenario& s) { s.actuators.model = ActuatorModel::rotors; })},
+      {"rotors without a lag", changed([](Scenario& s) {
+         s.actuators.model = ActuatorModel::rotors;
+         s.actuators.time_constant = 0.0;
+       })},
+      {"a model of the controller's own",
+       changed([](Scenario& s) { s.controller.model.mass = 1.5; })},
       {"sensor on, quantized", changed([](Scenario& s) {
          s.sensors.noise[kX] = 1e-3;
          s.sensors.quantization[kY] = 1e-3;

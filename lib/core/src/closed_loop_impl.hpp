@@ -22,10 +22,14 @@ template <class Layout, class T>
   return out;
 }
 
-inline MixedInputs mixed_part(const Inputs& u) { return {u[kU1], u[kU2], u[kU3], u[kU4]}; }
+template <class T>
+[[gnu::always_inline]] inline MixedInputsOf<T> mixed_part(const InputsOf<T>& u) {
+  return {u[kU1], u[kU2], u[kU3], u[kU4]};
+}
 
-template <class Layout>
-FilterState filter_state(const StateOf<Layout>& x, std::size_t angle) {
+template <class Layout, class T>
+[[gnu::always_inline]] inline FilterStateOf<T> filter_state(const StateOf<Layout, T>& x,
+                                                           std::size_t angle) {
   return {x[Layout::command_filter + 2 * angle], x[Layout::command_filter + 2 * angle + 1]};
 }
 
@@ -52,6 +56,7 @@ ClosedLoopOf<T>::ClosedLoopOf(const Scenario& scenario)
           VehicleModel::from_config(scenario.controller.model.applied_to(scenario.vehicle))),
       controller_(scenario.controller, control_model_),
       command_filter_(scenario.controller.command_filter_omega),
+      max_tilt_(scenario.controller.max_tilt),
       rotors_(scenario.actuators),
       feedback_observer_(scenario.controller.feedback == Feedback::observer),
       eso_(scenario.observer.kind == ObserverKind::eso),
@@ -79,11 +84,16 @@ inline FailureOf<T> ClosedLoopOf<T>::evaluate_law(const Exo& exo, const Sensor& 
   const PerChannelOf<T>& y = sensor_on<Layout>(sensor) ? outputs.measurement : blocks.q;
   // Attitude mode: psi_d's cos and sin, which turn ux, uy into the tilt, in the lane
   // that y's phi, theta, psi leave free.
-  YawRotation yaw;
-  if constexpr (Layout::has_command_filter) {
+  YawRotationOf<T> yaw;
+  if constexpr (Layout::has_command_filter && simd::kScalar<T>) {
     const SinCos4 trig = sin_cos({y[0], y[1], y[2], exo.reference[2]});
     outputs.attitude = attitude_terms(trig);
     yaw = {trig.cos[3], trig.sin[3]};
+  } else if constexpr (Layout::has_command_filter) {  // a batch: each angle in all lanes
+    const SinCosOf<T> phi = sin_cos(y[0]), theta = sin_cos(y[1]), psi = sin_cos(y[2]);
+    const SinCosOf<T> psi_d = sin_cos(exo.reference[2]);
+    outputs.attitude = attitude_terms(phi.sin, theta.sin, psi.sin, phi.cos, theta.cos, psi.cos);
+    yaw = {psi_d.cos, psi_d.sin};
   } else {  // the direction is not used: one store, not three, on the paper's path
     outputs.attitude.cos_phi_cos_theta = attitude_terms<false>(y).cos_phi_cos_theta;
   }
@@ -92,11 +102,11 @@ inline FailureOf<T> ClosedLoopOf<T>::evaluate_law(const Exo& exo, const Sensor& 
   FailureOf<T> failure{};
   if constexpr (Layout::has_command_filter) {
     // SPEC §5.4, §13.1: ux, uy -> phi_c, theta_c -> the filter's r, dr, ddr.
-    const auto tilt = [&](double ux, double uy, TiltReferences& references)
+    const auto tilt = [&](T ux, T uy, TiltReferencesOf<T>& references)
                           __attribute__((always_inline)) {
-      outputs.tilt_command =
-          tilt_command(ux, uy, yaw, scenario_.controller.max_tilt);
-      const FilterState phi = filter_state<Layout>(x, 0), theta = filter_state<Layout>(x, 1);
+      outputs.tilt_command = tilt_command<T>(ux, uy, yaw, max_tilt_);
+      const FilterStateOf<T> phi = filter_state<Layout, T>(x, 0);
+      const FilterStateOf<T> theta = filter_state<Layout, T>(x, 1);
       references.phi = {phi.value, phi.rate,
                         command_filter_.acceleration(phi, outputs.tilt_command.phi)};
       references.theta = {theta.value, theta.rate,
@@ -117,18 +127,17 @@ inline FailureOf<T> ClosedLoopOf<T>::evaluate_law(const Exo& exo, const Sensor& 
 template <class T>
 template <class Layout>
 inline void ClosedLoopOf<T>::command_rotors(Outputs& outputs) const {
-  if constexpr (simd::kScalar<T>) {
-    if (rotors_on<Layout>()) {
-      rotors_.command(loop_detail::mixed_part(outputs.control), outputs.rotor_command);
-    }
+  if (rotors_on<Layout>()) {
+    rotors_.command(loop_detail::mixed_part(outputs.control), outputs.rotor_command);
   }
 }
 
 template <class T>
 template <class Layout>
-RotorValues ClosedLoopOf<T>::rotor_speeds(const StateOf<Layout, T>& x, const Outputs& law) const {
+RotorValuesOf<T> ClosedLoopOf<T>::rotor_speeds(const StateOf<Layout, T>& x,
+                                               const Outputs& law) const {
   if constexpr (Layout::has_rotor_lag) {
-    RotorValues speed;
+    RotorValuesOf<T> speed;
     for (std::size_t i = 0; i < kRotors; ++i) speed[i] = x[Layout::rotor_speed + i];
     return speed;
   } else {
@@ -138,7 +147,7 @@ RotorValues ClosedLoopOf<T>::rotor_speeds(const StateOf<Layout, T>& x, const Out
 
 template <class T>
 template <class Layout>
-inline MixedInputs ClosedLoopOf<T>::applied_inputs(const StateOf<Layout, T>& x,
+inline MixedInputsOf<T> ClosedLoopOf<T>::applied_inputs(const StateOf<Layout, T>& x,
                                                    const Outputs& law) const {
   if (!rotors_on<Layout>()) return loop_detail::mixed_part(law.control);
   return rotors_.applied(rotor_speeds<Layout>(x, law));
@@ -148,21 +157,17 @@ template <class T>
 template <class Layout>
 inline PerChannelOf<T> ClosedLoopOf<T>::plant_acceleration(const PerChannelOf<T>& v,
                                                            const AttitudeTermsOf<T>& attitude,
-                                                           const MixedInputs& applied,
+                                                           const MixedInputsOf<T>& applied,
                                                            const InputsOf<T>& law) const {
-  if constexpr (!simd::kScalar<T>) {  // a batch runs the paper's pieces
+  if (!rotors_on<Layout>() && !Layout::has_command_filter) {
     return plant_model_.nominal_acceleration(v, law, attitude.cos_phi_cos_theta);
-  } else {
-    if (!rotors_on<Layout>() && !Layout::has_command_filter) {
-      return plant_model_.nominal_acceleration(v, law, attitude.cos_phi_cos_theta);
-    }
-    Inputs u = {applied[0], applied[1], applied[2], applied[3], law[kUx], law[kUy]};
-    if constexpr (Layout::has_command_filter) {
-      u[kUx] = attitude.direction.x;
-      u[kUy] = attitude.direction.y;
-    }
-    return plant_model_.nominal_acceleration(v, u, attitude.cos_phi_cos_theta);
   }
+  InputsOf<T> u = {applied[0], applied[1], applied[2], applied[3], law[kUx], law[kUy]};
+  if constexpr (Layout::has_command_filter) {  // single runs (attitude mode)
+    u[kUx] = attitude.direction.x;
+    u[kUy] = attitude.direction.y;
+  }
+  return plant_model_.nominal_acceleration(v, u, attitude.cos_phi_cos_theta);
 }
 
 template <class T>
@@ -174,7 +179,7 @@ inline PerChannelOf<T> ClosedLoopOf<T>::model_acceleration(const PerChannelOf<T>
   if constexpr (!Layout::has_command_filter) {
     return model.nominal_acceleration(v, u, attitude.cos_phi_cos_theta);
   } else {
-    Inputs with_direction = u;
+    InputsOf<T> with_direction = u;
     with_direction[kUx] = attitude.direction.x;
     with_direction[kUy] = attitude.direction.y;
     return model.nominal_acceleration(v, with_direction, attitude.cos_phi_cos_theta);
@@ -219,7 +224,6 @@ FailureOf<T> ClosedLoopOf<T>::derivative(const Exo& exo, const Sensor& sensor,
                                          Outputs& outputs) const {
   using namespace loop_detail;
   using L = Layout;
-  static_assert(simd::kScalar<T> || L::paper_pieces, "a batch runs the paper's pieces");
   const ChannelBlocksOf<T> c = read_channels<Layout, T>(x);
   const FailureOf<T> failure = evaluate_law<Layout>(exo, sensor, c, x, outputs);
   // A single run stops at a failure; a batch's failed lanes compute on, unused.
@@ -237,8 +241,7 @@ FailureOf<T> ClosedLoopOf<T>::derivative(const Exo& exo, const Sensor& sensor,
   const AttitudeTermsOf<T> plant_attitude =
       measured ? attitude_terms<L::has_command_filter>(c.q) : outputs.attitude;
   if constexpr (!L::paper_pieces) outputs.true_attitude = plant_attitude;  // for plant_view
-  MixedInputs applied{};
-  if constexpr (simd::kScalar<T>) applied = applied_inputs<Layout>(x, outputs);
+  const MixedInputsOf<T> applied = applied_inputs<Layout>(x, outputs);
   const PerChannelOf<T> f_true =
       plant_acceleration<Layout>(c.v, plant_attitude, applied, outputs.control);
   // Observer (SPEC §3, §13.5) on y, with the model's f(y, v_hat, u_c).
@@ -269,10 +272,7 @@ FailureOf<T> ClosedLoopOf<T>::derivative(const Exo& exo, const Sensor& sensor,
                                   f_observer[i]);
     });
   };
-  if constexpr (!simd::kScalar<T>) {
-    super_twisting();
-    return failure;
-  } else if (eso_on<Layout>()) {
+  if (eso_on<Layout>()) {
     rows([&](std::size_t i) {
       return extended_state_rates(eso_gains_[i], y[i], c.q_hat[i], c.v_hat[i], c.d_hat[i],
                                   f_observer[i]);
@@ -281,19 +281,18 @@ FailureOf<T> ClosedLoopOf<T>::derivative(const Exo& exo, const Sensor& sensor,
     super_twisting();
   }
   if constexpr (L::has_command_filter) {  // SPEC §13.1
-    simd::store(out + L::command_filter,
-                simd::Double2{x[L::command_filter + 1], outputs.tilt.phi.acceleration});
-    simd::store(out + L::command_filter + 2,
-                simd::Double2{x[L::command_filter + 3], outputs.tilt.theta.acceleration});
+    store_pair(out + L::command_filter, x[L::command_filter + 1], outputs.tilt.phi.acceleration);
+    store_pair(out + L::command_filter + 2, x[L::command_filter + 3],
+               outputs.tilt.theta.acceleration);
   }
   if constexpr (L::has_rotor_lag) {  // SPEC §13.2
     command_rotors<Layout>(outputs);
-    const RotorValues rate =
+    const RotorValuesOf<T> rate =
         rotors_.lag_rate(outputs.rotor_command.speed, rotor_speeds<L>(x, outputs));
-    simd::store(out + L::rotor_speed, simd::Double2{rate[0], rate[1]});
-    simd::store(out + L::rotor_speed + 2, simd::Double2{rate[2], rate[3]});
+    store_pair(out + L::rotor_speed, rate[0], rate[1]);
+    store_pair(out + L::rotor_speed + 2, rate[2], rate[3]);
   }
-  return {};
+  return failure;  // none in a single run, which returned at a failure above
 }
 
 template <class T>
@@ -328,9 +327,9 @@ ControlFailure ClosedLoopOf<T>::sample(const Exo& exo, const Sensor& sensor, Sta
   }
   if constexpr (L::has_command_filter) {  // the exact ZOH step (SPEC §13.3)
     const FilterState phi = command_filter_.zero_order_hold_step(
-        filter_state<Layout>(x, 0), law.tilt_command.phi, sample_time_);
+        filter_state<Layout, T>(x, 0), law.tilt_command.phi, sample_time_);
     const FilterState theta = command_filter_.zero_order_hold_step(
-        filter_state<Layout>(x, 1), law.tilt_command.theta, sample_time_);
+        filter_state<Layout, T>(x, 1), law.tilt_command.theta, sample_time_);
     x[L::command_filter] = phi.value;
     x[L::command_filter + 1] = phi.rate;
     x[L::command_filter + 2] = theta.value;
@@ -362,21 +361,21 @@ void ClosedLoopOf<T>::held_derivative(const Exo& exo, const LoopOutputs& held,
 
 template <class T>
 template <class Layout>
-PlantView ClosedLoopOf<T>::plant_view(const Exo& exo, const StateOf<Layout, T>& x,
-                                      const LoopOutputs& law, bool law_at_x) const {
+PlantViewOf<T> ClosedLoopOf<T>::plant_view(const Exo& exo, const StateOf<Layout, T>& x,
+                                           const Outputs& law, bool law_at_x) const {
   using namespace loop_detail;
-  PlantView view;
+  PlantViewOf<T> view;
   view.applied = applied_inputs<Layout>(x, law);
   if (rotors_on<Layout>()) view.rotor_speed = rotor_speeds<Layout>(x, law);
   // delta = d + (f - f_hat) at the true state (SPEC §13.7): f the plant's with the
   // applied inputs, f_hat the model's with the commanded ones.
-  const ChannelBlocks c = read_channels<Layout, T>(x);
-  const AttitudeTerms true_attitude =
+  const ChannelBlocksOf<T> c = read_channels<Layout, T>(x);
+  const AttitudeTermsOf<T> true_attitude =
       law_at_x && !Layout::paper_pieces ? law.true_attitude
                                         : attitude_terms<Layout::has_command_filter>(c.q);
-  const PerChannel f_plant =
+  const PerChannelOf<T> f_plant =
       plant_acceleration<Layout>(c.v, true_attitude, view.applied, law.control);
-  const PerChannel f_model = model_acceleration<Layout>(c.v, law.control, true_attitude);
+  const PerChannelOf<T> f_model = model_acceleration<Layout>(c.v, law.control, true_attitude);
   for (std::size_t i = 0; i < kChannels; ++i) {
     view.lumped_disturbance[i] = exo.disturbance[i] + (f_plant[i] - f_model[i]);
   }

@@ -49,6 +49,26 @@ LoopOutputs lane_of(const LoopOutputsOf<T>& law, std::size_t k) {
     one.measurement[i] = simd::lane(law.measurement[i], k);
   }
   one.attitude.cos_phi_cos_theta = simd::lane(law.attitude.cos_phi_cos_theta, k);
+  // Attitude mode: the filter's references, which the records report.
+  const auto reference = [k](const ChannelReferenceOf<T>& of) {
+    return ChannelReference{simd::lane(of.value, k), simd::lane(of.rate, k),
+                            simd::lane(of.acceleration, k)};
+  };
+  one.tilt = {reference(law.tilt.phi), reference(law.tilt.theta)};
+  one.tilt_command = {simd::lane(law.tilt_command.phi, k), simd::lane(law.tilt_command.theta, k)};
+  return one;
+}
+
+template <class T>
+PlantView lane_of(const PlantViewOf<T>& view, std::size_t k) {
+  PlantView one;
+  for (std::size_t i = 0; i < kRotors; ++i) {
+    one.applied[i] = simd::lane(view.applied[i], k);
+    one.rotor_speed[i] = simd::lane(view.rotor_speed[i], k);
+  }
+  for (std::size_t i = 0; i < kChannels; ++i) {
+    one.lumped_disturbance[i] = simd::lane(view.lumped_disturbance[i], k);
+  }
   return one;
 }
 
@@ -59,12 +79,11 @@ std::array<double, Layout::size> lane_of(const StateOf<Layout, T>& x, std::size_
   return one;
 }
 
-/// Runs scenarios[0..count) (count <= lanes of T, one batch_key, the paper's
-/// pieces of Layout) into results[0..count), with recorders[k] (or none).
+/// Runs scenarios[0..count) (count <= lanes of T, one batch_key: continuous
+/// control) into results[0..count), with recorders[k] (or none).
 template <class Layout, class T>
 void run_lanes(const Scenario* scenarios, std::size_t count, const RunOptions& options,
                Recorder* const* recorders, RunResult* results) {
-  static_assert(Layout::paper_pieces, "a batch runs the paper's pieces");
   constexpr std::size_t kLanes = simd::kLaneCount<T>;
   using State = StateOf<Layout, T>;
   using Exo = ExogenousOf<T>;
@@ -193,8 +212,13 @@ void run_lanes(const Scenario* scenarios, std::size_t count, const RunOptions& o
     }
   };
 
-  // Without mismatch or rotors f - f_hat is exactly 0 and delta = d (SPEC §13.7).
-  MetricsAccumulatorOf<T> metrics(dt, true);
+  // Without mismatch or rotors (the batch_key's) f - f_hat is exactly 0 and
+  // delta = d (SPEC §13.7): the paper's pieces have neither.
+  const bool rotors = !Layout::paper_pieces && first.rotors();
+  const bool lumped_is_disturbance =
+      Layout::paper_pieces || (first.controller.model.empty() && !rotors);
+  MetricsAccumulatorOf<T> metrics(dt, lumped_is_disturbance);
+  ActuatorMetricsAccumulatorOf<T> actuator_metrics(dt);
   Rk4Workspace<State> workspace;
   State k1;
   LoopOutputsOf<T> outputs;
@@ -203,6 +227,7 @@ void run_lanes(const Scenario* scenarios, std::size_t count, const RunOptions& o
   Exo* exo_start = &exo_a;  // signals at t_k
   Exo* exo_end = &exo_b;    // signals at t_{k+1}
   PerChannelOf<T> tracking_error{}, d_hat{};
+  PlantViewOf<T> view{};  // applied inputs, rotor speeds and delta at t_k, with mismatch or rotors
   long long last_recorded = -1;
   long long steps_to_record = 0;  // counts down to the next k that is a multiple of every
   long long last_good = -1;       // last sample whose inputs were computed
@@ -230,6 +255,10 @@ void run_lanes(const Scenario* scenarios, std::size_t count, const RunOptions& o
     result.steps_completed = last_good < 0 ? 0 : last_good;
     result.end_time = last_good_time;
     result.metrics = metrics.lane(k).finish();
+    if (rotors) {
+      result.metrics.has_actuators = true;
+      result.metrics.actuators = actuator_metrics.lane(k).finish();
+    }
     running[k] = false;
     --lanes_running;
   };
@@ -285,7 +314,19 @@ void run_lanes(const Scenario* scenarios, std::size_t count, const RunOptions& o
       tracking_error[i] = exo_start->reference[i] - x[Layout::plant + position_index(i)];
       d_hat[i] = x[Layout::disturbance_estimate + i];
     }
-    metrics.add(t, tracking_error, exo_start->disturbance, d_hat, outputs.control);
+    if constexpr (Layout::has_command_filter) {  // the filter's phi, theta (SPEC §13.1)
+      tracking_error[0] = outputs.tilt.phi.value - x[Layout::plant + position_index(0)];
+      tracking_error[1] = outputs.tilt.theta.value - x[Layout::plant + position_index(1)];
+    }
+    if (lumped_is_disturbance) {
+      metrics.add(t, tracking_error, exo_start->disturbance, d_hat, outputs.control);
+    } else {
+      // The law was evaluated at x itself.
+      view = loop.template plant_view<Layout>(*exo_start, x, outputs, true);
+      metrics.add(t, tracking_error, exo_start->disturbance, d_hat, outputs.control,
+                  view.lumped_disturbance);
+    }
+    if (rotors) actuator_metrics.add(loop.rotors().clamped(outputs.rotor_command), view.rotor_speed);
     // A countdown rather than k % every: a division a step costs more than the
     // recording it decides.
     const bool on_stride = steps_to_record == 0;
@@ -294,8 +335,16 @@ void run_lanes(const Scenario* scenarios, std::size_t count, const RunOptions& o
       for (std::size_t j = 0; j < count; ++j) {
         if (!running[j] || recorders[j] == nullptr) continue;
         const auto state = lane_of<Layout, T>(x, j);
-        run_support::record<Layout>(*recorders[j], k, t, state.data(), lane_of(*exo_start, j),
-                                    lane_of(outputs, j));
+        const Exogenous exo = lane_of(*exo_start, j);
+        const LoopOutputs law = lane_of(outputs, j);
+        PlantView lane_view;
+        if (lumped_is_disturbance) {  // U1..U4 as commanded, delta = d
+          for (std::size_t i = 0; i < kRotors; ++i) lane_view.applied[i] = law.control[i];
+          lane_view.lumped_disturbance = exo.disturbance;
+        } else {
+          lane_view = lane_of(view, j);
+        }
+        run_support::record<Layout>(*recorders[j], k, t, state.data(), exo, law, lane_view);
       }
       last_recorded = k;
     }
@@ -389,6 +438,31 @@ void run_lanes(const Scenario* scenarios, std::size_t count, const RunOptions& o
 
   for (std::size_t j = 0; j < count; ++j) {
     if (running[j]) finish(j, RunStatus::completed, {});
+  }
+}
+
+/// run_lanes on the layout of the scenarios' structure (one batch_key): the
+/// command filter in attitude mode, the rotor speeds with a lag, the paper's
+/// layouts where every piece LayoutOf's kPaperPieces fixes is at its default.
+template <class T>
+void run_on_its_layout(const Scenario* scenarios, std::size_t count, const RunOptions& options,
+                       Recorder* const* recorders, RunResult* results) {
+  const Scenario& first = scenarios[0];
+  const bool lag = run_support::rotor_lag(first);
+  if (run_support::command_filter(first)) {
+    if (lag) {
+      run_lanes<LayoutOf<true, true>, T>(scenarios, count, options, recorders, results);
+    } else {
+      run_lanes<LayoutOf<true, false>, T>(scenarios, count, options, recorders, results);
+    }
+  } else if (lag) {
+    run_lanes<LayoutOf<false, true>, T>(scenarios, count, options, recorders, results);
+  } else if (!run_support::paper_pieces(first)) {
+    run_lanes<LayoutOf<false, false>, T>(scenarios, count, options, recorders, results);
+  } else if (first.sensors.active()) {
+    run_lanes<MeasuredLayout, T>(scenarios, count, options, recorders, results);
+  } else {
+    run_lanes<AugmentedLayout, T>(scenarios, count, options, recorders, results);
   }
 }
 

@@ -361,6 +361,14 @@ const ClosedLoop& loop_of(const LanePieces& pieces) { return pieces.loop; }
 ExogenousSource& signals_of(LanePieces& pieces) { return pieces.signals; }
 SensorModel& sensor_of(LanePieces& pieces) { return pieces.sensor; }
 
+bool paper_pieces(const Scenario& s) {
+  return !s.attitude_mode() && !s.rotors() && s.observer.kind == ObserverKind::sto &&
+         s.controller.model.empty() && s.sample_steps() == 0;
+}
+
+bool rotor_lag(const Scenario& s) { return s.rotors() && s.actuators.time_constant > 0.0; }
+bool command_filter(const Scenario& s) { return s.attitude_mode(); }
+
 std::string interrupted(double t, long long k) {
   return fmt::format("interrupted at t = {:.6g} s (step {})", t, k);
 }
@@ -393,13 +401,12 @@ void initial_state(const ClosedLoop& loop, const Exogenous& exo, const SensorMod
 
 template <class Layout>
 void record(Recorder& recorder, long long k, double t, const double* x, const Exogenous& exo,
-            const LoopOutputs& law) {
+            const LoopOutputs& law, const PlantView& view) {
   const Eigen::Map<const StateOf<Layout>> state(x);
-  PlantView view;
-  view.applied = {law.control[kU1], law.control[kU2], law.control[kU3], law.control[kU4]};
-  view.lumped_disturbance = exo.disturbance;
+  Exogenous scored = exo;  // the filter's phi, theta in attitude mode (SPEC §13.1)
+  if constexpr (Layout::has_command_filter) apply_tilt_references(law.tilt, scored);
   Sample sample;
-  fill_sample<Layout>(k, t, state, exo, law, estimates_of<Layout>(state), view, sample);
+  fill_sample<Layout>(k, t, state, scored, law, estimates_of<Layout>(state), view, sample);
   recorder.record(sample);
 }
 
@@ -414,7 +421,15 @@ void record_replayed(Recorder& recorder, const Scenario& scenario, const ClosedL
   StateOf<Layout> unused;
   LoopOutputs replayed;
   loop.derivative<Layout>(exo, sensor, state, unused, replayed);
-  record<Layout>(recorder, k, t, x, exo, replayed);
+  PlantView view;
+  if (Layout::paper_pieces || (scenario.controller.model.empty() && !scenario.rotors())) {
+    view.applied = {replayed.control[kU1], replayed.control[kU2], replayed.control[kU3],
+                    replayed.control[kU4]};
+    view.lumped_disturbance = exo.disturbance;
+  } else {
+    view = loop.plant_view<Layout>(exo, state, replayed, true);
+  }
+  record<Layout>(recorder, k, t, x, exo, replayed, view);
 }
 
 #define QUADSIM_INSTANTIATE_SUPPORT(Layout)                                                  \
@@ -422,36 +437,38 @@ void record_replayed(Recorder& recorder, const Scenario& scenario, const ClosedL
   template void initial_state<Layout>(const ClosedLoop&, const Exogenous&, const SensorModel&, \
                                       double*);                                             \
   template void record<Layout>(Recorder&, long long, double, const double*, const Exogenous&, \
-                               const LoopOutputs&);                                         \
+                               const LoopOutputs&, const PlantView&);                       \
   template void record_replayed<Layout>(Recorder&, const Scenario&, const ClosedLoop&,       \
                                         const SensorModel&, const double*, long long, double);
 QUADSIM_INSTANTIATE_SUPPORT(AugmentedLayout)
 QUADSIM_INSTANTIATE_SUPPORT(MeasuredLayout)
+using GeneralLayout = LayoutOf<false, false>;  // the macro takes no comma
+using RotorLagLayout = LayoutOf<false, true>;
+using AttitudeLayout = LayoutOf<true, false>;
+using AttitudeRotorLagLayout = LayoutOf<true, true>;
+QUADSIM_INSTANTIATE_SUPPORT(GeneralLayout)
+QUADSIM_INSTANTIATE_SUPPORT(RotorLagLayout)
+QUADSIM_INSTANTIATE_SUPPORT(AttitudeLayout)
+QUADSIM_INSTANTIATE_SUPPORT(AttitudeRotorLagLayout)
 #undef QUADSIM_INSTANTIATE_SUPPORT
 
 }  // namespace run_support
 
 RunResult simulate(const Scenario& scenario, const RunOptions& options, Recorder* recorder) {
-  const bool filter = scenario.attitude_mode();
-  const bool lag = scenario.rotors() && scenario.actuators.time_constant > 0.0;
-  if (filter && lag) return run<LayoutOf<true, true>>(scenario, options, recorder);
-  if (filter) return run<LayoutOf<true, false>>(scenario, options, recorder);
-  if (lag) return run<LayoutOf<false, true>>(scenario, options, recorder);
-  // The paper's pieces: every piece LayoutOf's kPaperPieces fixes at its default.
-  const bool paper_pieces = !scenario.rotors() && scenario.observer.kind == ObserverKind::sto &&
-                            scenario.controller.model.empty() && scenario.sample_steps() == 0;
-  // The paper's pieces: the lockstep loop of one lane.
-  if (paper_pieces) {
-    RunResult result;
-    Recorder* const recorders[1] = {recorder};
-    if (scenario.sensors.active()) {
-      lockstep::run_lanes<MeasuredLayout, double>(&scenario, 1, options, recorders, &result);
-    } else {
-      lockstep::run_lanes<AugmentedLayout, double>(&scenario, 1, options, recorders, &result);
-    }
-    return result;
+  // Sampled control: the loop of one scenario.
+  if (scenario.sample_steps() > 0) {
+    const bool filter = scenario.attitude_mode();
+    const bool lag = run_support::rotor_lag(scenario);
+    if (filter && lag) return run<LayoutOf<true, true>>(scenario, options, recorder);
+    if (filter) return run<LayoutOf<true, false>>(scenario, options, recorder);
+    if (lag) return run<LayoutOf<false, true>>(scenario, options, recorder);
+    return run<LayoutOf<false, false>>(scenario, options, recorder);
   }
-  return run<LayoutOf<false, false>>(scenario, options, recorder);
+  // Continuous control: the lockstep loop of one lane.
+  RunResult result;
+  Recorder* const recorders[1] = {recorder};
+  lockstep::run_on_its_layout<double>(&scenario, 1, options, recorders, &result);
+  return result;
 }
 
 }  // namespace quadsim

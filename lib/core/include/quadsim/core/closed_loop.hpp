@@ -89,9 +89,8 @@ struct ChannelBlocksOf {
   PerChannelOf<T> q, v, q_hat, v_hat, d_hat;
 };
 
-/// What one evaluation of the law computed besides the derivative. The lanes of
-/// a batch carry what the paper's pieces compute; attitude mode and rotors run
-/// one scenario at a time.
+/// What one evaluation of the law computed besides the derivative, in every lane
+/// of a batch.
 template <class T>
 struct LoopOutputsOf {
   InputsOf<T> control{};              // commanded u_c (attitude mode: the desired ux, uy)
@@ -102,9 +101,9 @@ struct LoopOutputsOf {
   // Of the true attitude q, the plant's (continuous control; not on the paper's path).
   AttitudeTermsOf<T> true_attitude{};
   PerChannelOf<T> measurement{};  // y; written only with a sensor (else y = q)
-  TiltReferences tilt{};          // attitude mode: the phi, theta references the law used
-  TiltCommand tilt_command{};     // attitude mode: phi_c, theta_c
-  RotorCommand rotor_command{};   // rotors: omega_c and f_c / k_f before the clamp
+  TiltReferencesOf<T> tilt{};       // attitude mode: the phi, theta references the law used
+  TiltCommandOf<T> tilt_command{};  // attitude mode: phi_c, theta_c
+  RotorCommandOf<T> rotor_command{};  // rotors: omega_c and f_c / k_f before the clamp
 };
 using LoopOutputs = LoopOutputsOf<double>;
 using ChannelBlocks = ChannelBlocksOf<double>;
@@ -117,14 +116,16 @@ struct HeldSample {
 };
 
 /// What the plant gets and what the records need of the true state at t_k.
-struct PlantView {
-  MixedInputs applied{};  // U1..U4 the plant gets
-  RotorValues rotor_speed{};
-  PerChannel lumped_disturbance{};  // delta (SPEC §13.7)
+template <class T>
+struct PlantViewOf {
+  MixedInputsOf<T> applied{};  // U1..U4 the plant gets
+  RotorValuesOf<T> rotor_speed{};
+  PerChannelOf<T> lumped_disturbance{};  // delta (SPEC §13.7)
 };
+using PlantView = PlantViewOf<double>;
 
 /// T is double (one scenario) or a lane type (simd.hpp) whose lane k is
-/// scenario k's, for the paper's pieces (LayoutOf's kPaperPieces).
+/// scenario k's, for continuous control (batch.cpp's batch_key).
 template <class T>
 class ClosedLoopOf {
  public:
@@ -166,8 +167,8 @@ class ClosedLoopOf {
   /// t_k, with the commanded inputs `law` computed there (`law_at_x`: derivative()
   /// at x itself, whose true attitude terms are x's) or held.
   template <class Layout>
-  [[nodiscard]] PlantView plant_view(const Exo& exo, const StateOf<Layout, T>& x,
-                                     const LoopOutputs& law, bool law_at_x) const;
+  [[nodiscard]] PlantViewOf<T> plant_view(const Exo& exo, const StateOf<Layout, T>& x,
+                                          const Outputs& law, bool law_at_x) const;
 
   /// A batch's lane 0.
   [[nodiscard]] const Scenario& scenario() const {
@@ -177,7 +178,7 @@ class ClosedLoopOf {
       return *scenario_;
     }
   }
-  [[nodiscard]] const RotorSet& rotors() const { return rotors_; }
+  [[nodiscard]] const RotorSetOf<T>& rotors() const { return rotors_; }
   /// Ts / dt, 0 for a continuous controller.
   [[nodiscard]] long long sample_steps() const { return sample_steps_; }
 
@@ -194,16 +195,17 @@ class ClosedLoopOf {
   template <class Layout>
   [[gnu::always_inline]] void command_rotors(Outputs& outputs) const;
   template <class Layout>
-  [[nodiscard, gnu::always_inline]] MixedInputs applied_inputs(const StateOf<Layout, T>& x,
+  [[nodiscard, gnu::always_inline]] MixedInputsOf<T> applied_inputs(const StateOf<Layout, T>& x,
                                                               const Outputs& law) const;
   template <class Layout>
-  [[nodiscard]] RotorValues rotor_speeds(const StateOf<Layout, T>& x, const Outputs& law) const;
+  [[nodiscard]] RotorValuesOf<T> rotor_speeds(const StateOf<Layout, T>& x,
+                                              const Outputs& law) const;
   /// f(q, v, U) of the plant (SPEC §2, §13.1): applied U1..U4 and the law's ux, uy
   /// (or the thrust direction of the true angles in attitude mode), with the
   /// attitude terms of the true q.
   template <class Layout>
   [[nodiscard, gnu::always_inline]] PerChannelOf<T> plant_acceleration(
-      const PerChannelOf<T>& v, const AttitudeTermsOf<T>& attitude, const MixedInputs& applied,
+      const PerChannelOf<T>& v, const AttitudeTermsOf<T>& attitude, const MixedInputsOf<T>& applied,
       const InputsOf<T>& law) const;
   /// f_hat(q, v, u_c) of the controller's model (SPEC §3, §13.1, §13.4), with the
   /// attitude terms of q.
@@ -253,8 +255,6 @@ class ClosedLoopOf {
   ClosedLoopOf(const ClosedLoopOf<double>& first, SlidingModeControllerOf<T> controller)
       : scenario_(&first.scenario_),
         controller_(std::move(controller)),
-        command_filter_(first.command_filter_),
-        rotors_(first.rotors_),
         feedback_observer_(first.feedback_observer_),
         eso_(first.eso_),
         rotors_on_(first.rotors_on_),
@@ -268,9 +268,10 @@ class ClosedLoopOf {
   VehicleModelOf<T> control_model_;  // controller.model (SPEC §13.4)
   SlidingModeControllerOf<T> controller_;
   std::array<ObserverGainsOf<T>, kChannels> observer_gains_{};
-  std::array<EsoGains, kChannels> eso_gains_{};
-  CommandFilter command_filter_;
-  RotorSet rotors_;
+  std::array<EsoGainsOf<T>, kChannels> eso_gains_{};
+  CommandFilterOf<T> command_filter_;
+  T max_tilt_;  // attitude mode (SPEC §5.4)
+  RotorSetOf<T> rotors_;
   bool feedback_observer_;
   bool eso_;
   bool rotors_on_;
@@ -286,6 +287,12 @@ ClosedLoopOf<T> ClosedLoopOf<T>::gather(Of&& of) {
   ClosedLoopOf out(of(0), SlidingModeControllerOf<T>::gather([&](std::size_t k) -> const auto& {
                      return of(k).controller_;
                    }));
+  out.command_filter_ = CommandFilterOf<T>::gather(
+      [&](std::size_t k) -> const CommandFilter& { return of(k).command_filter_; });
+  out.max_tilt_ = simd::gather<T>([&](std::size_t k) { return of(k).max_tilt_; });
+  out.rotors_ = RotorSetOf<T>::gather([&](std::size_t k) -> const RotorSet& {
+    return of(k).rotors_;
+  });
   out.plant_model_ = VehicleModelOf<T>::gather([&](std::size_t k) -> const VehicleModel& {
     return of(k).plant_model_;
   });
@@ -299,6 +306,12 @@ ClosedLoopOf<T> ClosedLoopOf<T>::gather(Of&& of) {
     out.observer_gains_[i] = {lanes([](const ObserverGains& g) { return g.lambda; }),
                               lanes([](const ObserverGains& g) { return g.alpha; }),
                               lanes([](const ObserverGains& g) { return g.inverse_tau; })};
+    const auto eso_lanes = [&](auto member) {
+      return simd::gather<T>([&](std::size_t k) { return member(of(k).eso_gains_[i]); });
+    };
+    out.eso_gains_[i] = {eso_lanes([](const EsoGains& g) { return g.three_omega; }),
+                         eso_lanes([](const EsoGains& g) { return g.three_omega_sq; }),
+                         eso_lanes([](const EsoGains& g) { return g.omega_cubed; })};
   }
   return out;
 }
