@@ -31,8 +31,8 @@ using test::run_quadsim;
 using test::ScratchFolder;
 
 const fs::path kSource = QUADSIM_SOURCE_DIR;
-// 2 switching laws x (sto, eso) x 11 gains; runs 0-10 and 22-32 are the
-// super-twisting ones (a batch key per switching law), the rest run alone.
+// 2 switching laws x (continuous, sampled) x 11 gains; runs 0-10 and 22-32 are
+// the continuous ones (a batch key per switching law), the sampled ones run alone.
 const fs::path kBatches = kSource / "tests" / "sweeps" / "batches.yaml";
 constexpr std::size_t kKeyedRuns = 11;  // per key
 constexpr std::size_t kRunsAloneOfBatches = 22;
@@ -96,13 +96,13 @@ std::vector<Scenario> mixed_scenarios() {
   const std::string case2 = read_file(kSource / "configs" / "case2.yaml");
   std::vector<Scenario> scenarios;
   for (const char* switching : {"sign", "tanh"}) {
-    for (const char* observer : {"sto", "eso"}) {
+    for (const char* sample_time : {"0", "0.01"}) {
       for (int i = 0; i < 11; ++i) {
         scenarios.push_back(io::load_scenario_string(
             case3, "case3",
             std::vector<io::Override>{{"simulation.duration", "0.2"},
              {"controller.switching", switching},
-             {"observer.kind", observer},
+             {"controller.sample_time", sample_time},
              {"controller.k1", fmt::format("{}", 0.5 + 0.25 * i)}}));
       }
     }
@@ -272,8 +272,8 @@ TEST_F(SweepBatchesCli, ResumeBatchesOnlyTheRunsItRuns) {
   const Outcome first = sweep(kBatches, "full", {"--metrics-only"});
   ASSERT_EQ(first.exit_code, 0) << first.err;
   fs::copy(folder_ / "full", folder_ / "s", fs::copy_options::recursive);
-  // A partial sweep: runs 0, 4 and 9 (sign, sto), 12 (sign, eso) and 30 (tanh,
-  // sto) are missing.
+  // A partial sweep: runs 0, 4 and 9 (sign, continuous), 12 (sign, sampled) and
+  // 30 (tanh, continuous) are missing.
   const std::vector<fs::path> files = run_files("s");
   ASSERT_EQ(files.size(), 44u);
   for (const std::size_t run : {0, 4, 9, 12, 30}) fs::remove(files[run]);
