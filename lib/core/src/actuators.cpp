@@ -6,8 +6,9 @@
 
 namespace quadsim {
 
-template <>
-RotorSetOf<double>::RotorSetOf(const ActuatorConfig& config)
+template <class T>
+RotorSetOf<T>::RotorSetOf(const ActuatorConfig& config)
+  requires simd::kScalar<T>
     : thrust_coefficient_(config.thrust_coefficient),
       inverse_thrust_coefficient_(1.0 / config.thrust_coefficient),
       min_speed_sq_(config.min_speed * config.min_speed),
@@ -35,5 +36,7 @@ RotorSetOf<double>::RotorSetOf(const ActuatorConfig& config)
   mixer_ = paired(mixer);
   inverse_mixer_ = paired(mixer.inverse());
 }
+
+template RotorSetOf<double>::RotorSetOf(const ActuatorConfig&);
 
 }  // namespace quadsim

@@ -152,10 +152,14 @@ template <class T>
     return std::sqrt(x);
 #if defined(__AVX512F__)
   } else if constexpr (kLaneCount<T> == 8) {
-    // The unmasked form: GCC 12's _mm512_sqrt_pd warns of its own undefined operand.
+#if defined(__clang__)
+    return std::bit_cast<T>(_mm512_sqrt_pd(std::bit_cast<__m512d>(x)));
+#else
+    // The builtin: GCC 12's _mm512_sqrt_pd warns of its own undefined operand.
     return std::bit_cast<T>(__builtin_ia32_sqrtpd512_mask(
         std::bit_cast<__m512d>(x), std::bit_cast<__m512d>(x), static_cast<__mmask8>(-1),
         _MM_FROUND_CUR_DIRECTION));
+#endif
 #endif
 #if defined(__AVX__)
   } else if constexpr (kLaneCount<T> == 4) {
