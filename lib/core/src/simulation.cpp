@@ -130,8 +130,8 @@ void fill_sample(long long k, double t, const StateOf<Layout>& x, const Exogenou
   sample.applied_control = view.applied;
 }
 
-/// The loop of SPEC §6 and §13.3 over one state layout: measure -> (at a sample)
-/// observe and control -> integrate -> record.
+/// The loop of SPEC §6 and §13.3 for a sampled controller, over one state layout:
+/// measure -> (at a sample) observe and control -> integrate -> record.
 template <class Layout>
 RunResult run(const Scenario& scenario, const RunOptions& options, Recorder* recorder) {
   using State = StateOf<Layout>;
@@ -143,8 +143,6 @@ RunResult run(const Scenario& scenario, const RunOptions& options, Recorder* rec
   const bool rk4 = scenario.simulation.integrator == IntegratorKind::rk4;
   const long long every = options.every < 1 ? 1 : options.every;
   const long long sample_steps = loop.sample_steps();
-  // The paper's pieces (Layout::paper_pieces) fix these at compile time.
-  const bool sampled = !Layout::paper_pieces && sample_steps > 0;
   constexpr bool attitude = Layout::has_command_filter;
   const bool rotors = !Layout::paper_pieces && scenario.rotors();
   // Without mismatch or rotors f - f_hat is exactly 0 and delta = d (SPEC §13.7).
@@ -156,15 +154,12 @@ RunResult run(const Scenario& scenario, const RunOptions& options, Recorder* rec
   ActuatorMetricsAccumulator actuator_metrics(dt);
   Rk4Workspace<State> workspace;
   State k1;
-  LoopOutputs outputs;
-  LoopOutputs stage_outputs;
   HeldSample held, previous_held;
   Exogenous exo_a, exo_b, exo_mid;
   Exogenous* exo_start = &exo_a;  // signals at t_k
   Exogenous* exo_end = &exo_b;    // signals at t_{k+1}
   Sample sample;
   PerChannel tracking_error{};
-  ControlFailure stage_failure = ControlFailure::none;
   long long last_recorded = -1;
   long long steps_to_record = 0;  // counts down to the next k that is a multiple of every
   long long steps_to_sample = 0;  // counts down to the next controller sample
@@ -191,8 +186,8 @@ RunResult run(const Scenario& scenario, const RunOptions& options, Recorder* rec
       view.applied = {law.control[kU1], law.control[kU2], law.control[kU3], law.control[kU4]};
       view.lumped_disturbance = exo.disturbance;
     } else {
-      // A continuous law was evaluated at this very state; a sampled one is held.
-      view = loop.plant_view<Layout>(exo, state, law, !sampled);
+      // The law is held from the last sample, not evaluated at this state.
+      view = loop.plant_view<Layout>(exo, state, law, false);
     }
   };
 
@@ -204,17 +199,9 @@ RunResult run(const Scenario& scenario, const RunOptions& options, Recorder* rec
     replay.seek(last_good);
     Exogenous exo;
     replay.at_step(exo);
-    LoopOutputs replayed;
-    Estimates estimates;
-    if (sampled) {
-      replayed = previous_held.outputs;
-      estimates = {previous_held.position_estimate, previous_held.velocity_estimate,
-                   previous_held.disturbance_estimate};
-    } else {
-      State unused;
-      loop.derivative<Layout>(exo, sensor, state_at_last_good, unused, replayed);
-      estimates = estimates_of<Layout>(state_at_last_good);
-    }
+    const LoopOutputs& replayed = previous_held.outputs;
+    const Estimates estimates{previous_held.position_estimate, previous_held.velocity_estimate,
+                              previous_held.disturbance_estimate};
     PlantView view;
     plant_view(state_at_last_good, exo, replayed, view);
     fill_sample<Layout>(last_good, last_good_time, state_at_last_good,
@@ -234,22 +221,16 @@ RunResult run(const Scenario& scenario, const RunOptions& options, Recorder* rec
     }
 
     // Measure, observe, control at t_k: this is also RK4's first stage.
-    const LoopOutputs* law = &outputs;
+    const LoopOutputs* law = &held.outputs;
     ControlFailure failure = ControlFailure::none;
-    if (sampled) {
-      law = &held.outputs;
-      if (steps_to_sample == 0) {
-        if (k > 0) sensor.draw();  // one draw per sample
-        previous_held = held;
-        failure = loop.sample<Layout>(*exo_start, sensor, x, held);
-        steps_to_sample = sample_steps;
-      }
-      --steps_to_sample;
-      if (failure == ControlFailure::none) loop.held_derivative<Layout>(*exo_start, held.outputs, x, k1);
-    } else {
-      if (k > 0) sensor.draw();  // one draw per step, held over its stages
-      failure = loop.derivative<Layout>(*exo_start, sensor, x, k1, outputs);
+    if (steps_to_sample == 0) {
+      if (k > 0) sensor.draw();  // one draw per sample
+      previous_held = held;
+      failure = loop.sample<Layout>(*exo_start, sensor, x, held);
+      steps_to_sample = sample_steps;
     }
+    --steps_to_sample;
+    if (failure == ControlFailure::none) loop.held_derivative<Layout>(*exo_start, held.outputs, x, k1);
     if (failure != ControlFailure::none) {
       result.status = RunStatus::diverged;
       result.status_detail =
@@ -263,7 +244,7 @@ RunResult run(const Scenario& scenario, const RunOptions& options, Recorder* rec
     // Record: metrics at full rate, trajectory every Nth sample and the last.
     for (std::size_t i = 0; i < kChannels; ++i) {
       tracking_error[i] = exo_start->reference[i] - x[Layout::plant + position_index(i)];
-      d_hat[i] = sampled ? held.disturbance_estimate[i] : x[Layout::disturbance_estimate + i];
+      d_hat[i] = held.disturbance_estimate[i];
     }
     if constexpr (attitude) {  // the filter's phi, theta (SPEC §13.1), without the copy
       tracking_error[0] = law->tilt.phi.value - x[Layout::plant + position_index(0)];
@@ -284,10 +265,8 @@ RunResult run(const Scenario& scenario, const RunOptions& options, Recorder* rec
     steps_to_record = on_stride ? every - 1 : steps_to_record - 1;
     if (recorder != nullptr && (on_stride || k == n_steps)) {
       if (lumped_is_disturbance) plant_view(x, *exo_start, *law, view);
-      const Estimates estimates =
-          sampled ? Estimates{held.position_estimate, held.velocity_estimate,
-                              held.disturbance_estimate}
-                  : estimates_of<Layout>(x);
+      const Estimates estimates{held.position_estimate, held.velocity_estimate,
+                                held.disturbance_estimate};
       fill_sample<Layout>(k, t, x, scored_signals(*exo_start, *law), *law, estimates, view,
                           sample);
       recorder->record(sample);
@@ -302,23 +281,13 @@ RunResult run(const Scenario& scenario, const RunOptions& options, Recorder* rec
     signals.at_step(*exo_end);
     previous_x = x;
     if (rk4) {
+      // Between samples the law is held: no stage can fail.
       const auto rhs = [&](StagePoint point, const State& state, State& dx) {
         const Exogenous& exo = point == StagePoint::mid ? exo_mid : *exo_end;
-        if (sampled) {
-          loop.held_derivative<Layout>(exo, held.outputs, state, dx);
-          return true;
-        }
-        stage_failure = loop.derivative<Layout>(exo, sensor, state, dx, stage_outputs);
-        return stage_failure == ControlFailure::none;
+        loop.held_derivative<Layout>(exo, held.outputs, state, dx);
+        return true;
       };
-      if (!rk4_step(rhs, x, k1, dt, workspace)) {
-        result.status = RunStatus::diverged;
-        result.status_detail =
-            fmt::format("diverged at t = {:.6g} s (step {}, within the RK4 step that follows): {}",
-                        t, k, describe(stage_failure, stage_outputs));
-        record_last_good(x);
-        break;
-      }
+      rk4_step(rhs, x, k1, dt, workspace);
     } else {
       euler_step(x, k1, dt);
     }
