@@ -4,8 +4,12 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <fstream>
+#include <iterator>
 #include <numbers>
 #include <string>
+#include <thread>
+#include <utility>
 #include <vector>
 
 #include "quadsim/core/scenario.hpp"
@@ -567,6 +571,94 @@ TEST(ScenarioYamlRoundTrip, LoadedFilesSurviveTheTrip) {
     const std::string yaml = to_yaml(s);
     expect_same(load(yaml), s);
     EXPECT_EQ(to_yaml(load(yaml)), yaml);  // the emitted text is a fixed point
+  }
+}
+
+
+// --- ScenarioSource: parsed once, the loader's results and errors ----------
+
+/// What ScenarioSource(text).scenario(overrides) throws ("" if nothing).
+std::string source_error(const ScenarioSource& source, const std::vector<Override>& overrides) {
+  try {
+    static_cast<void>(source.scenario(overrides));
+  } catch (const ScenarioError& error) {
+    return error.what();
+  }
+  return "";
+}
+
+std::string read_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+TEST(ScenarioSource, GivesWhatTheLoaderGivesForEveryOverride) {
+  std::vector<std::string> paths = {fixture("rich.yaml")};
+  for (int i = 1; i <= 4; ++i) {
+    paths.push_back(fmt::format("{}/configs/case{}.yaml", QUADSIM_SOURCE_DIR, i));
+  }
+  const std::vector<std::vector<Override>> runs = {
+      {},
+      {{"controller.k1", "0.8"}, {"controller.lambda", "[1,2,3,4,5,6]"}},
+      {{"observer.alpha", "[3, 4, 5, 6, 7, 8]"}, {"output.every", "7"}},
+      {{"simulation.duration", "0.5"}, {"name", "other"}},
+      {},  // after overrides: the parsed tree was not changed by them
+  };
+  for (const std::string& path : paths) {
+    SCOPED_TRACE(path);
+    const std::string text = read_file(path);
+    const ScenarioSource source(text, path);
+    for (const std::vector<Override>& overrides : runs) {
+      const Scenario expected = load_scenario_string(text, path, overrides);
+      const Scenario got = source.scenario(overrides);
+      expect_same(got, expected);
+      EXPECT_EQ(to_yaml(got), to_yaml(expected));
+    }
+  }
+}
+
+TEST(ScenarioSource, ThrowsTheLoadersErrorsWithLinesAndColumns) {
+  const std::vector<std::pair<std::string, std::vector<Override>>> cases = {
+      {"name: t\ncontroller:\n  k11: 1\n", {}},
+      {kWithDisturbance, {{"controller.k11", "0.8"}}},
+      {kWithDisturbance, {{"controller.k1", "[1,1,1,1,1,-2]"}}},
+      {kWithDisturbance, {{"controller.k1", "[1, 2"}}},
+      {"name: t\nsimulation: {dt: 0.7}\n", {}},
+      {"name: [unclosed\n", {}},  // no tree: every call parses the text
+      {"", {}},
+      {"- a list\n", {}},
+  };
+  for (const auto& [text, overrides] : cases) {
+    SCOPED_TRACE(text);
+    const std::string expected = load_error(text, overrides);
+    ASSERT_FALSE(expected.empty());
+    const ScenarioSource source(text, std::string(kSource));
+    EXPECT_EQ(source_error(source, overrides), expected);
+    EXPECT_EQ(source_error(source, overrides), expected);  // and again, the same
+  }
+}
+
+TEST(ScenarioSource, ThreadsShareOneSource) {
+  const std::string path = fmt::format("{}/configs/case3.yaml", QUADSIM_SOURCE_DIR);
+  const std::string text = read_file(path);
+  const ScenarioSource source(text, path);
+  constexpr int kRuns = 50;
+  std::vector<std::string> yaml(2 * kRuns);
+  {
+    std::vector<std::jthread> threads;
+    for (int t = 0; t < 2; ++t) {
+      threads.emplace_back([&, t] {
+        for (int i = 0; i < kRuns; ++i) {
+          const int run = t * kRuns + i;
+          const std::vector<Override> overrides = {{"controller.k1", fmt::format("{}", 0.5 + run)}};
+          yaml[run] = to_yaml(source.scenario(overrides));
+        }
+      });
+    }
+  }
+  for (int run = 0; run < 2 * kRuns; ++run) {
+    const std::vector<Override> overrides = {{"controller.k1", fmt::format("{}", 0.5 + run)}};
+    EXPECT_EQ(yaml[run], to_yaml(load_scenario_string(text, path, overrides))) << "run " << run;
   }
 }
 

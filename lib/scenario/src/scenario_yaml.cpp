@@ -19,6 +19,8 @@
 #include <deque>
 #include <fstream>
 #include <map>
+#include <memory>
+#include <mutex>
 #include <numbers>
 #include <optional>
 #include <system_error>
@@ -796,6 +798,8 @@ std::string too_large() {
                      kMaxScenarioBytes >> 20);
 }
 
+Scenario read_root(YAML::Node root, const Locator& locator, std::span<const Override> overrides);
+
 Scenario load(std::string_view yaml, std::string source_name,
               std::span<const Override> overrides) {
   const Locator locator(std::move(source_name), overrides);
@@ -808,6 +812,12 @@ Scenario load(std::string_view yaml, std::string source_name,
          rejection.syntax_error ? fmt::format("YAML syntax error: {}", rejection.message)
                                 : rejection.message);
   }
+  return read_root(root, locator, overrides);
+}
+
+/// The scenario of a parsed tree: `root` gets the overrides, then is read and
+/// validated. Messages take their lines and columns from the tree's marks.
+Scenario read_root(YAML::Node root, const Locator& locator, std::span<const Override> overrides) {
   if (root.IsNull()) {
     fail(locator.source_name(), "", "the scenario is empty (expected a map with at least 'name')");
   }
@@ -889,6 +899,42 @@ Scenario load_scenario_file(const std::filesystem::path& path,
 Scenario load_scenario_string(std::string_view yaml, std::string_view source_name,
                               std::span<const Override> overrides) {
   return load(yaml, std::string(source_name), overrides);
+}
+
+/// The base text's tree, parsed once. Cloned under the mutex: reading a yaml-cpp
+/// map may update its bookkeeping, so two threads must not walk it at once.
+struct ScenarioSource::Tree {
+  YAML::Node root;
+  std::mutex mutex;
+};
+
+ScenarioSource::ScenarioSource(std::string text, std::string source_name)
+    : text_(std::move(text)), source_name_(std::move(source_name)) {
+  if (text_.size() > kMaxScenarioBytes) return;
+  try {
+    auto tree = std::make_unique<Tree>();
+    tree->root = parse_screened(text_);
+    tree_ = std::move(tree);
+  } catch (const YamlRejection&) {
+    // No tree: every scenario() is load()'s, with its message.
+  }
+}
+
+ScenarioSource::~ScenarioSource() = default;
+
+Scenario ScenarioSource::scenario(std::span<const Override> overrides) const {
+  if (!tree_) return load(text_, source_name_, overrides);
+  YAML::Node root;
+  {
+    const std::scoped_lock lock(tree_->mutex);
+    root = YAML::Clone(tree_->root);
+  }
+  try {
+    return read_root(root, Locator(source_name_, overrides), overrides);
+  } catch (const ScenarioError&) {
+    // A clone has no marks: the text again gives the message its line and column.
+    return load(text_, source_name_, overrides);
+  }
 }
 
 std::string key_suggestion(std::string_view typed, const std::vector<std::string>& valid) {

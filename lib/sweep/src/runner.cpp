@@ -50,12 +50,11 @@ bool stop_requested(const SweepOptions& options) {
   return options.should_stop != nullptr && options.should_stop();
 }
 
-/// What the sweep needs to resolve a run: the plan and the base scenario's text,
-/// read once.
+/// What the sweep needs to resolve a run: the plan and the base scenario, read
+/// and parsed once.
 struct Resolver {
   const SweepPlan& plan;
-  std::string base_text;
-  std::string base_name;
+  io::ScenarioSource base;
 
   /// The run's scenario through the scenario loader, so that its overrides pass
   /// the same checks as `--set`. A failure names where the sweep file gave the
@@ -63,7 +62,7 @@ struct Resolver {
   [[nodiscard]] Scenario scenario(const RunPoint& point) const {
     const std::vector<io::Override> overrides = plan.overrides(point);
     try {
-      return io::load_scenario_string(base_text, base_name, overrides);
+      return base.scenario(overrides);
     } catch (const io::ScenarioError& error) {
       const std::string_view message = error.what();
       const std::size_t fixed = plan.spec().set.size();
@@ -518,7 +517,7 @@ fs::path run_file(std::size_t run, std::size_t runs_total, std::uint64_t hash) {
 SweepOutcome run_sweep(const SweepOptions& options, const ProgressCallback& on_progress) {
   const SweepSpec spec = load_sweep_file(options.sweep_file);
   const SweepPlan plan(spec);
-  const Resolver resolver{plan, read_text(spec.base, "base scenario"), spec.base.string()};
+  const Resolver resolver{plan, io::ScenarioSource(read_text(spec.base, "base scenario"), spec.base.string())};
 
   SweepOutcome outcome;
   outcome.runs_total = plan.size();

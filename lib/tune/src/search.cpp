@@ -65,7 +65,7 @@ class Evaluator {
   Evaluator(const TuneSpec& spec, std::string base_text, const sweep::ScenarioRunOptions& runner,
             std::vector<Evaluation> replay)
       : spec_(spec),
-        base_text_(std::move(base_text)),
+        base_(std::move(base_text), spec.base.string()),
         runner_(runner),
         replay_(std::move(replay)) {
     const std::vector<std::string>& columns = sweep::metric_columns();
@@ -90,7 +90,7 @@ class Evaluator {
     }
     if (seed) overrides.push_back({std::string(sweep::kSeedKey), fmt::format("{}", *seed)});
     try {
-      return io::load_scenario_string(base_text_, spec_.base.string(), overrides);
+      return base_.scenario(overrides);
     } catch (const io::ScenarioError& error) {
       const std::string_view message = error.what();
       std::string location = spec_.source_name;
@@ -214,7 +214,7 @@ class Evaluator {
   }
 
   const TuneSpec& spec_;
-  std::string base_text_;
+  io::ScenarioSource base_;  // the base scenario, parsed once
   sweep::ScenarioRunOptions runner_;
   std::vector<Evaluation> replay_;
   std::vector<std::size_t> columns_;  // of recorded_metrics() in metric_columns()

@@ -6,6 +6,7 @@
 
 #include <cstddef>
 #include <filesystem>
+#include <memory>
 #include <span>
 #include <stdexcept>
 #include <string>
@@ -54,6 +55,30 @@ Scenario load_scenario_file(const std::filesystem::path& path,
 /// The same from YAML text; `source_name` stands for the file in messages.
 Scenario load_scenario_string(std::string_view yaml, std::string_view source_name,
                               std::span<const Override> overrides = {});
+
+/// One scenario text for many runs that each override it (sweeps, tuning): the
+/// text is parsed once, and each scenario() starts from a copy of that tree,
+/// about five times cheaper than parsing the text again. It returns what
+/// load_scenario_string(text, source_name, overrides) returns, and throws its
+/// errors word for word (a failing run is read again from the text, whose tree
+/// knows lines and columns). Safe to call from several threads.
+class ScenarioSource {
+ public:
+  ScenarioSource(std::string text, std::string source_name);
+  ~ScenarioSource();
+  ScenarioSource(const ScenarioSource&) = delete;
+  ScenarioSource& operator=(const ScenarioSource&) = delete;
+
+  [[nodiscard]] Scenario scenario(std::span<const Override> overrides = {}) const;
+  [[nodiscard]] const std::string& text() const { return text_; }
+  [[nodiscard]] const std::string& source_name() const { return source_name_; }
+
+ private:
+  struct Tree;
+  std::string text_;
+  std::string source_name_;
+  std::unique_ptr<Tree> tree_;  // null when the text is refused: scenario() then reports why
+};
 
 /// The fully resolved scenario as YAML that load_scenario_string() reads back to
 /// an equal Scenario (every key written, numbers with round-trip precision).

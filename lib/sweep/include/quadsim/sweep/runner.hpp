@@ -4,8 +4,8 @@
 // hand their results to one more thread that writes the files, so that the
 // compute threads never wait for the file system.
 //
-// Order of work: (1) every run of the shard is resolved through
-// io::load_scenario_string with its overrides, so a bad value stops the sweep
+// Order of work: (1) every run of the shard is resolved, its overrides on the
+// base scenario parsed once (io::ScenarioSource), so a bad value stops the sweep
 // before anything is written (io::ScenarioError naming the sweep file's line);
 // (2) DIR/manifest.yaml; (3) the runs (with --resume, first the files it keeps,
 // then the rest in batches); (4) the summary (and, unsharded, the
