@@ -8,6 +8,11 @@
 #   scripts/bench.sh                 uses build/quadsim
 #   RUNS=21 QUADSIM=other/quadsim scripts/bench.sh
 #   ROWS='^64 ' scripts/bench.sh     only the rows whose label matches the regex
+#   BASELINE=old/quadsim scripts/bench.sh
+#                                    each row also times the old binary, in the
+#                                    same hyperfine call right after the new one,
+#                                    and gives old / new (the before-and-after of
+#                                    a change, measured in the same minutes)
 #
 # Run it on an otherwise idle machine: the trajectory writer compresses on a
 # second thread, so other load on the second core shows up in the --every rows.
@@ -19,22 +24,26 @@ set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 
 quadsim=${QUADSIM:-build/quadsim}
+baseline=${BASELINE:-}
 runs=${RUNS:-11}
 rows=${ROWS:-}
 out_dir=$(mktemp -d)
 trap 'rm -rf "$out_dir"' EXIT
 # Start-up: configs/sweeps/startup_grid.yaml's 20 runs as a shell loop of single
 # runs, as scripts/sweep_gains.sh does it.
-startup_loop="bash $out_dir/startup_loop.sh"
+# The binary is the script's argument ("@quadsim@" in its row, replaced by the
+# binary the row times).
+startup_loop="bash $out_dir/startup_loop.sh @quadsim@"
 cat >"$out_dir/startup_loop.sh" <<EOF
 for k1 in 0.5 1.0 1.5 2.0 2.5; do
   for k2 in 0.5 1.0 2.0 4.0; do
-    $quadsim configs/case3.yaml --set simulation.duration=1 --set controller.k1=\$k1 \\
+    "\$1" configs/case3.yaml --set simulation.duration=1 --set controller.k1=\$k1 \\
       --set controller.k2=\$k2 --no-trajectory -q -o $out_dir/loop.h5
   done
 done
 EOF
 [[ -x $quadsim ]] || { echo "bench: $quadsim not found; run scripts/setup.sh" >&2; exit 2; }
+[[ -z $baseline || -x $baseline ]] || { echo "bench: BASELINE=$baseline is not an executable" >&2; exit 2; }
 [[ -x /usr/bin/time ]] || { echo "bench: /usr/bin/time is missing (Debian package 'time')" >&2; exit 2; }
 command -v hyperfine >/dev/null || { echo "bench: hyperfine is missing (Debian package 'hyperfine')" >&2; exit 2; }
 
@@ -74,45 +83,68 @@ for lanes in "" " --lanes 1"; do
   )
 done
 # A binary from before batches has no --lanes: its rows stay empty.
-lanes_option=false
-if "$quadsim" sweep --help | grep -q -- --lanes; then lanes_option=true; fi
+has_lanes() { "$1" sweep --help | grep -q -- --lanes; }
+lanes_option=false baseline_lanes=false
+if has_lanes "$quadsim"; then lanes_option=true; fi
+if [[ -n $baseline ]] && has_lanes "$baseline"; then baseline_lanes=true; fi
+
+# The command line of a row for binary $1 (sets command_line and fresh_file).
+row_command() {
+  command_line="$1 $args -q -o $out_dir/result.h5"
+  fresh_file=(--prepare "rm -f $out_dir/result.h5")
+  case $mode in
+    replace) fresh_file=() ;;
+    bare) command_line="$1 $args" fresh_file=() ;;
+    command) command_line=${args//@quadsim@/$1} fresh_file=() ;;
+    sweep)
+      command_line="$1 $args -q -o $out_dir/sweep"
+      fresh_file=(--prepare "rm -rf $out_dir/sweep")
+      ;;
+  esac
+}
 
 load_before=$(cut -d' ' -f1-3 /proc/loadavg)
 declare -A median_ms
-table="| run | median [ms] | min [ms] | max [ms] | per RK4 step [ns] | steps/s | peak RSS [MiB] |
-|---|---|---|---|---|---|---|"
+table="| run | median [ms] | min [ms] | max [ms] | per RK4 step [ns] | steps/s | peak RSS [MiB] |"
+table_rule="|---|---|---|---|---|---|---|"
+if [[ -n $baseline ]]; then
+  table+=" baseline median [ms] | baseline / today |"
+  table_rule+="---|---|"
+fi
+table+=$'\n'"$table_rule"
 for entry in "${cases[@]}"; do
   IFS='|' read -r label steps args mode <<<"$entry"
   [[ $label =~ $rows ]] || continue
   if [[ $args == *--lanes* && $lanes_option == false ]]; then
     row="| $label | - | - | - | - | - | - |"
+    [[ -z $baseline ]] || row+=" - | - |"
     table+=$'\n'"$row"
     echo "$row (no --lanes in $quadsim)" >&2
     continue
   fi
-  command_line="$quadsim $args -q -o $out_dir/result.h5"
-  fresh_file=(--prepare "rm -f $out_dir/result.h5")
-  case $mode in
-    replace) fresh_file=() ;;
-    bare) command_line="$quadsim $args" fresh_file=() ;;
-    command) command_line=$args fresh_file=() ;;
-    sweep)
-      command_line="$quadsim $args -q -o $out_dir/sweep"
-      fresh_file=(--prepare "rm -rf $out_dir/sweep")
-      ;;
-  esac
+  baseline_command=()
+  if [[ -n $baseline && ( $args != *--lanes* || $baseline_lanes == true ) ]]; then
+    row_command "$baseline"
+    baseline_command=("$command_line")
+  fi
+  row_command "$quadsim"
   hyperfine --shell=none --style=none --warmup 1 --runs "$runs" "${fresh_file[@]}" \
-    --export-csv "$out_dir/times.csv" "$command_line" >/dev/null
+    --export-csv "$out_dir/times.csv" "$command_line" "${baseline_command[@]}" >/dev/null
   # shellcheck disable=SC2086 # the arguments are word lists on purpose
   /usr/bin/time -v -o "$out_dir/time.txt" $command_line >/dev/null
   rss_kib=$(awk -F': ' '/Maximum resident set size/ {print $2}' "$out_dir/time.txt")
-  # times.csv: command,mean,stddev,median,user,system,min,max (seconds)
-  row=$(awk -F, -v steps="$steps" -v label="$label" -v rss="$rss_kib" 'NR == 2 {
+  # times.csv: command,mean,stddev,median,user,system,min,max (seconds); the
+  # baseline's on the third line.
+  row=$(awk -F, -v steps="$steps" -v label="$label" -v rss="$rss_kib" -v base="$baseline" '
+    NR == 2 {
       per_step = steps > 0 ? sprintf("%.0f", $4 * 1e9 / steps) : "-"
       rate = steps > 0 ? sprintf("%.3g", steps / $4) : "-"
+      today = $4
       printf "| %s | %.1f | %.1f | %.1f | %s | %s | %.1f |", label, $4 * 1e3, $7 * 1e3,
              $8 * 1e3, per_step, rate, rss / 1024
-    }' "$out_dir/times.csv")
+    }
+    NR == 3 { printf " %.1f | %.2f |", $4 * 1e3, $4 / today }
+    END { if (base != "" && NR < 3) printf " - | - |" }' "$out_dir/times.csv")
   table+=$'\n'"$row"
   echo "$row" >&2
   median_ms[$label]=$(awk -F, 'NR == 2 {printf "%.3f", $4 * 1e3}' "$out_dir/times.csv")
@@ -137,7 +169,9 @@ done
 ratios+=$'\n'"--lanes 1 / batches: $batch_ratios."
 
 machine="$(nproc) cores, $(awk -F': ' '/model name/ {print $2; exit}' /proc/cpuinfo), $(free -g | awk '/Mem:/ {print $2}') GiB"
-report="Measured $(date -u +%Y-%m-%d) on $machine (load average $load_before before), median of $runs runs after one warm-up, whole process (\`scripts/bench.sh\`).
+against=""
+[[ -z $baseline ]] || against=", each row's baseline ($baseline) right after it in the same hyperfine call"
+report="Measured $(date -u +%Y-%m-%d) on $machine (load average $load_before before), median of $runs runs after one warm-up, whole process (\`scripts/bench.sh\`$against).
 
 $table
 
