@@ -8,6 +8,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <unistd.h>
 
 #include "quadsim/io/result_file.hpp"
 
@@ -33,7 +34,9 @@ class Cli : public ::testing::Test {
  protected:
   void SetUp() override {
     const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() / (std::string("quadsim_cli_") + info->name());
+    // The pid too: other checkouts on the machine run the same tests at once.
+    dir_ = fs::temp_directory_path() /
+           (std::string("quadsim_cli_") + std::to_string(::getpid()) + "_" + info->name());
     fs::remove_all(dir_);
     fs::create_directories(dir_);
   }

@@ -13,6 +13,7 @@
 #include <iterator>
 #include <string>
 #include <vector>
+#include <unistd.h>
 
 #include "quadsim/io/scenario_yaml.hpp"
 #include "quadsim/sweep/statistics.hpp"
@@ -285,7 +286,8 @@ TEST(PairedComparison, RefusesWhatCannotBePaired) {
 }
 
 TEST(StatisticsFiles, CsvAndCompoundDatasetsBesideEachOther) {
-  const fs::path dir = fs::temp_directory_path() / "quadsim_statistics_files";
+  const fs::path dir = fs::temp_directory_path() /
+                      ("quadsim_statistics_files_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);
   const SummaryTable summary = switching_table();
@@ -336,7 +338,8 @@ TEST(StatisticsFiles, CsvAndCompoundDatasetsBesideEachOther) {
 TEST(StatisticsFiles, CollectOfSingleRunsGroupsBySeedColumn) {
   // A shell loop of `quadsim run` over seed x k1: collect finds both columns and
   // the statistics group by k1 alone.
-  const fs::path dir = fs::temp_directory_path() / "quadsim_statistics_loop";
+  const fs::path dir = fs::temp_directory_path() /
+                      ("quadsim_statistics_loop_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir / "runs");
   for (const char* seed : {"1", "2"}) {

@@ -266,7 +266,8 @@ TEST(SweepFile, ErrorsNameTheLineAndColumn) {
 }
 
 TEST(SweepFile, ABadValueIsFoundBeforeAnythingIsWritten) {
-  const fs::path dir = fs::temp_directory_path() / "quadsim_sweep_bad_value";
+  const fs::path dir = fs::temp_directory_path() /
+                      ("quadsim_sweep_bad_value_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);
   std::ofstream(dir / "bad.yaml") << "base: " << (kSource / "configs" / "case2.yaml").string()
