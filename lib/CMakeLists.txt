@@ -9,9 +9,24 @@ function(quadsim_library name)
     $<INSTALL_INTERFACE:include>)
 endfunction()
 
+# The batch loop once per instruction set, chosen at run time (batch.cpp): SSE2
+# (x86-64's baseline, 2 lanes) in every build, AVX2 (4) and AVX-512F (8) on
+# x86-64. No -mfma: with -ffp-contract=off every path computes the same bits.
+# They are the longest translation units: listed first, so that a parallel build
+# starts them first and does not end on one of them alone.
+option(QUADSIM_WIDE_LANE_KERNELS
+  "The AVX2 and AVX-512F batch kernels on x86-64 (the fuzz build runs no batch: scripts/fuzz.sh leaves them out)" ON)
+set(QUADSIM_LANE_KERNEL_SOURCES core/src/batch_lanes_2.cpp)
+if(QUADSIM_WIDE_LANE_KERNELS AND CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$")
+  set(quadsim_wide_lane_kernels ON)
+  set(QUADSIM_LANE_KERNEL_SOURCES core/src/batch_lanes_8.cpp core/src/batch_lanes_4.cpp
+    ${QUADSIM_LANE_KERNEL_SOURCES})
+endif()
+
 # Core: model, observer, controller, signals, integrators, simulation loop, metrics.
 # Depends on Eigen, fmt and SLEEF only; no YAML or HDF5 types.
 quadsim_library(core
+  ${QUADSIM_LANE_KERNEL_SOURCES}
   core/src/signal.cpp
   core/src/spectrum.cpp
   core/src/scenario.cpp
@@ -22,7 +37,6 @@ quadsim_library(core
   core/src/sensor.cpp
   core/src/actuators.cpp
   core/src/batch.cpp
-  core/src/batch_lanes_2.cpp
 )
 # Warnings are this build's business: an installed target does not carry them.
 target_link_libraries(quadsim_core PUBLIC Eigen3::Eigen ${QUADSIM_FMT}
@@ -35,11 +49,7 @@ target_compile_options(quadsim_core PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-fno-
 # "Elementary functions"): no a b + c contracted into an FMA, in the core and in
 # whatever compiles its inline headers.
 target_compile_options(quadsim_core PUBLIC $<$<CXX_COMPILER_ID:GNU,Clang>:-ffp-contract=off>)
-# The batch loop once per instruction set, chosen at run time (batch.cpp): SSE2
-# (x86-64's baseline, 2 lanes) in every build, AVX2 (4) and AVX-512F (8) on
-# x86-64. No -mfma: with -ffp-contract=off every path computes the same bits.
-if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$")
-  target_sources(quadsim_core PRIVATE core/src/batch_lanes_4.cpp core/src/batch_lanes_8.cpp)
+if(quadsim_wide_lane_kernels)
   # The kernels use no Eigen type (their states are lanes); Eigen's check that
   # refuses AVX-512F without FMA is for its own packets, which they do not build.
   set_source_files_properties(core/src/batch_lanes_4.cpp PROPERTIES COMPILE_OPTIONS -mavx2

@@ -8,7 +8,12 @@
 #             fuzz/sweep.dict;
 #   tune      the tuning-file reader (tune::parse_tune), seeded from
 #             fuzz/regressions_tune/ and configs/tune/, with fuzz/tune.dict.
-# Builds fuzz/ with clang into build-fuzz/, and copies every input that breaks a
+# The targets fuzz side by side, each for SECONDS of wall time (on 2 cores, three
+# targets get two thirds of a core each), their outputs printed one after the
+# other when all are done.
+# Builds fuzz/ with clang into build-fuzz/ (line tables only, -g1: the reports'
+# stacks keep their files and lines; the batch kernels of AVX2 and AVX-512F,
+# which no reader runs, are left out), and copies every input that breaks a
 # target (crash, leak, sanitizer report, timeout, broken property) into its
 # regressions folder (fuzz/regressions/, fuzz/regressions_sweep/,
 # fuzz/regressions_tune/), where the unit
@@ -28,14 +33,15 @@ if ! command -v clang++ >/dev/null; then
   exit 2
 fi
 
-CC=clang CXX=clang++ cmake -S fuzz -B "$build_dir" -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
+CC=clang CXX=clang++ cmake -S fuzz -B "$build_dir" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+  -DCMAKE_C_FLAGS_RELWITHDEBINFO="-O2 -g1 -DNDEBUG" -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -g1 -DNDEBUG" \
+  -DQUADSIM_WIDE_LANE_KERNELS=OFF >/dev/null
 
-status=0
-# fuzz NAME EXECUTABLE REGRESSIONS DICTIONARY SEED_FOLDER...
+# fuzz NAME EXECUTABLE REGRESSIONS DICTIONARY SEED_FOLDER...: fuzzes one target,
+# saves what broke it; non-zero when anything did.
 fuzz() {
   local name=$1 executable=$2 regressions=$3 dictionary=$4
   shift 4
-  cmake --build "$build_dir" --target "$executable" -j "$(nproc)"
   local corpus=$build_dir/corpus_$name        # what the fuzzer learns, kept between runs
   local artifacts=$build_dir/findings_$name/  # what breaks the target, this run
   rm -rf "$artifacts"
@@ -54,11 +60,24 @@ fuzz() {
   done
   if ((target_status == 0)); then
     echo "fuzz: ${seconds} s of fuzzing the $name reader found nothing" >&2
-  else
-    status=1
   fi
+  return "$target_status"
 }
 
+executables=()
+for target in "${targets[@]}"; do
+  case $target in
+    scenario) executables+=(fuzz_scenario_yaml) ;;
+    sweep) executables+=(fuzz_sweep_file) ;;
+    tune) executables+=(fuzz_tune_file) ;;
+    *)
+      echo "fuzz: unknown target '$target' (scenario, sweep or tune)" >&2
+      exit 2 ;;
+  esac
+done
+cmake --build "$build_dir" --target "${executables[@]}" -j "$(nproc)"
+
+pids=()
 for target in "${targets[@]}"; do
   case $target in
     scenario)
@@ -69,9 +88,13 @@ for target in "${targets[@]}"; do
         configs/sweeps tests/sweeps ;;
     tune)
       fuzz tune fuzz_tune_file fuzz/regressions_tune fuzz/tune.dict configs/tune ;;
-    *)
-      echo "fuzz: unknown target '$target' (scenario, sweep or tune)" >&2
-      exit 2 ;;
-  esac
+  esac >"$build_dir/fuzz_$target.log" 2>&1 &
+  pids+=($!)
+done
+status=0
+for i in "${!targets[@]}"; do
+  wait "${pids[i]}" || status=1
+  echo "--- fuzz: ${targets[i]}"
+  cat "$build_dir/fuzz_${targets[i]}.log"
 done
 exit "$status"
