@@ -43,11 +43,15 @@ quadsim_unit_test(test_beyond test_beyond.cpp)
 quadsim_unit_test(test_batch test_batch.cpp)
 # The AVX2 and AVX-512F batch kernels bring no copy of shared code built for
 # their instruction set (scripts/check_lane_isa.py), in a test binary and in the CLI.
-if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$")
+if(QUADSIM_WIDE_LANE_KERNELS AND CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$")
   foreach(binary test_batch quadsim)
     add_test(NAME BatchKernels.OnlyTheKernelsUseAvxIn_${binary}
              COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/check_lane_isa.py
                      $<TARGET_FILE:${binary}>)
+    # Label "isa": a property of the machine code built, which runs none of it;
+    # scripts/sanitize.sh skips it (the sanitized binaries are not the ones shipped,
+    # and objdump over them is 29 s of CPU).
+    set_tests_properties(BatchKernels.OnlyTheKernelsUseAvxIn_${binary} PROPERTIES LABELS isa)
   endforeach()
 endif()
 
@@ -183,4 +187,16 @@ if(QUADSIM_INSTALL)
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/packaging/check_completion.sh $<TARGET_FILE:quadsim>
             ${PROJECT_SOURCE_DIR}/packaging/quadsim.bash-completion
             ${CMAKE_CURRENT_BINARY_DIR}/packaging_completion)
+endif()
+
+# The longest tests first (COST: ctest starts the costliest first when it has no
+# timings of its own yet, as on a clean clone), so that -j 2 does not end on one
+# of them alone: about their seconds of CPU under scripts/sanitize.sh.
+set_tests_properties(mutation.short PROPERTIES COST 60)
+set_tests_properties(random.Psd PROPERTIES COST 8)
+set_tests_properties(Sweep.shell_scripts PROPERTIES COST 6)
+set_tests_properties(report.chromium PROPERTIES COST 30)
+set_tests_properties(plots.ReportExtras plots.Report PROPERTIES COST 15)
+if(QUADSIM_INSTALL)
+  set_tests_properties(install.examples PROPERTIES COST 75)
 endif()
