@@ -11,7 +11,7 @@ cd "$(dirname "${BASH_SOURCE[0]}")/.."
 build_dir=${BUILD_DIR:-build}
 
 packages=(
-  g++ cmake make pkg-config dpkg-dev
+  g++ cmake make ninja-build pkg-config dpkg-dev
   libeigen3-dev libyaml-cpp-dev libcli11-dev libfmt-dev libhdf5-dev
   libsleef-dev libpagmo-dev libtbb-dev libboost-serialization-dev libboost-math-dev
   libgtest-dev libgmock-dev libbenchmark-dev
