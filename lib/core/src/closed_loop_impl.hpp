@@ -297,55 +297,57 @@ FailureOf<T> ClosedLoopOf<T>::derivative(const Exo& exo, const Sensor& sensor,
 
 template <class T>
 template <class Layout>
-ControlFailure ClosedLoopOf<T>::sample(const Exo& exo, const Sensor& sensor, StateOf<Layout, T>& x,
-                                       HeldSample& held) const {
+FailureOf<T> ClosedLoopOf<T>::sample(const Exo& exo, const Sensor& sensor, StateOf<Layout, T>& x,
+                                     HeldSampleOf<T>& held) const {
   using namespace loop_detail;
   using L = Layout;
-  const ChannelBlocks c = read_channels<Layout, T>(x);
-  const ControlFailure failure = evaluate_law<Layout>(exo, sensor, c, x, held.outputs);
-  if (failure != ControlFailure::none) return failure;
-  command_rotors<Layout>(held.outputs);
-  held.position_estimate = c.q_hat;
-  held.velocity_estimate = c.v_hat;
-  held.disturbance_estimate = c.d_hat;
+  const ChannelBlocksOf<T> c = read_channels<Layout, T>(x);
+  Outputs& law = held.outputs;
+  const FailureOf<T> failure = evaluate_law<Layout>(exo, sensor, c, x, law);
+  // A single run stops at a failure; a batch's failed lanes compute on, unused.
+  if constexpr (simd::kScalar<T>) {
+    if (failure != ControlFailure::none) return failure;
+  }
+  command_rotors<Layout>(law);
+  held.estimates = {c.q_hat, c.v_hat, c.d_hat};
 
   // Forward Euler over Ts with u_j (SPEC §13.3).
-  LoopOutputs& law = held.outputs;
   if (!sensor_on<Layout>(sensor)) law.measurement = c.q;
-  const PerChannel f_observer = model_acceleration<Layout>(c.v_hat, law.control, law.attitude);
+  const PerChannelOf<T> f_observer =
+      model_acceleration<Layout>(c.v_hat, law.control, law.attitude);
   for (std::size_t i = 0; i < kChannels; ++i) {
-    const ChannelEstimate now{c.q_hat[i], c.v_hat[i], c.d_hat[i]};
-    const ChannelEstimate next =
+    const ChannelEstimateOf<T> now{c.q_hat[i], c.v_hat[i], c.d_hat[i]};
+    const ChannelEstimateOf<T> next =
         eso_on<Layout>()
-            ? extended_state_sample_step(eso_gains_[i], sample_time_, law.measurement[i], now,
-                                         f_observer[i])
-            : super_twisting_sample_step(observer_gains_[i], step_over_tau_, sample_time_,
-                                         law.measurement[i], now, f_observer[i]);
+            ? extended_state_sample_step<T>(eso_gains_[i], sample_time_, law.measurement[i], now,
+                                            f_observer[i])
+            : super_twisting_sample_step<T>(observer_gains_[i], step_over_tau_, sample_time_,
+                                            law.measurement[i], now, f_observer[i]);
     x[L::position_estimate + i] = next.position;
     x[L::velocity_estimate + i] = next.velocity;
     x[L::disturbance_estimate + i] = next.disturbance;
   }
   if constexpr (L::has_command_filter) {  // the exact ZOH step (SPEC §13.3)
-    const FilterState phi = command_filter_.zero_order_hold_step(
+    const FilterStateOf<T> phi = command_filter_.zero_order_hold_step(
         filter_state<Layout, T>(x, 0), law.tilt_command.phi, sample_time_);
-    const FilterState theta = command_filter_.zero_order_hold_step(
+    const FilterStateOf<T> theta = command_filter_.zero_order_hold_step(
         filter_state<Layout, T>(x, 1), law.tilt_command.theta, sample_time_);
     x[L::command_filter] = phi.value;
     x[L::command_filter + 1] = phi.rate;
     x[L::command_filter + 2] = theta.value;
     x[L::command_filter + 3] = theta.rate;
   }
-  return ControlFailure::none;
+  return failure;  // none in a single run, which returned at a failure above
 }
 
 template <class T>
 template <class Layout>
-void ClosedLoopOf<T>::held_derivative(const Exo& exo, const LoopOutputs& held,
+void ClosedLoopOf<T>::held_derivative(const Exo& exo, const Outputs& held,
                                       const StateOf<Layout, T>& x, StateOf<Layout, T>& dx) const {
   using namespace loop_detail;
   using L = Layout;
-  const ChannelBlocks c = read_channels<Layout, T>(x);
-  const PerChannel f_true =
+  const ChannelBlocksOf<T> c = read_channels<Layout, T>(x);
+  const PerChannelOf<T> f_true =
       plant_acceleration<Layout>(c.v, attitude_terms<L::has_command_filter>(c.q),
                                  applied_inputs<Layout>(x, held), held.control);
   dx.setZero();  // the observer and the filter are stepped at the samples
@@ -354,7 +356,8 @@ void ClosedLoopOf<T>::held_derivative(const Exo& exo, const LoopOutputs& held,
     dx[L::plant + velocity_index(i)] = f_true[i] + exo.disturbance[i];
   }
   if constexpr (L::has_rotor_lag) {  // the rotor lag stays continuous
-    const RotorValues rate = rotors_.lag_rate(held.rotor_command.speed, rotor_speeds<L>(x, held));
+    const RotorValuesOf<T> rate =
+        rotors_.lag_rate(held.rotor_command.speed, rotor_speeds<L>(x, held));
     for (std::size_t i = 0; i < kRotors; ++i) dx[L::rotor_speed + i] = rate[i];
   }
 }

@@ -1,5 +1,6 @@
-// The loop of SPEC §6 over lanes (docs/design.md, "Batches"): measure -> observe
-// and control -> integrate -> record, for 1 to 8 scenarios of one batch_key at
+// The loop of SPEC §6 and §13.3 over lanes (docs/design.md, "Batches"): measure
+// -> observe and control (at every step, or at the samples of a sampled
+// controller) -> integrate -> record, for 1 to 8 scenarios of one batch_key at
 // once, lane k scenario k's. T = double is the single run. What depends on the
 // closed-loop state (the law, the observer, the plant, the integrator, the
 // metrics) is computed on all lanes at once with the same operations as a single
@@ -56,7 +57,27 @@ LoopOutputs lane_of(const LoopOutputsOf<T>& law, std::size_t k) {
   };
   one.tilt = {reference(law.tilt.phi), reference(law.tilt.theta)};
   one.tilt_command = {simd::lane(law.tilt_command.phi, k), simd::lane(law.tilt_command.theta, k)};
+  // Rotors: a held law's omega_c, which the plant view of a replayed sample reads.
+  for (std::size_t i = 0; i < kRotors; ++i) {
+    one.rotor_command.speed[i] = simd::lane(law.rotor_command.speed[i], k);
+  }
   return one;
+}
+
+template <class T>
+ObserverEstimates lane_of(const ObserverEstimatesOf<T>& estimates, std::size_t k) {
+  ObserverEstimates one;
+  for (std::size_t i = 0; i < kChannels; ++i) {
+    one.position[i] = simd::lane(estimates.position[i], k);
+    one.velocity[i] = simd::lane(estimates.velocity[i], k);
+    one.disturbance[i] = simd::lane(estimates.disturbance[i], k);
+  }
+  return one;
+}
+
+template <class T>
+HeldSample lane_of(const HeldSampleOf<T>& held, std::size_t k) {
+  return {lane_of(held.outputs, k), lane_of(held.estimates, k)};
 }
 
 template <class T>
@@ -79,8 +100,8 @@ std::array<double, Layout::size> lane_of(const StateOf<Layout, T>& x, std::size_
   return one;
 }
 
-/// Runs scenarios[0..count) (count <= lanes of T, one batch_key: continuous
-/// control) into results[0..count), with recorders[k] (or none).
+/// Runs scenarios[0..count) (count <= lanes of T, one batch_key) into
+/// results[0..count), with recorders[k] (or none).
 template <class Layout, class T>
 void run_lanes(const Scenario* scenarios, std::size_t count, const RunOptions& options,
                Recorder* const* recorders, RunResult* results) {
@@ -113,6 +134,10 @@ void run_lanes(const Scenario* scenarios, std::size_t count, const RunOptions& o
   const bool rk4 = first.simulation.integrator == IntegratorKind::rk4;
   const long long every = options.every < 1 ? 1 : options.every;
   const bool record = options.record && recorders != nullptr;
+  // A sampled controller (SPEC §13.3) computes the law and steps the observer at
+  // every sample_steps-th step and holds them in between; never the paper's pieces.
+  const long long sample_steps = Layout::paper_pieces ? 0 : first.sample_steps();
+  const bool sampled = sample_steps > 0;
 
   // The batch's loop and sensor: lane 0's own for a single run.
   std::optional<ClosedLoopOf<T>> batch_loop;
@@ -221,7 +246,11 @@ void run_lanes(const Scenario* scenarios, std::size_t count, const RunOptions& o
   ActuatorMetricsAccumulatorOf<T> actuator_metrics(dt);
   Rk4Workspace<State> workspace;
   State k1;
-  LoopOutputsOf<T> outputs;
+  // The law's outputs at t_k; a sampled controller's since its last sample, with
+  // the observer values that computed them, and the sample's before.
+  HeldSampleOf<T> held, previous_held;
+  LoopOutputsOf<T>& outputs = held.outputs;
+  long long steps_to_sample = 0;  // counts down to the next sample
   LoopOutputsOf<T> stage_outputs;
   Exo exo_a, exo_b, exo_mid;
   Exo* exo_start = &exo_a;  // signals at t_k
@@ -267,8 +296,14 @@ void run_lanes(const Scenario* scenarios, std::size_t count, const RunOptions& o
   const auto diverge = [&](std::size_t k, const State& state_at_last_good, std::string detail) {
     if (record && recorders[k] != nullptr && last_good >= 0 && last_recorded != last_good) {
       const auto state = lane_of<Layout, T>(state_at_last_good, k);
-      run_support::record_replayed<Layout>(*recorders[k], scenarios[k], *loops[k], *sensors[k],
-                                           state.data(), last_good, last_good_time);
+      if (sampled) {
+        run_support::record_held<Layout>(*recorders[k], scenarios[k], *loops[k], state.data(),
+                                         last_good, last_good_time,
+                                         lane_of(previous_held, k));
+      } else {
+        run_support::record_replayed<Layout>(*recorders[k], scenarios[k], *loops[k], *sensors[k],
+                                             state.data(), last_good, last_good_time);
+      }
     }
     finish(k, RunStatus::diverged, std::move(detail));
   };
@@ -290,8 +325,20 @@ void run_lanes(const Scenario* scenarios, std::size_t count, const RunOptions& o
     }
 
     // Measure, observe, control at t_k: this is also RK4's first stage.
-    if (k > 0) draw();  // one draw per step, held over its stages
-    const FailureOf<T> failure = loop.template derivative<Layout>(*exo_start, sensor, x, k1, outputs);
+    FailureOf<T> failure{};
+    if (!sampled) {
+      if (k > 0) draw();  // one draw per step, held over its stages
+      failure = loop.template derivative<Layout>(*exo_start, sensor, x, k1, outputs);
+    } else if constexpr (!Layout::paper_pieces) {
+      if (steps_to_sample == 0) {  // a sample: the law, and the observer's step over Ts
+        if (k > 0) draw();  // one draw per sample
+        previous_held = held;
+        failure = loop.template sample<Layout>(*exo_start, sensor, x, held);
+        steps_to_sample = sample_steps;
+      }
+      --steps_to_sample;
+      loop.template held_derivative<Layout>(*exo_start, outputs, x, k1);
+    }
     if constexpr (simd::kScalar<T>) {
       if (failure != ControlFailure::none) {
         diverge(0, previous_x, run_support::diverged_in_law(t, k, failure, outputs));
@@ -312,7 +359,7 @@ void run_lanes(const Scenario* scenarios, std::size_t count, const RunOptions& o
     // Record: metrics at full rate, trajectory every Nth sample and the last.
     for (std::size_t i = 0; i < kChannels; ++i) {
       tracking_error[i] = exo_start->reference[i] - x[Layout::plant + position_index(i)];
-      d_hat[i] = x[Layout::disturbance_estimate + i];
+      d_hat[i] = sampled ? held.estimates.disturbance[i] : x[Layout::disturbance_estimate + i];
     }
     if constexpr (Layout::has_command_filter) {  // the filter's phi, theta (SPEC §13.1)
       tracking_error[0] = outputs.tilt.phi.value - x[Layout::plant + position_index(0)];
@@ -321,8 +368,8 @@ void run_lanes(const Scenario* scenarios, std::size_t count, const RunOptions& o
     if (lumped_is_disturbance) {
       metrics.add(t, tracking_error, exo_start->disturbance, d_hat, outputs.control);
     } else {
-      // The law was evaluated at x itself.
-      view = loop.template plant_view<Layout>(*exo_start, x, outputs, true);
+      // A continuous law was evaluated at x itself; a sampled one is held.
+      view = loop.template plant_view<Layout>(*exo_start, x, outputs, !sampled);
       metrics.add(t, tracking_error, exo_start->disturbance, d_hat, outputs.control,
                   view.lumped_disturbance);
     }
@@ -344,7 +391,10 @@ void run_lanes(const Scenario* scenarios, std::size_t count, const RunOptions& o
         } else {
           lane_view = lane_of(view, j);
         }
-        run_support::record<Layout>(*recorders[j], k, t, state.data(), exo, law, lane_view);
+        ObserverEstimates estimates;  // a sampled controller's held ones
+        if (sampled) estimates = lane_of(held.estimates, j);
+        run_support::record<Layout>(*recorders[j], k, t, state.data(), exo, law, lane_view,
+                                    sampled ? &estimates : nullptr);
       }
       last_recorded = k;
     }
@@ -356,7 +406,17 @@ void run_lanes(const Scenario* scenarios, std::size_t count, const RunOptions& o
     advance_signals(k + 1);
     signals_at(false, t_next, *exo_end);
     previous_x = x;
-    if (rk4) {
+    if (rk4 && sampled) {
+      if constexpr (!Layout::paper_pieces) {
+        // Between samples the law is held: no stage can fail.
+        const auto held_rhs = [&](StagePoint point, const State& state, State& dx) {
+          const Exo& exo = point == StagePoint::mid ? exo_mid : *exo_end;
+          loop.template held_derivative<Layout>(exo, outputs, state, dx);
+          return true;
+        };
+        rk4_step(held_rhs, x, k1, dt, workspace);
+      }
+    } else if (rk4) {
       stage_failed = false;
       const auto rhs = [&](StagePoint point, const State& state, State& dx) {
         const Exo& exo = point == StagePoint::mid ? exo_mid : *exo_end;

@@ -53,16 +53,24 @@ template <class Layout>
 void initial_state(const ClosedLoop& loop, const Exogenous& exo, const SensorModel& sensor,
                    double* x);
 
-/// Records sample k of continuous control from the state x at t_k, what the law
-/// computed there and the plant's view (applied inputs, rotor speeds, delta).
+/// Records sample k from the state x at t_k, what the law computed there (or, with
+/// a sampled controller, holds) and the plant's view (applied inputs, rotor
+/// speeds, delta). The observer values are x's, or the `held` ones that computed
+/// a sampled controller's input (SPEC §13.3).
 template <class Layout>
 void record(Recorder& recorder, long long k, double t, const double* x, const Exogenous& exo,
-            const LoopOutputs& law, const PlantView& view);
+            const LoopOutputs& law, const PlantView& view, const ObserverEstimates* held);
 
-/// On divergence: records the last good sample k (state x at t_k) again from the
-/// scenario's signals and the law at x, as the single run does.
+/// On divergence of continuous control: records the last good sample k (state x
+/// at t_k) again from the scenario's signals and the law at x.
 template <class Layout>
 void record_replayed(Recorder& recorder, const Scenario& scenario, const ClosedLoop& loop,
                      const SensorModel& sensor, const double* x, long long k, double t);
+
+/// On divergence of sampled control: records the last good sample k (state x at
+/// t_k) again from the scenario's signals and what the controller held at t_k.
+template <class Layout>
+void record_held(Recorder& recorder, const Scenario& scenario, const ClosedLoop& loop,
+                 const double* x, long long k, double t, const HeldSample& held);
 
 }  // namespace quadsim::run_support

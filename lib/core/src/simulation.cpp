@@ -7,7 +7,6 @@
 #include "lockstep.hpp"
 #include "quadsim/core/closed_loop.hpp"
 #include "quadsim/core/exogenous.hpp"
-#include "quadsim/core/integrator.hpp"
 #include "quadsim/core/sensor.hpp"
 #include "run_support.hpp"
 
@@ -16,7 +15,6 @@ namespace quadsim {
 namespace {
 
 using lockstep::kDivergenceBound;
-using lockstep::kStopPollSteps;
 
 template <class Layout>
 std::string augmented_component_name(std::size_t index) {
@@ -74,15 +72,9 @@ std::string check_state(const StateOf<Layout>& x) {
   return {};
 }
 
-/// The observer values a sample reports: the state's, or the held ones that
-/// computed a sampled controller's input (SPEC §13.3).
-struct Estimates {
-  PerChannel position{}, velocity{}, disturbance{};
-};
-
 template <class Layout>
-Estimates estimates_of(const StateOf<Layout>& x) {
-  Estimates out;
+ObserverEstimates estimates_of(const StateOf<Layout>& x) {
+  ObserverEstimates out;
   for (std::size_t i = 0; i < kChannels; ++i) {
     out.position[i] = x[Layout::position_estimate + i];
     out.velocity[i] = x[Layout::velocity_estimate + i];
@@ -106,7 +98,7 @@ void apply_tilt_references(const TiltReferences& tilt, Exogenous& exo) {
 /// computed there (or holds).
 template <class Layout>
 void fill_sample(long long k, double t, const StateOf<Layout>& x, const Exogenous& exo,
-                 const LoopOutputs& law, const Estimates& estimates, const PlantView& view,
+                 const LoopOutputs& law, const ObserverEstimates& estimates, const PlantView& view,
                  Sample& sample) {
   using L = Layout;
   sample.step = k;
@@ -128,188 +120,6 @@ void fill_sample(long long k, double t, const StateOf<Layout>& x, const Exogenou
   sample.measurement = law.measurement;
   sample.rotor_speed = view.rotor_speed;
   sample.applied_control = view.applied;
-}
-
-/// The loop of SPEC §6 and §13.3 for a sampled controller, over one state layout:
-/// measure -> (at a sample) observe and control -> integrate -> record.
-template <class Layout>
-RunResult run(const Scenario& scenario, const RunOptions& options, Recorder* recorder) {
-  using State = StateOf<Layout>;
-  const ClosedLoop loop(scenario);
-  ExogenousSource signals(scenario);
-  SensorModel sensor(scenario.sensors, scenario.seed);
-  const double dt = scenario.simulation.dt;
-  const long long n_steps = scenario.steps();
-  const bool rk4 = scenario.simulation.integrator == IntegratorKind::rk4;
-  const long long every = options.every < 1 ? 1 : options.every;
-  const long long sample_steps = loop.sample_steps();
-  constexpr bool attitude = Layout::has_command_filter;
-  const bool rotors = !Layout::paper_pieces && scenario.rotors();
-  // Without mismatch or rotors f - f_hat is exactly 0 and delta = d (SPEC §13.7).
-  const bool lumped_is_disturbance = !rotors && scenario.controller.model.empty();
-  if (!options.record) recorder = nullptr;
-
-  RunResult result;
-  MetricsAccumulator metrics(dt, lumped_is_disturbance);
-  ActuatorMetricsAccumulator actuator_metrics(dt);
-  Rk4Workspace<State> workspace;
-  State k1;
-  HeldSample held, previous_held;
-  Exogenous exo_a, exo_b, exo_mid;
-  Exogenous* exo_start = &exo_a;  // signals at t_k
-  Exogenous* exo_end = &exo_b;    // signals at t_{k+1}
-  Sample sample;
-  PerChannel tracking_error{};
-  long long last_recorded = -1;
-  long long steps_to_record = 0;  // counts down to the next k that is a multiple of every
-  long long steps_to_sample = 0;  // counts down to the next controller sample
-  long long last_good = -1;  // last sample whose inputs were computed
-  double last_good_time = 0.0;
-
-  signals.at_step(*exo_start);
-  sensor.draw();  // n_0, which y_0 and q_hat(0) use (SPEC §12.3)
-  State x = loop.initial_state<Layout>(*exo_start, sensor);
-  State previous_x = x;
-
-  // What sample k records and scores besides the state: the references (the
-  // filter's phi, theta in attitude mode), the applied inputs and delta.
-  Exogenous tilted;
-  const auto scored_signals = [&](const Exogenous& exo, const LoopOutputs& law) -> const Exogenous& {
-    if constexpr (!attitude) return exo;
-    tilted = exo;
-    apply_tilt_references(law.tilt, tilted);
-    return tilted;
-  };
-  const auto plant_view = [&](const State& state, const Exogenous& exo, const LoopOutputs& law,
-                              PlantView& view) {
-    if (lumped_is_disturbance) {
-      view.applied = {law.control[kU1], law.control[kU2], law.control[kU3], law.control[kU4]};
-      view.lumped_disturbance = exo.disturbance;
-    } else {
-      // The law is held from the last sample, not evaluated at this state.
-      view = loop.plant_view<Layout>(exo, state, law, false);
-    }
-  };
-
-  // On divergence, records the last good sample (if decimation skipped it) so that
-  // the stored trajectory reaches the failure.
-  const auto record_last_good = [&](const State& state_at_last_good) {
-    if (recorder == nullptr || last_good < 0 || last_recorded == last_good) return;
-    ExogenousSource replay(scenario);
-    replay.seek(last_good);
-    Exogenous exo;
-    replay.at_step(exo);
-    const LoopOutputs& replayed = previous_held.outputs;
-    const Estimates estimates{previous_held.position_estimate, previous_held.velocity_estimate,
-                              previous_held.disturbance_estimate};
-    PlantView view;
-    plant_view(state_at_last_good, exo, replayed, view);
-    fill_sample<Layout>(last_good, last_good_time, state_at_last_good,
-                        scored_signals(exo, replayed), replayed, estimates, view, sample);
-    recorder->record(sample);
-  };
-
-  PlantView view;
-  PerChannel d_hat;
-  for (long long k = 0;; ++k) {
-    const double t = static_cast<double>(k) * dt;  // t_k = k dt, never accumulated
-
-    if (options.should_stop != nullptr && k % kStopPollSteps == 0 && options.should_stop()) {
-      result.status = RunStatus::interrupted;
-      result.status_detail = fmt::format("interrupted at t = {:.6g} s (step {})", t, k);
-      break;
-    }
-
-    // Measure, observe, control at t_k: this is also RK4's first stage.
-    const LoopOutputs* law = &held.outputs;
-    ControlFailure failure = ControlFailure::none;
-    if (steps_to_sample == 0) {
-      if (k > 0) sensor.draw();  // one draw per sample
-      previous_held = held;
-      failure = loop.sample<Layout>(*exo_start, sensor, x, held);
-      steps_to_sample = sample_steps;
-    }
-    --steps_to_sample;
-    if (failure == ControlFailure::none) loop.held_derivative<Layout>(*exo_start, held.outputs, x, k1);
-    if (failure != ControlFailure::none) {
-      result.status = RunStatus::diverged;
-      result.status_detail =
-          fmt::format("diverged at t = {:.6g} s (step {}): {}", t, k, describe(failure, *law));
-      record_last_good(previous_x);
-      break;
-    }
-    last_good = k;
-    last_good_time = t;
-
-    // Record: metrics at full rate, trajectory every Nth sample and the last.
-    for (std::size_t i = 0; i < kChannels; ++i) {
-      tracking_error[i] = exo_start->reference[i] - x[Layout::plant + position_index(i)];
-      d_hat[i] = held.disturbance_estimate[i];
-    }
-    if constexpr (attitude) {  // the filter's phi, theta (SPEC §13.1), without the copy
-      tracking_error[0] = law->tilt.phi.value - x[Layout::plant + position_index(0)];
-      tracking_error[1] = law->tilt.theta.value - x[Layout::plant + position_index(1)];
-    }
-    // With delta = d the metrics need no plant view, only the records do.
-    if (lumped_is_disturbance) {
-      metrics.add(t, tracking_error, exo_start->disturbance, d_hat, law->control);
-    } else {
-      plant_view(x, *exo_start, *law, view);
-      metrics.add(t, tracking_error, exo_start->disturbance, d_hat, law->control,
-                  view.lumped_disturbance);
-    }
-    if (rotors) actuator_metrics.add(loop.rotors().clamped(law->rotor_command), view.rotor_speed);
-    // A countdown rather than k % every: a division a step costs more than the
-    // recording it decides.
-    const bool on_stride = steps_to_record == 0;
-    steps_to_record = on_stride ? every - 1 : steps_to_record - 1;
-    if (recorder != nullptr && (on_stride || k == n_steps)) {
-      if (lumped_is_disturbance) plant_view(x, *exo_start, *law, view);
-      const Estimates estimates{held.position_estimate, held.velocity_estimate,
-                                held.disturbance_estimate};
-      fill_sample<Layout>(k, t, x, scored_signals(*exo_start, *law), *law, estimates, view,
-                          sample);
-      recorder->record(sample);
-      last_recorded = k;
-    }
-    if (k == n_steps) break;
-
-    // Integrate from t_k to t_{k+1}.
-    const double t_next = static_cast<double>(k + 1) * dt;
-    if (rk4) signals.at_midpoint(exo_mid);
-    signals.advance();
-    signals.at_step(*exo_end);
-    previous_x = x;
-    if (rk4) {
-      // Between samples the law is held: no stage can fail.
-      const auto rhs = [&](StagePoint point, const State& state, State& dx) {
-        const Exogenous& exo = point == StagePoint::mid ? exo_mid : *exo_end;
-        loop.held_derivative<Layout>(exo, held.outputs, state, dx);
-        return true;
-      };
-      rk4_step(rhs, x, k1, dt, workspace);
-    } else {
-      euler_step(x, k1, dt);
-    }
-
-    if (std::string problem = check_state<Layout>(x); !problem.empty()) {
-      result.status = RunStatus::diverged;
-      result.status_detail =
-          fmt::format("diverged at t = {:.6g} s (step {}): {}", t_next, k + 1, problem);
-      record_last_good(previous_x);
-      break;
-    }
-    std::swap(exo_start, exo_end);
-  }
-
-  result.steps_completed = last_good < 0 ? 0 : last_good;
-  result.end_time = last_good_time;
-  result.metrics = metrics.finish();
-  if (rotors) {
-    result.metrics.has_actuators = true;
-    result.metrics.actuators = actuator_metrics.finish();
-  }
-  return result;
 }
 
 }  // namespace
@@ -370,35 +180,60 @@ void initial_state(const ClosedLoop& loop, const Exogenous& exo, const SensorMod
 
 template <class Layout>
 void record(Recorder& recorder, long long k, double t, const double* x, const Exogenous& exo,
-            const LoopOutputs& law, const PlantView& view) {
+            const LoopOutputs& law, const PlantView& view, const ObserverEstimates* held) {
   const Eigen::Map<const StateOf<Layout>> state(x);
   Exogenous scored = exo;  // the filter's phi, theta in attitude mode (SPEC §13.1)
   if constexpr (Layout::has_command_filter) apply_tilt_references(law.tilt, scored);
   Sample sample;
-  fill_sample<Layout>(k, t, state, scored, law, estimates_of<Layout>(state), view, sample);
+  fill_sample<Layout>(k, t, state, scored, law,
+                      held != nullptr ? *held : estimates_of<Layout>(state), view, sample);
   recorder.record(sample);
 }
 
+namespace {
+
+/// Records sample k (state x at t_k) again: the scenario's signals at t_k, and
+/// the law the loop had there (`law_at_x`: computed at x itself, else held).
 template <class Layout>
-void record_replayed(Recorder& recorder, const Scenario& scenario, const ClosedLoop& loop,
-                     const SensorModel& sensor, const double* x, long long k, double t) {
+void record_again(Recorder& recorder, const Scenario& scenario, const ClosedLoop& loop,
+                  const double* x, long long k, double t, const Exogenous& exo,
+                  const LoopOutputs& law, bool law_at_x, const ObserverEstimates* held) {
+  PlantView view;
+  if (Layout::paper_pieces || (scenario.controller.model.empty() && !scenario.rotors())) {
+    view.applied = {law.control[kU1], law.control[kU2], law.control[kU3], law.control[kU4]};
+    view.lumped_disturbance = exo.disturbance;
+  } else {
+    view = loop.plant_view<Layout>(exo, Eigen::Map<const StateOf<Layout>>(x), law, law_at_x);
+  }
+  record<Layout>(recorder, k, t, x, exo, law, view, held);
+}
+
+Exogenous signals_at(const Scenario& scenario, long long k) {
   ExogenousSource replay(scenario);
   replay.seek(k);
   Exogenous exo;
   replay.at_step(exo);
+  return exo;
+}
+
+}  // namespace
+
+template <class Layout>
+void record_replayed(Recorder& recorder, const Scenario& scenario, const ClosedLoop& loop,
+                     const SensorModel& sensor, const double* x, long long k, double t) {
+  const Exogenous exo = signals_at(scenario, k);
   const StateOf<Layout> state = Eigen::Map<const StateOf<Layout>>(x);
   StateOf<Layout> unused;
   LoopOutputs replayed;
   loop.derivative<Layout>(exo, sensor, state, unused, replayed);
-  PlantView view;
-  if (Layout::paper_pieces || (scenario.controller.model.empty() && !scenario.rotors())) {
-    view.applied = {replayed.control[kU1], replayed.control[kU2], replayed.control[kU3],
-                    replayed.control[kU4]};
-    view.lumped_disturbance = exo.disturbance;
-  } else {
-    view = loop.plant_view<Layout>(exo, state, replayed, true);
-  }
-  record<Layout>(recorder, k, t, x, exo, replayed, view);
+  record_again<Layout>(recorder, scenario, loop, x, k, t, exo, replayed, true, nullptr);
+}
+
+template <class Layout>
+void record_held(Recorder& recorder, const Scenario& scenario, const ClosedLoop& loop,
+                 const double* x, long long k, double t, const HeldSample& held) {
+  record_again<Layout>(recorder, scenario, loop, x, k, t, signals_at(scenario, k), held.outputs,
+                       false, &held.estimates);
 }
 
 #define QUADSIM_INSTANTIATE_SUPPORT(Layout)                                                  \
@@ -406,9 +241,11 @@ void record_replayed(Recorder& recorder, const Scenario& scenario, const ClosedL
   template void initial_state<Layout>(const ClosedLoop&, const Exogenous&, const SensorModel&, \
                                       double*);                                             \
   template void record<Layout>(Recorder&, long long, double, const double*, const Exogenous&, \
-                               const LoopOutputs&, const PlantView&);                       \
+                               const LoopOutputs&, const PlantView&, const ObserverEstimates*); \
   template void record_replayed<Layout>(Recorder&, const Scenario&, const ClosedLoop&,       \
-                                        const SensorModel&, const double*, long long, double);
+                                        const SensorModel&, const double*, long long, double); \
+  template void record_held<Layout>(Recorder&, const Scenario&, const ClosedLoop&,           \
+                                    const double*, long long, double, const HeldSample&);
 QUADSIM_INSTANTIATE_SUPPORT(AugmentedLayout)
 QUADSIM_INSTANTIATE_SUPPORT(MeasuredLayout)
 using GeneralLayout = LayoutOf<false, false>;  // the macro takes no comma
@@ -424,16 +261,7 @@ QUADSIM_INSTANTIATE_SUPPORT(AttitudeRotorLagLayout)
 }  // namespace run_support
 
 RunResult simulate(const Scenario& scenario, const RunOptions& options, Recorder* recorder) {
-  // Sampled control: the loop of one scenario.
-  if (scenario.sample_steps() > 0) {
-    const bool filter = scenario.attitude_mode();
-    const bool lag = run_support::rotor_lag(scenario);
-    if (filter && lag) return run<LayoutOf<true, true>>(scenario, options, recorder);
-    if (filter) return run<LayoutOf<true, false>>(scenario, options, recorder);
-    if (lag) return run<LayoutOf<false, true>>(scenario, options, recorder);
-    return run<LayoutOf<false, false>>(scenario, options, recorder);
-  }
-  // Continuous control: the lockstep loop of one lane.
+  // The lockstep loop of one lane.
   RunResult result;
   Recorder* const recorders[1] = {recorder};
   lockstep::run_on_its_layout<double>(&scenario, 1, options, recorders, &result);

@@ -108,12 +108,22 @@ struct LoopOutputsOf {
 using LoopOutputs = LoopOutputsOf<double>;
 using ChannelBlocks = ChannelBlocksOf<double>;
 
-/// What a sampled controller holds from sample j to j+1 (SPEC §13.3): the law's
-/// outputs at t_j and the observer values that computed them.
-struct HeldSample {
-  LoopOutputs outputs;
-  PerChannel position_estimate{}, velocity_estimate{}, disturbance_estimate{};
+/// The observer values q_hat, v_hat, d_hat of every channel.
+template <class T>
+struct ObserverEstimatesOf {
+  PerChannelOf<T> position{}, velocity{}, disturbance{};
 };
+using ObserverEstimates = ObserverEstimatesOf<double>;
+
+/// What a sampled controller holds from sample j to j+1 (SPEC §13.3): the law's
+/// outputs at t_j and the observer values that computed them, in every lane of a
+/// batch.
+template <class T>
+struct HeldSampleOf {
+  LoopOutputsOf<T> outputs;
+  ObserverEstimatesOf<T> estimates;
+};
+using HeldSample = HeldSampleOf<double>;
 
 /// What the plant gets and what the records need of the true state at t_k.
 template <class T>
@@ -125,7 +135,7 @@ struct PlantViewOf {
 using PlantView = PlantViewOf<double>;
 
 /// T is double (one scenario) or a lane type (simd.hpp) whose lane k is
-/// scenario k's, for continuous control (batch.cpp's batch_key).
+/// scenario k's, the scenarios of one batch_key (batch.cpp).
 template <class T>
 class ClosedLoopOf {
  public:
@@ -154,13 +164,13 @@ class ClosedLoopOf {
   /// Sampled control at t_j: measures, computes u_j into `held`, and steps the
   /// observer (forward Euler) and the command filter (exact ZOH) in x over Ts.
   template <class Layout>
-  ControlFailure sample(const Exo& exo, const Sensor& sensor, StateOf<Layout, T>& x,
-                        HeldSample& held) const;
+  FailureOf<T> sample(const Exo& exo, const Sensor& sensor, StateOf<Layout, T>& x,
+                      HeldSampleOf<T>& held) const;
 
   /// Sampled control between samples: the plant and rotor lag under the held input;
   /// the observer and filter states have zero derivative.
   template <class Layout>
-  void held_derivative(const Exo& exo, const LoopOutputs& held, const StateOf<Layout, T>& x,
+  void held_derivative(const Exo& exo, const Outputs& held, const StateOf<Layout, T>& x,
                        StateOf<Layout, T>& dx) const;
 
   /// Applied inputs, rotor speeds and the lumped disturbance at the state x of
@@ -259,8 +269,7 @@ class ClosedLoopOf {
         eso_(first.eso_),
         rotors_on_(first.rotors_on_),
         sample_steps_(first.sample_steps_),
-        sample_time_(first.sample_time_),
-        step_over_tau_(first.step_over_tau_) {}
+        sample_time_(first.sample_time_) {}
 
   // A batch's lane 0's, which the batch outlives.
   std::conditional_t<simd::kScalar<T>, Scenario, const Scenario*> scenario_;
@@ -276,8 +285,8 @@ class ClosedLoopOf {
   bool eso_;
   bool rotors_on_;
   long long sample_steps_;
-  double sample_time_;
-  double step_over_tau_;  // Ts / tau of the sampled STO
+  double sample_time_;  // Ts, the same in every lane (batch_key)
+  T step_over_tau_{};   // Ts / tau of the sampled STO
 };
 using ClosedLoop = ClosedLoopOf<double>;
 
@@ -290,6 +299,7 @@ ClosedLoopOf<T> ClosedLoopOf<T>::gather(Of&& of) {
   out.command_filter_ = CommandFilterOf<T>::gather(
       [&](std::size_t k) -> const CommandFilter& { return of(k).command_filter_; });
   out.max_tilt_ = simd::gather<T>([&](std::size_t k) { return of(k).max_tilt_; });
+  out.step_over_tau_ = simd::gather<T>([&](std::size_t k) { return of(k).step_over_tau_; });
   out.rotors_ = RotorSetOf<T>::gather([&](std::size_t k) -> const RotorSet& {
     return of(k).rotors_;
   });

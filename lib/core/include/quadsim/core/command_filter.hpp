@@ -103,13 +103,11 @@ class CommandFilterOf {
   /// Exact step over Ts with the command held (SPEC §13.3): with eps = a_f - a_c,
   /// B = da_f + omega_f eps, E = exp(-omega_f Ts):
   /// a_f <- a_c + (eps + B Ts) E,  da_f <- (da_f - omega_f B Ts) E.
-  [[nodiscard]] FilterState zero_order_hold_step(const FilterState& state, double command,
-                                                 double sample_time) const
-    requires simd::kScalar<T>
-  {
-    const double eps = state.value - command;
-    const double b = state.rate + omega_ * eps;
-    const double decay = exponential(-omega_ * sample_time);
+  [[nodiscard]] FilterStateOf<T> zero_order_hold_step(const FilterStateOf<T>& state, T command,
+                                                      double sample_time) const {
+    const T eps = state.value - command;
+    const T b = state.rate + omega_ * eps;
+    const T decay = exponential(-omega_ * sample_time);
     return {command + (eps + b * sample_time) * decay,
             (state.rate - omega_ * b * sample_time) * decay};
   }

@@ -57,24 +57,27 @@ template <class T>
 }
 
 /// One channel's estimates (q_hat, v_hat, d_hat).
-struct ChannelEstimate {
-  double position = 0.0;
-  double velocity = 0.0;
-  double disturbance = 0.0;
+template <class T>
+struct ChannelEstimateOf {
+  T position{};
+  T velocity{};
+  T disturbance{};
 };
+using ChannelEstimate = ChannelEstimateOf<double>;
 
 /// STO forward-Euler step over Ts (SPEC §13.3), written as SPEC writes it:
 ///   q_hat += Ts (v_hat + lambda |e|^1/2 sign e)
 ///   v_hat += Ts (f + alpha sign e)
 ///   d_hat += (Ts / tau)(alpha sign e - d_hat)
-inline ChannelEstimate super_twisting_sample_step(const ObserverGains& gains, double step_over_tau,
-                                                  double sample_time, double measured,
-                                                  const ChannelEstimate& now,
-                                                  double nominal_acceleration) {
-  const double e = measured - now.position;
-  const double s = sign_of(e);
-  const double injection = gains.alpha * s;
-  return {now.position + sample_time * (now.velocity + gains.lambda * std::sqrt(std::abs(e)) * s),
+template <class T>
+[[gnu::always_inline]] inline ChannelEstimateOf<T> super_twisting_sample_step(
+    const ObserverGainsOf<T>& gains, T step_over_tau, double sample_time, T measured,
+    const ChannelEstimateOf<T>& now, T nominal_acceleration) {
+  const T e = measured - now.position;
+  const T s = sign_of(e);
+  const T injection = gains.alpha * s;
+  return {now.position +
+              sample_time * (now.velocity + gains.lambda * simd::sqrt_of(simd::abs_of(e)) * s),
           now.velocity + sample_time * (nominal_acceleration + injection),
           now.disturbance + step_over_tau * (injection - now.disturbance)};
 }
@@ -105,10 +108,11 @@ template <class T>
 }
 
 /// ESO forward-Euler step over Ts (SPEC §13.3, §13.5).
-inline ChannelEstimate extended_state_sample_step(const EsoGains& gains, double sample_time,
-                                                  double measured, const ChannelEstimate& now,
-                                                  double nominal_acceleration) {
-  const ObserverRates rates = extended_state_rates<double>(
+template <class T>
+[[gnu::always_inline]] inline ChannelEstimateOf<T> extended_state_sample_step(
+    const EsoGainsOf<T>& gains, double sample_time, T measured, const ChannelEstimateOf<T>& now,
+    T nominal_acceleration) {
+  const ObserverRatesOf<T> rates = extended_state_rates<T>(
       gains, measured, now.position, now.velocity, now.disturbance, nominal_acceleration);
   return {now.position + sample_time * rates.position_estimate,
           now.velocity + sample_time * rates.velocity_estimate,
