@@ -2,12 +2,14 @@
 // simulate() gives for scenario k, bit for bit (status, detail, steps, end time,
 // every metric and every recorded sample), on each lane path this CPU runs: the
 // paper's four cases, configs/beyond/, random gains and seeds, sensor noise,
-// partly filled batches, diverging lanes beside completing ones and stop requests.
+// sampled control, partly filled batches, diverging lanes beside completing ones
+// and stop requests.
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <bit>
+#include <cmath>
 #include <cstdint>
 #include <cstring>
 #include <filesystem>
@@ -457,9 +459,8 @@ TEST_P(Lanes, PaperCasesWithNewNumbersFillTheLanesOverTheirWholeDuration) {
   expect_batches_equal_single_runs(tanh_batch, path(), every(97));
 }
 
-TEST_P(Lanes, BeyondConfigsEqualTheirSingleRunsOrAreRefused) {
-  // Every configs/beyond/ file: with its own seed and numbers in each lane when
-  // its structure runs in lanes; refused when its batch_key is empty.
+TEST_P(Lanes, BeyondConfigsEqualTheirSingleRuns) {
+  // Every configs/beyond/ file, with its own seed and numbers in each lane.
   std::vector<fs::path> files;
   for (const auto& entry :
        fs::directory_iterator(fs::path(QUADSIM_SOURCE_DIR) / "configs/beyond")) {
@@ -474,11 +475,6 @@ TEST_P(Lanes, BeyondConfigsEqualTheirSingleRunsOrAreRefused) {
     const double shipped_duration = io::load_scenario_file(file).simulation.duration;
     Scenario shipped = load(file);
     fit_events_into_run(shipped, shipped_duration);
-    if (batch_key(shipped).empty()) {
-      EXPECT_THROW((void)simulate_batch(std::span(&shipped, 1), RunOptions{}, {}, path()),
-                   std::invalid_argument);
-      continue;
-    }
     batched.insert(file.stem().string());
     // Lane 0 as shipped; the others with the loader's realisation of another
     // seed, every other one with new numbers too.
@@ -493,9 +489,11 @@ TEST_P(Lanes, BeyondConfigsEqualTheirSingleRunsOrAreRefused) {
     expect_lanes_equal_single_runs(batch, path(), every(10));
   }
   // The paper's structure with spectra, steps and gusts, and with a sensor.
-  // The ESO, a mismatched model and rotors, continuous.
+  // The ESO, a mismatched model and rotors, continuous; sampled control, alone
+  // and with every piece at once.
   for (const char* name : {"dryden_helix", "gusts_and_steps", "sensor_noise", "spectrum_bench",
-                           "sto_vs_eso", "mass_mismatch", "rotors_saturation"}) {
+                           "sto_vs_eso", "mass_mismatch", "rotors_saturation", "sampled_control",
+                           "everything"}) {
     EXPECT_TRUE(batched.contains(name)) << name << " should run in lanes";
   }
 }
@@ -604,32 +602,55 @@ void apply(const GeneralStructure& structure, Scenario& s) {
   validate(s);
 }
 
-TEST_P(Lanes, EsoAndMismatchedModelsWithRandomNumbersUnderEveryIntegratorFeedbackAndSensor) {
+/// A sampled controller's Ts (SPEC §13.3): sampled_control.yaml's, 10 steps.
+constexpr double kSampleTime = 1e-3;  // [s]
+
+/// Expects the recorded samples k dt of a sampled run (every 7th step) to hold
+/// one input from sample to sample: the same within one, another in the next.
+void expect_held_between_samples(const std::vector<Sample>& samples) {
+  ASSERT_GE(samples.size(), 3U);
+  ASSERT_EQ(samples[1].step, 7);  // steps 0 and 7: sample 0; step 14: sample 1
+  EXPECT_EQ(samples[0].control, samples[1].control);
+  EXPECT_EQ(samples[0].estimate, samples[1].estimate);
+  EXPECT_NE(samples[1].control, samples[2].control);
+}
+
+TEST_P(Lanes, EsoAndMismatchedModelsWithRandomNumbersUnderEveryIntegratorFeedbackSensorAndSampling) {
   std::uint64_t seed = 450;
   for (const GeneralStructure& structure : kGeneralStructures) {
     for (IntegratorKind integrator : {IntegratorKind::rk4, IntegratorKind::euler}) {
       for (Feedback feedback : {Feedback::observer, Feedback::true_state}) {
         for (bool sensor : {false, true}) {
-          // GIVEN case 3 with the ESO, a mismatched model or both, each lane with
-          // its own gains, bandwidths, vehicle, model and seed
-          Scenario base = config("case3");
-          base.simulation.integrator = integrator;
-          base.controller.feedback = feedback;
-          if (sensor) base.sensors.noise = filled(1e-3);
-          apply(structure, base);
-          SCOPED_TRACE(batch_key(base));
-          const std::vector<Scenario> batch = variants(base, lanes(), ++seed);
-          expect_one_key(batch);
-          // WHEN they run THEN every lane is its single run, delta's metrics and
-          // records too
-          const std::vector<Outcome> singles =
-              expect_lanes_equal_single_runs(batch, path(), every(7));
-          ASSERT_FALSE(singles.empty());
-          EXPECT_EQ(singles[0].result.status, RunStatus::completed)
-              << singles[0].result.status_detail;
-          if (structure.mismatch) {  // delta is not d (SPEC §13.7)
-            const Sample& sample = singles[0].samples.at(1);
-            EXPECT_NE(sample.lumped_disturbance, sample.disturbance);
+          for (double sample_time : {0.0, kSampleTime}) {
+            // GIVEN case 3 with the ESO, a mismatched model or both, continuous or
+            // sampled, each lane with its own gains, bandwidths, filter tau,
+            // vehicle, model and seed
+            Scenario base = config("case3");
+            base.simulation.integrator = integrator;
+            base.controller.feedback = feedback;
+            base.controller.sample_time = sample_time;
+            if (sensor) base.sensors.noise = filled(1e-3);
+            apply(structure, base);
+            SCOPED_TRACE(batch_key(base));
+            const std::vector<Scenario> batch = variants(base, lanes(), ++seed);
+            expect_one_key(batch);
+            // WHEN they run THEN every lane is its single run, delta's metrics and
+            // records too (and a sampled run's held inputs, estimates and
+            // measurements)
+            const std::vector<Outcome> singles =
+                expect_lanes_equal_single_runs(batch, path(), every(7));
+            ASSERT_FALSE(singles.empty());
+            EXPECT_EQ(singles[0].result.status, RunStatus::completed)
+                << singles[0].result.status_detail;
+            if (structure.mismatch) {  // delta is not d (SPEC §13.7)
+              const Sample& sample = singles[0].samples.at(1);
+              EXPECT_NE(sample.lumped_disturbance, sample.disturbance);
+            }
+            if (sample_time > 0.0) expect_held_between_samples(singles[0].samples);
+            if (sensor && singles.size() > 1) {  // each lane draws its own streams
+              EXPECT_NE(singles[0].samples.at(2).measurement,
+                        singles[1].samples.at(2).measurement);
+            }
           }
         }
       }
@@ -728,23 +749,58 @@ TEST_P(Lanes, AttitudeModeWithItsOwnFilterAndTiltLimitInEachLaneWithAndWithoutRo
   }
 }
 
-TEST_P(Lanes, PartlyFilledBatchesAndLanesWithoutRecorders) {
-  const std::vector<Scenario> all = variants(config("case3"), lanes(), 500);
-  // 1, 3 and all but one scenarios in the path's lanes (3 in 8: five lanes idle).
-  std::set<std::size_t> counts = {1, lanes()};
-  if (lanes() >= 3) counts.insert(3);
-  if (lanes() >= 2) counts.insert(lanes() - 1);
-  for (std::size_t count : counts) {
-    SCOPED_TRACE(std::to_string(count) + " scenarios");
-    expect_lanes_equal_single_runs(std::span(all).first(count), path(), every(10));
+TEST_P(Lanes, SampledControlInAttitudeModeWithAndWithoutRotors) {
+  // GIVEN the helix in attitude mode sampled at 2 ms, each lane with its own
+  // filter omega_f (its own ZOH decay), tilt limit, rotors and gains, on ideal
+  // actuators, rotors without a lag or with one, under both integrators
+  std::uint64_t seed = 1100;
+  for (const char* rotors : {"none", "ideal", "lagged"}) {
+    for (IntegratorKind integrator : {IntegratorKind::rk4, IntegratorKind::euler}) {
+      Scenario base = beyond("helix_attitude", {"controller.sample_time=2e-3"});
+      base.simulation.integrator = integrator;
+      if (std::string_view(rotors) != "none") {
+        base.actuators.model = ActuatorModel::rotors;
+        base.actuators.time_constant = std::string_view(rotors) == "lagged" ? 0.02 : 0.0;
+      }
+      if (integrator == IntegratorKind::euler) apply(kGeneralStructures[2], base);
+      std::vector<Scenario> batch = variants(base, lanes(), ++seed);
+      for (std::size_t k = 0; k < batch.size(); ++k) {
+        if (k % 2 == 1) batch[k].actuators.geometry = RotorGeometry::x;
+        validate(batch[k]);
+      }
+      expect_one_key(batch);
+      SCOPED_TRACE(batch_key(base));
+      // WHEN they run THEN every lane is its single run, its filtered references too
+      const std::vector<Outcome> singles = expect_lanes_equal_single_runs(batch, path(), every(7));
+      ASSERT_FALSE(singles.empty());
+      EXPECT_EQ(singles[0].result.status, RunStatus::completed)
+          << singles[0].result.status_detail;
+      EXPECT_EQ(singles[0].result.metrics.has_actuators, std::string_view(rotors) != "none");
+    }
   }
-  // No recorders at all; a recorder on every other lane; recorders but record = false.
-  expect_lanes_equal_single_runs(all, path(), every(10), Recording::none);
-  expect_lanes_equal_single_runs(all, path(), every(10), Recording::alternate_lanes);
-  RunOptions metrics_only;
-  metrics_only.record = false;
-  const std::vector<Outcome> singles = expect_lanes_equal_single_runs(all, path(), metrics_only);
-  for (const Outcome& run : singles) EXPECT_TRUE(run.samples.empty());
+}
+
+TEST_P(Lanes, PartlyFilledBatchesAndLanesWithoutRecorders) {
+  // Case 3, continuous and sampled (sampled_control.yaml).
+  for (const Scenario& base : {config("case3"), beyond("sampled_control")}) {
+    SCOPED_TRACE(base.name);
+    const std::vector<Scenario> all = variants(base, lanes(), 500);
+    // 1, 3 and all but one scenarios in the path's lanes (3 in 8: five lanes idle).
+    std::set<std::size_t> counts = {1, lanes()};
+    if (lanes() >= 3) counts.insert(3);
+    if (lanes() >= 2) counts.insert(lanes() - 1);
+    for (std::size_t count : counts) {
+      SCOPED_TRACE(std::to_string(count) + " scenarios");
+      expect_lanes_equal_single_runs(std::span(all).first(count), path(), every(10));
+    }
+    // No recorders at all; a recorder on every other lane; recorders but record = false.
+    expect_lanes_equal_single_runs(all, path(), every(10), Recording::none);
+    expect_lanes_equal_single_runs(all, path(), every(10), Recording::alternate_lanes);
+    RunOptions metrics_only;
+    metrics_only.record = false;
+    const std::vector<Outcome> singles = expect_lanes_equal_single_runs(all, path(), metrics_only);
+    for (const Outcome& run : singles) EXPECT_TRUE(run.samples.empty());
+  }
 }
 
 // --- Divergence ----------------------------------------------------------------
@@ -903,6 +959,36 @@ TEST_P(Lanes, DivergingLanesInAttitudeModeStopWhereTheirSingleRunsStop) {
       diverging[2].initial_state[position_index(kPhi)] = 1.5707963267948966;
       for (Scenario& s : diverging) validate(s);
       expect_diverging_in_turn(variants(base, diverging.size(), ++seed), diverging, path());
+    }
+  }
+}
+
+TEST_P(Lanes, DivergingSampledLanesStopWhereTheirSingleRunsStop) {
+  // GIVEN sampled control (1 ms), completing lanes beside lanes that diverge in
+  // each way of SPEC §5.3: at a sample (a singular attitude, a vanished thrust,
+  // at step 0 or later) or in the state between samples (the bound, an overflow)
+  std::uint64_t seed = 1300;
+  for (IntegratorKind integrator : {IntegratorKind::rk4, IntegratorKind::euler}) {
+    for (Feedback feedback : {Feedback::observer, Feedback::true_state}) {
+      for (const std::optional<GeneralStructure>& structure :
+           {std::optional<GeneralStructure>{}, std::optional(kGeneralStructures[2])}) {
+        Scenario completing = config("case3");
+        completing.simulation.integrator = integrator;
+        completing.controller.feedback = feedback;
+        completing.controller.sample_time = kSampleTime;
+        if (structure) apply(*structure, completing);
+        validate(completing);
+        std::vector<Scenario> diverging;
+        for (Diverging& lane : diverging_lanes(integrator, feedback)) {
+          lane.scenario.controller.sample_time = kSampleTime;
+          if (structure) apply(*structure, lane.scenario);
+          validate(lane.scenario);
+          diverging.push_back(lane.scenario);
+        }
+        // WHEN they run THEN every lane is its single run, diverged there
+        expect_diverging_in_turn(variants(completing, diverging.size(), ++seed), diverging,
+                                 path());
+      }
     }
   }
 }
@@ -1077,6 +1163,12 @@ TEST(BatchKey, NumbersShareAKeyStructureDoesNot) {
       {"sensor on, quantized", changed([](Scenario& s) {
          s.sensors.noise[kX] = 1e-3;
          s.sensors.quantization[kY] = 1e-3;
+       })},
+      {"sample time 1 ms", changed([](Scenario& s) { s.controller.sample_time = 1e-3; })},
+      {"sample time 2 ms", changed([](Scenario& s) { s.controller.sample_time = 2e-3; })},
+      // ten steps again, within the multiple's tolerance: Ts's own bits (SPEC §13.3)
+      {"sample time 1 ms and one ulp", changed([](Scenario& s) {
+         s.controller.sample_time = std::nextafter(1e-3, 1.0);
        })},
   };
   std::set<std::string> seen = {key};

@@ -31,11 +31,11 @@ using test::run_quadsim;
 using test::ScratchFolder;
 
 const fs::path kSource = QUADSIM_SOURCE_DIR;
-// 2 switching laws x (continuous, sampled) x 11 gains; runs 0-10 and 22-32 are
-// the continuous ones (a batch key per switching law), the sampled ones run alone.
+// 2 switching laws x (continuous, sampled) x 11 gains: a batch key per switching
+// law and sample time, runs 0-10, 11-21, 22-32 and 33-43.
 const fs::path kBatches = kSource / "tests" / "sweeps" / "batches.yaml";
+constexpr std::size_t kKeys = 4;
 constexpr std::size_t kKeyedRuns = 11;  // per key
-constexpr std::size_t kRunsAloneOfBatches = 22;
 
 /// Bits, not values: a NaN metric equals itself, -0 differs from 0.
 bool same_bits(const std::vector<double>& a, const std::vector<double>& b) {
@@ -107,23 +107,29 @@ std::vector<Scenario> mixed_scenarios() {
       }
     }
   }
-  // A batch in which the lane of the 50 rad/s² offset diverges (SPEC §5.3).
-  for (const char* offset : {"0.0", "50.0", "0.5"}) {
-    scenarios.push_back(io::load_scenario_string(case2, "case2",
-                                                 std::vector<io::Override>{{"simulation.duration", "0.5"},
-                                                  {"controller.compensation", "false"},
-                                                  {"disturbance.all.offset", offset}}));
+  // A continuous batch and a sampled one in which the lane of the 50 rad/s²
+  // offset diverges (SPEC §5.3).
+  for (const char* sample_time : {"0", "0.01"}) {
+    for (const char* offset : {"0.0", "50.0", "0.5"}) {
+      scenarios.push_back(io::load_scenario_string(
+          case2, "case2",
+          std::vector<io::Override>{{"simulation.duration", "0.5"},
+                                    {"controller.compensation", "false"},
+                                    {"controller.sample_time", sample_time},
+                                    {"disturbance.all.offset", offset}}));
+    }
   }
   return scenarios;
 }
 
 TEST(SweepBatches, RunScenariosGivesTheSameBitsAtEveryLaneCount) {
   const std::vector<Scenario> scenarios = mixed_scenarios();
-  ASSERT_FALSE(batch_key(scenarios.front()).empty()) << "the sto runs must batch";
   const std::vector<ScenarioRun> alone = run_scenarios(scenarios, {2, 1, nullptr});
   ASSERT_EQ(alone.size(), scenarios.size());
-  EXPECT_EQ(alone[45].status, RunStatus::diverged);
-  EXPECT_EQ(alone[44].status, RunStatus::completed);
+  for (const std::size_t diverging : {45, 48}) {
+    EXPECT_EQ(alone[diverging].status, RunStatus::diverged) << "run " << diverging;
+    EXPECT_EQ(alone[diverging - 1].status, RunStatus::completed) << "run " << diverging - 1;
+  }
   for (const LanePath path : available_lane_paths()) {
     for (const unsigned jobs : {1u, 2u}) {
       SCOPED_TRACE(fmt::format("{} lanes, -j {}", lanes_of(path), jobs));
@@ -235,17 +241,16 @@ TEST_F(SweepBatchesCli, LanesChangeNoRowAndNoFile) {
     // The default: the widest batches this CPU runs, 11 runs per key.
     const Outcome wide = sweep(kBatches, "wide" + suffix, with({"-j", "2"}));
     ASSERT_EQ(wide.exit_code, 0) << wide.err;
-    EXPECT_NE(wide.err.find(fmt::format("{} batches of up to {} lanes on {}, {} runs alone",
-                                        2 * batches_of(kKeyedRuns, widest), widest,
-                                        name_of(widest_lane_path()), kRunsAloneOfBatches)),
+    EXPECT_NE(wide.err.find(fmt::format("{} batches of up to {} lanes on {})",
+                                        kKeys * batches_of(kKeyedRuns, widest), widest,
+                                        name_of(widest_lane_path()))),
               std::string::npos)
         << wide.err;
     EXPECT_NE(wide.err.find("44 runs (100%)"), std::string::npos) << wide.err;
     // Two lanes, every x86-64 CPU: 6 batches per key (the last of one run).
     const Outcome two = sweep(kBatches, "two" + suffix, with({"--lanes", "2", "-j", "1"}));
     ASSERT_EQ(two.exit_code, 0) << two.err;
-    EXPECT_NE(two.err.find("-j 1, 12 batches of up to 2 lanes on sse2, 22 runs alone"),
-              std::string::npos)
+    EXPECT_NE(two.err.find("-j 1, 24 batches of up to 2 lanes on sse2)"), std::string::npos)
         << two.err;
     expect_same_results("one" + suffix, "wide" + suffix, !metrics_only);
     expect_same_results("one" + suffix, "two" + suffix, !metrics_only);
@@ -273,7 +278,7 @@ TEST_F(SweepBatchesCli, ResumeBatchesOnlyTheRunsItRuns) {
   ASSERT_EQ(first.exit_code, 0) << first.err;
   fs::copy(folder_ / "full", folder_ / "s", fs::copy_options::recursive);
   // A partial sweep: runs 0, 4 and 9 (sign, continuous), 12 (sign, sampled) and
-  // 30 (tanh, continuous) are missing.
+  // 30 (tanh, continuous) are missing: a batch of 3 and two of 1.
   const std::vector<fs::path> files = run_files("s");
   ASSERT_EQ(files.size(), 44u);
   for (const std::size_t run : {0, 4, 9, 12, 30}) fs::remove(files[run]);
@@ -284,9 +289,9 @@ TEST_F(SweepBatchesCli, ResumeBatchesOnlyTheRunsItRuns) {
                                       {"sweep", kBatches.string(), "-o", "s", "--metrics-only",
                                        "--resume"});
   ASSERT_EQ(resumed.exit_code, 0) << resumed.err;
-  EXPECT_NE(resumed.err.find(fmt::format("{} batches of up to {} lanes on {}, 1 runs alone): 44 "
-                                         "completed, 0 diverged, 0 errors, 39 kept from before",
-                                         batches_of(3, widest) + 1, widest,
+  EXPECT_NE(resumed.err.find(fmt::format("{} batches of up to {} lanes on {}): 44 completed, 0 "
+                                         "diverged, 0 errors, 39 kept from before",
+                                         batches_of(3, widest) + 2, widest,
                                          name_of(widest_lane_path()))),
             std::string::npos)
       << resumed.err;

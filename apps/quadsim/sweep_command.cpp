@@ -88,12 +88,13 @@ class ProgressDisplay {
   Clock::time_point last_drawn_{};
 };
 
-/// How the runs ran: "8 batches of up to 8 lanes on avx512, 3 runs alone".
+/// How the runs ran: "8 batches of up to 8 lanes on avx512", or "no batches, 3
+/// runs alone" (--lanes 1).
 std::string batching_text(const sweep::SweepOutcome& outcome) {
   const std::size_t lanes = lanes_of(outcome.path);
   if (lanes == 1) return fmt::format("no batches, {} runs alone", outcome.runs_alone);
-  return fmt::format("{} batches of up to {} lanes on {}, {} runs alone", outcome.batches, lanes,
-                     name_of(outcome.path), outcome.runs_alone);
+  return fmt::format("{} batches of up to {} lanes on {}", outcome.batches, lanes,
+                     name_of(outcome.path));
 }
 
 struct SweepArguments {

@@ -30,12 +30,6 @@ bool cpu_has(LanePath path) {
 constexpr LanePath kPaths[] = {LanePath::scalar, LanePath::sse2, LanePath::avx2,
                                LanePath::avx512};
 
-/// The structures the lane-generic loop runs: continuous control (SPEC §2-§6)
-/// with the virtual inputs or in attitude mode (§13.1), ideal actuators or rotors
-/// (§13.2), either observer (§13.5), the controller's own model or the vehicle's
-/// (§13.4), a sensor or none (§12.3).
-bool runs_in_lanes(const Scenario& s) { return s.sample_steps() == 0; }
-
 std::string_view rotors_of(const Scenario& s) {
   if (!s.rotors()) return "none";
   return s.actuators.time_constant > 0.0 ? "lagged" : "ideal";
@@ -88,20 +82,21 @@ LanePath widest_lane_path(std::size_t max_lanes) {
 }
 
 std::string batch_key(const Scenario& s) {
-  if (!runs_in_lanes(s)) return {};
   bool quantized = false;
   for (double step : s.sensors.quantization) quantized = quantized || step > 0.0;
   // Attitude mode, the rotors, the observer kind and whether the controller has a
   // model of its own choose the layout (the paper's, the general one, with the
-  // command filter, the rotors' lag) and what the loop computes.
-  return fmt::format("continuous attitude_mode={} rotors={} observer={} mismatch={} sensor={} "
-                     "quantized={} switching={} feedback={} integrator={} dt={:a} steps={} "
-                     "every={} trajectory={}",
+  // command filter, the rotors' lag) and what the loop computes. The sample time
+  // (0: continuous control) sets the steps at which the law runs and the Ts of
+  // the observer's and the filter's steps (SPEC §13.3), bit for bit.
+  return fmt::format("attitude_mode={} rotors={} observer={} mismatch={} sensor={} "
+                     "quantized={} switching={} feedback={} sample_time={:a} integrator={} "
+                     "dt={:a} steps={} every={} trajectory={}",
                      s.attitude_mode(), rotors_of(s), name_of(kObserverKindNames, s.observer.kind),
                      !s.controller.model.empty(),
                      s.sensors.active(), quantized,
                      name_of(kSwitchingNames, s.controller.switching),
-                     name_of(kFeedbackNames, s.controller.feedback),
+                     name_of(kFeedbackNames, s.controller.feedback), s.controller.sample_time,
                      name_of(kIntegratorNames, s.simulation.integrator), s.simulation.dt,
                      s.steps(), s.output.every, s.output.trajectory);
 }
@@ -118,8 +113,8 @@ std::vector<RunResult> simulate_batch(std::span<const Scenario> scenarios,
   }
   const std::string key = batch_key(scenarios.front());
   for (const Scenario& scenario : scenarios) {
-    if (key.empty() || batch_key(scenario) != key) {
-      throw std::invalid_argument("a batch's scenarios must share one non-empty batch_key");
+    if (batch_key(scenario) != key) {
+      throw std::invalid_argument("a batch's scenarios must share one batch_key");
     }
   }
   if (!cpu_has(path)) {

@@ -107,7 +107,6 @@ void parallel_for(std::size_t count, unsigned jobs, Work&& work, KeepGoing&& kee
 class BatchKinds {
  public:
   [[nodiscard]] std::size_t of(std::string key) {
-    if (key.empty()) return kRunsAlone;
     return kinds_.try_emplace(std::move(key), kinds_.size()).first->second;
   }
 

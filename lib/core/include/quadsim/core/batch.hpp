@@ -26,15 +26,14 @@ enum class LanePath { scalar, sse2, avx2, avx512 };
 /// The widest path this CPU runs with at most `max_lanes` lanes (0: no limit).
 [[nodiscard]] LanePath widest_lane_path(std::size_t max_lanes = 0);
 
-/// Scenarios with the same non-empty key can share a batch: they differ only in
-/// numbers (gains, amplitudes, tau, seeds, model and rotor parameters, signal
-/// terms). The key names the structure: attitude mode, rotors and their lag, the
-/// observer kind, a model mismatch, switching law, feedback, integrator, dt,
-/// duration, sensor, trajectory settings. Empty (sampled control): the scenario
-/// runs alone.
+/// Scenarios with the same key can share a batch: they differ only in numbers
+/// (gains, amplitudes, tau, seeds, model and rotor parameters, signal terms). The
+/// key names the structure: attitude mode, rotors and their lag, the observer
+/// kind, a model mismatch, switching law, feedback, sample time, integrator, dt,
+/// duration, sensor, trajectory settings.
 [[nodiscard]] std::string batch_key(const Scenario& scenario);
 
-/// Runs the scenarios (validated, all with one non-empty batch_key, at most
+/// Runs the scenarios (validated, all with one batch_key, at most
 /// lanes_of(path) of them; std::invalid_argument otherwise) in lockstep on
 /// `path`. results[k] equals simulate(scenarios[k], options, recorders[k]) bit for
 /// bit. `recorders` is empty (no trajectories) or has one entry per scenario

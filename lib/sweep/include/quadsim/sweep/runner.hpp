@@ -13,8 +13,8 @@
 // deterministic function of its scenario and the rows are ordered by run.
 //
 // Batches: the runs to run (after --resume kept its files) that share a
-// non-empty batch_key run in lockstep, lanes_of(path) at a time, in run order
-// within each key; the others run alone through simulate(). A batch is one job
+// batch_key run in lockstep, lanes_of(path) at a time, in run order within each
+// key; with --lanes 1 every run runs alone through simulate(). A batch is one job
 // of the pool. Lane k of a batch gives what simulate() gives for its run, bit
 // for bit, so no file and no row depends on the lanes either.
 #pragma once
@@ -64,7 +64,7 @@ struct SweepOutcome {
   unsigned jobs = 1;
   LanePath path = LanePath::scalar;  // lanes_of(path): the most runs a batch holds
   std::size_t batches = 0;           // through simulate_batch, each of 1 to lanes_of(path) runs
-  std::size_t runs_alone = 0;        // through simulate(): an empty batch_key, or --lanes 1
+  std::size_t runs_alone = 0;        // through simulate(): --lanes 1
   SweepProgress progress;
   bool interrupted = false;                // no summary was written
   std::vector<std::string> error_details;  // "run N: why", for status "error"
