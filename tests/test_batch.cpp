@@ -993,6 +993,39 @@ TEST_P(Lanes, DivergingSampledLanesStopWhereTheirSingleRunsStop) {
   }
 }
 
+TEST(SampledDivergence, TheReplayedLastGoodSampleHoldsWhatItsStepHeld) {
+  // GIVEN sampled control (1 ms) whose law fails at a sample (phi = 25 t^2: a
+  // singular attitude) or whose state leaves the bound between samples (dx =
+  // 1e7 t), recorded every 997th step, so that the last good step is recorded
+  // again on its own, and recorded at every step
+  std::vector<Diverging> lanes = diverging_lanes(IntegratorKind::rk4, Feedback::observer);
+  lanes.resize(2);
+  for (Diverging& lane : lanes) {
+    SCOPED_TRACE(lane.scenario.name);
+    lane.scenario.controller.sample_time = kSampleTime;
+    validate(lane.scenario);
+    KeepAll strided, all;
+    const RunResult result = simulate(lane.scenario, every(997), &strided);
+    (void)simulate(lane.scenario, every(1), &all);
+    ASSERT_EQ(result.status, RunStatus::diverged);
+    ASSERT_NE(result.steps_completed % 997, 0) << result.status_detail;
+    ASSERT_EQ(strided.samples.back().step, result.steps_completed);
+    // THEN it holds what that step held when recorded on the stride: the input,
+    // the observer values that computed it, the measurement and sliding
+    // variables of its sample (SPEC §13.3), and the state; the signals are
+    // evaluated again at t_k (ExogenousSource::seek), so not compared.
+    const Sample& replayed = strided.samples.back();
+    const Sample& recorded = all.samples.at(static_cast<std::size_t>(replayed.step));
+    ASSERT_EQ(recorded.step, replayed.step);
+    EXPECT_EQ(replayed.state, recorded.state);
+    EXPECT_EQ(replayed.control, recorded.control);
+    EXPECT_EQ(replayed.estimate, recorded.estimate);
+    EXPECT_EQ(replayed.disturbance_estimate, recorded.disturbance_estimate);
+    EXPECT_EQ(replayed.sliding_surface, recorded.sliding_surface);
+    EXPECT_EQ(replayed.measurement, recorded.measurement);
+  }
+}
+
 // --- Stop requests (SIGINT) ----------------------------------------------------
 
 int polls = 0;

@@ -250,6 +250,9 @@ void run_lanes(const Scenario* scenarios, std::size_t count, const RunOptions& o
   // the observer values that computed them, and the sample's before.
   HeldSampleOf<T> held, previous_held;
   LoopOutputsOf<T>& outputs = held.outputs;
+  // What held at last_good: `held`, or the sample's before when a sample since
+  // (whose law failed in some lane) replaced it.
+  const HeldSampleOf<T>* held_at_last_good = &held;
   long long steps_to_sample = 0;  // counts down to the next sample
   LoopOutputsOf<T> stage_outputs;
   Exo exo_a, exo_b, exo_mid;
@@ -299,7 +302,7 @@ void run_lanes(const Scenario* scenarios, std::size_t count, const RunOptions& o
       if (sampled) {
         run_support::record_held<Layout>(*recorders[k], scenarios[k], *loops[k], state.data(),
                                          last_good, last_good_time,
-                                         lane_of(previous_held, k));
+                                         lane_of(*held_at_last_good, k));
       } else {
         run_support::record_replayed<Layout>(*recorders[k], scenarios[k], *loops[k], *sensors[k],
                                              state.data(), last_good, last_good_time);
@@ -333,6 +336,7 @@ void run_lanes(const Scenario* scenarios, std::size_t count, const RunOptions& o
       if (steps_to_sample == 0) {  // a sample: the law, and the observer's step over Ts
         if (k > 0) draw();  // one draw per sample
         previous_held = held;
+        held_at_last_good = &previous_held;
         failure = loop.template sample<Layout>(*exo_start, sensor, x, held);
         steps_to_sample = sample_steps;
       }
@@ -355,6 +359,7 @@ void run_lanes(const Scenario* scenarios, std::size_t count, const RunOptions& o
     }
     last_good = k;
     last_good_time = t;
+    held_at_last_good = &held;
 
     // Record: metrics at full rate, trajectory every Nth sample and the last.
     for (std::size_t i = 0; i < kChannels; ++i) {
