@@ -359,7 +359,7 @@ void run_lanes(const Scenario* scenarios, std::size_t count, const RunOptions& o
     }
     last_good = k;
     last_good_time = t;
-    held_at_last_good = &held;
+    if constexpr (!Layout::paper_pieces) held_at_last_good = &held;
 
     // Record: metrics at full rate, trajectory every Nth sample and the last.
     for (std::size_t i = 0; i < kChannels; ++i) {
