@@ -39,23 +39,15 @@ int main(int argc, char** argv) {
   quadsim::RunOptions options;
   options.record = false;  // metrics only: no recorders
   std::vector<quadsim::RunResult> results;
-  if (quadsim::batch_key(variants.front()).empty()) {
-    // An empty key: this structure runs alone, so one single run per variant.
-    fmt::print("{} runs alone: 8 single runs\n", variants.front().name);
-    for (const quadsim::Scenario& variant : variants) {
-      results.push_back(quadsim::simulate(variant, options, nullptr));
-    }
-  } else {
-    const quadsim::LanePath path = quadsim::widest_lane_path();
-    const std::size_t lanes = quadsim::lanes_of(path);
-    fmt::print("{}: batches of {} on the {} path\n", variants.front().name, lanes,
-               quadsim::name_of(path));
-    const std::span<const quadsim::Scenario> all(variants);
-    for (std::size_t first = 0; first < all.size(); first += lanes) {
-      const auto batch = all.subspan(first, std::min(lanes, all.size() - first));
-      for (quadsim::RunResult& result : quadsim::simulate_batch(batch, options, {}, path)) {
-        results.push_back(std::move(result));
-      }
+  const quadsim::LanePath path = quadsim::widest_lane_path();
+  const std::size_t lanes = quadsim::lanes_of(path);
+  fmt::print("{}: batches of {} on the {} path\n", variants.front().name, lanes,
+             quadsim::name_of(path));
+  const std::span<const quadsim::Scenario> all(variants);
+  for (std::size_t first = 0; first < all.size(); first += lanes) {
+    const auto batch = all.subspan(first, std::min(lanes, all.size() - first));
+    for (quadsim::RunResult& result : quadsim::simulate_batch(batch, options, {}, path)) {
+      results.push_back(std::move(result));
     }
   }
 
