@@ -747,6 +747,90 @@ TEST_P(Lanes, PartlyFilledBatchesAndLanesWithoutRecorders) {
   for (const Outcome& run : singles) EXPECT_TRUE(run.samples.empty());
 }
 
+// --- Spectra -------------------------------------------------------------------
+
+/// A flat spectrum (SPEC §12.2) of `components` components on [0, band] rad/s.
+SpectrumTerm flat_spectrum(int components, double band, double rms) {
+  SpectrumTerm term;
+  term.shape = SpectrumShape::flat;
+  term.band = {0.0, band};
+  term.components = components;
+  term.flat_by_rms = true;
+  term.rms = rms;
+  return term;
+}
+
+/// dryden_helix (a 1024-component spectrum on each of disturbances x, y, z)
+/// with more: 37 components on reference z (its rate and acceleration too,
+/// padded to 40), 13 and 100 on disturbance psi (one block of 120, padded),
+/// and a step and a gust on disturbance x after them.
+Scenario spectra_everywhere() {
+  Scenario s = beyond("dryden_helix");
+  s.reference[kZ].spectra.push_back(flat_spectrum(37, 5.0, 0.01));
+  s.disturbance[kPsi].spectra = {flat_spectrum(13, 30.0, 0.2), flat_spectrum(100, 60.0, 0.3)};
+  s.disturbance[kX].steps.push_back({0.3, 0.5});
+  s.disturbance[kX].gusts.push_back({0.5, 0.2, 0.4});
+  realise_spectra(s);
+  validate(s);
+  return s;
+}
+
+TEST_P(Lanes, SpectraTurnInLanesEachLaneWithItsOwnRealisation) {
+  // GIVEN spectra on references and disturbances, each lane with a seed of its
+  // own (so its own amplitudes, phases and frequencies), every other lane with
+  // new gains and spectrum gains too; the run's 10,000 steps pass two direct
+  // evaluations of the phasors (every 4096 steps)
+  const Scenario base = spectra_everywhere();
+  std::vector<Scenario> batch;
+  std::mt19937_64 rng(700);
+  for (std::size_t k = 0; k < lanes(); ++k) {
+    Scenario s = base;
+    s.name = base.name + "-seed-" + std::to_string(k);
+    s.seed = base.seed + 10 * k;
+    realise_spectra(s);
+    batch.push_back(k % 2 == 1 ? perturbed(s, rng, static_cast<int>(k)) : s);
+  }
+  expect_one_key(batch);
+  // WHEN they run in one batch, and in 3 of its lanes, THEN each lane is its single run
+  expect_lanes_equal_single_runs(batch, path(), every(10));
+  if (lanes() >= 3) expect_lanes_equal_single_runs(std::span(batch).first(3), path(), every(10));
+  // AND WHEN every other lane's sines are other terms (an extra sine on reference
+  // x: each lane's source turns its own sines, the spectra still turn in lanes)
+  // THEN each lane is its single run
+  std::vector<Scenario> other_sines = batch;
+  for (std::size_t k = 1; k < other_sines.size(); k += 2) {
+    other_sines[k].reference[kX].sines.push_back({0.1, 3.0, 0.2});
+  }
+  expect_one_key(other_sines);
+  expect_lanes_equal_single_runs(other_sines, path(), every(10));
+}
+
+TEST(BatchKey, HoldsEachSignalsSpectrumComponentCountsButNotTheirValues) {
+  const Scenario s = spectra_everywhere();
+  // Another seed or gain: the same structure.
+  Scenario other_seed = s;
+  other_seed.seed = s.seed + 1;
+  other_seed.disturbance[kX].spectra[0].gain *= 2.0;
+  realise_spectra(other_seed);
+  EXPECT_EQ(batch_key(other_seed), batch_key(s));
+  // Another count, the same counts on another signal, or one term split in two:
+  // another structure, which no batch takes together.
+  Scenario more = s;
+  more.disturbance[kX].spectra[0].components = 1000;
+  Scenario moved = s;
+  moved.disturbance[kTheta].spectra = moved.disturbance[kY].spectra;
+  moved.disturbance[kY].spectra.clear();
+  Scenario split = s;
+  split.disturbance[kPsi].spectra = {flat_spectrum(113, 60.0, 0.3)};
+  for (Scenario* other : {&more, &moved, &split}) {
+    realise_spectra(*other);
+    EXPECT_NE(batch_key(*other), batch_key(s));
+    const std::vector<Scenario> pair = {s, *other};
+    EXPECT_THROW((void)simulate_batch(pair, RunOptions{}, {}, LanePath::sse2),
+                 std::invalid_argument);
+  }
+}
+
 // --- Divergence ----------------------------------------------------------------
 
 /// A lane that diverges, and the parts of the single run's status_detail that say how.

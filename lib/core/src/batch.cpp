@@ -91,19 +91,31 @@ std::string batch_key(const Scenario& s) {
   if (!runs_in_lanes(s)) return {};
   bool quantized = false;
   for (double step : s.sensors.quantization) quantized = quantized || step > 0.0;
+  // The spectrum components of each signal (SPEC §12.2), which a batch turns in
+  // lanes: their count, not their values.
+  std::string spectra;
+  const auto add_spectra = [&spectra](std::string_view path, const Signal& signal) {
+    if (signal.spectra.empty()) return;
+    spectra += fmt::format(" {}:", path);
+    for (const SpectrumTerm& term : signal.spectra) spectra += fmt::format("{},", term.components);
+  };
+  for (std::size_t i = 0; i < kChannels; ++i) {
+    add_spectra(fmt::format("reference.{}", kChannelNames[i]), s.reference[i]);
+    add_spectra(fmt::format("disturbance.{}", kChannelNames[i]), s.disturbance[i]);
+  }
   // Attitude mode, the rotors, the observer kind and whether the controller has a
   // model of its own choose the layout (the paper's, the general one, with the
   // command filter, the rotors' lag) and what the loop computes.
   return fmt::format("continuous attitude_mode={} rotors={} observer={} mismatch={} sensor={} "
                      "quantized={} switching={} feedback={} integrator={} dt={:a} steps={} "
-                     "every={} trajectory={}",
+                     "every={} trajectory={} spectra={{{} }}",
                      s.attitude_mode(), rotors_of(s), name_of(kObserverKindNames, s.observer.kind),
                      !s.controller.model.empty(),
                      s.sensors.active(), quantized,
                      name_of(kSwitchingNames, s.controller.switching),
                      name_of(kFeedbackNames, s.controller.feedback),
                      name_of(kIntegratorNames, s.simulation.integrator), s.simulation.dt,
-                     s.steps(), s.output.every, s.output.trajectory);
+                     s.steps(), s.output.every, s.output.trajectory, spectra);
 }
 
 std::vector<RunResult> simulate_batch(std::span<const Scenario> scenarios,

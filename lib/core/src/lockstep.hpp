@@ -3,8 +3,9 @@
 // once, lane k scenario k's. T = double is the single run. What depends on the
 // closed-loop state (the law, the observer, the plant, the integrator, the
 // metrics) is computed on all lanes at once with the same operations as a single
-// run; what does not (the signals, the sensor's draws) comes from each lane's own
-// single-run objects. A lane that diverges is finished there, as its single run
+// run, and so are the signals' sines and spectra, gathered from each lane's own
+// single-run source; the sensor's draws and the signals' steps and gusts come
+// from each lane's own single-run objects. A lane that diverges is finished there, as its single run
 // would be; its lanes compute on, unused, until the batch ends.
 #pragma once
 
@@ -17,6 +18,7 @@
 #include "quadsim/core/metrics.hpp"
 #include "quadsim/core/simulation.hpp"
 #include "quadsim/core/sine_terms.hpp"
+#include "quadsim/core/spectrum_terms.hpp"
 #include "run_support.hpp"
 
 namespace quadsim::lockstep {
@@ -142,11 +144,13 @@ void run_lanes(const Scenario* scenarios, std::size_t count, const RunOptions& o
     for (std::size_t k = 0; k < count; ++k) sensors[k]->draw();
     if constexpr (!simd::kScalar<T>) batch_sensor->held();
   };
-  // The signals: a single run's source. In a batch whose lanes' sines are the
-  // same terms (each its own values) the sines turn at once and each lane's
-  // source adds the rest; otherwise each lane's source gives all of its signals.
+  // The signals: a single run's source. A batch turns its lanes' spectra at once
+  // (batch_key: the same components), and their sines when they are the same
+  // terms (each lane its own values; otherwise each lane's source turns its
+  // own); each lane's source adds its steps and gusts.
   std::optional<SineTermsOf<T>> batch_sines;
-  bool beyond_sines = false;
+  std::optional<SpectrumTermsOf<T>> batch_spectra;
+  bool steps_or_gusts = false;
   if constexpr (!simd::kScalar<T>) {
     bool same_terms = true;
     const SineTermsOf<double>& first_sines = signals[0]->sines();
@@ -160,9 +164,11 @@ void run_lanes(const Scenario* scenarios, std::size_t count, const RunOptions& o
     if (same_terms) {
       batch_sines.emplace(SineTermsOf<T>::gather(
           [&](std::size_t k) -> const SineTermsOf<double>& { return signals[k]->sines(); }));
-      for (std::size_t k = 0; k < count; ++k) {
-        beyond_sines = beyond_sines || signals[k]->beyond_sines();
-      }
+    }
+    batch_spectra.emplace(SpectrumTermsOf<T>::gather(
+        [&](std::size_t k) -> const SpectrumTermsOf<double>& { return signals[k]->spectra(); }));
+    for (std::size_t k = 0; k < count; ++k) {
+      steps_or_gusts = steps_or_gusts || signals[k]->steps_or_gusts();
     }
   }
   // Lane k of `out` from `one`, lane k's signals.
@@ -174,22 +180,26 @@ void run_lanes(const Scenario* scenarios, std::size_t count, const RunOptions& o
       simd::set_lane(out.disturbance[i], k, one.disturbance[i]);
     }
   };
-  // The signals at t_k, or at its midpoint t.
+  // The signals at t_k, or at its midpoint t: sines, spectra, steps and gusts,
+  // in the order Signal::evaluate adds them.
   const auto signals_at = [&](bool midpoint, double t, Exo& out) {
     if constexpr (simd::kScalar<T>) {
       midpoint ? signals[0]->at_midpoint(out) : signals[0]->at_step(out);
-    } else if (batch_sines) {
-      batch_sines->at(midpoint, t, out);
-      if (!beyond_sines) return;
+    } else {
+      if (batch_sines) {
+        batch_sines->at(midpoint, t, out);
+      } else {
+        Exogenous one;
+        for (std::size_t k = 0; k < kLanes; ++k) {
+          if (k < count) signals[k]->sines().at(midpoint, t, one);
+          set_lane(out, k, one);
+        }
+      }
+      batch_spectra->add_to(midpoint, out);
+      if (!steps_or_gusts) return;
       for (std::size_t k = 0; k < kLanes; ++k) {
         Exogenous one = lane_of(out, k < count ? k : count - 1);
-        if (k < count) signals[k]->add_terms_beyond_sines(midpoint, t, one);
-        set_lane(out, k, one);
-      }
-    } else {
-      Exogenous one;
-      for (std::size_t k = 0; k < kLanes; ++k) {
-        if (k < count) midpoint ? signals[k]->at_midpoint(one) : signals[k]->at_step(one);
+        if (k < count) signals[k]->add_steps_and_gusts(t, one);
         set_lane(out, k, one);
       }
     }
@@ -198,17 +208,17 @@ void run_lanes(const Scenario* scenarios, std::size_t count, const RunOptions& o
   const auto advance_signals = [&](long long next) {
     if constexpr (simd::kScalar<T>) {
       signals[0]->advance();
-    } else if (batch_sines) {
-      if (next % ExogenousSource::kResyncSteps == 0) {
-        batch_sines->resync(static_cast<double>(next) * dt);
-      } else {
-        batch_sines->advance();
-      }
-      if (beyond_sines) {
-        for (std::size_t k = 0; k < count; ++k) signals[k]->advance_beyond_sines();
-      }
     } else {
-      for (std::size_t k = 0; k < count; ++k) signals[k]->advance();
+      if (batch_sines) {
+        if (next % ExogenousSource::kResyncSteps == 0) {
+          batch_sines->resync(static_cast<double>(next) * dt);
+        } else {
+          batch_sines->advance();
+        }
+      } else {
+        for (std::size_t k = 0; k < count; ++k) signals[k]->advance_sines();
+      }
+      batch_spectra->advance();
     }
   };
 

@@ -10,8 +10,8 @@
 // agreement tolerance of SPEC §6.
 //
 // Spectrum terms (SPEC §12.2) are hundreds of sines per channel: their phasors,
-// scaled by a_k, live in a separate structure-of-arrays block that the compiler
-// vectorises. Reading 1536 phasors and their rotations from memory twice a step
+// scaled by a_k, live in a separate structure-of-arrays block, vectorised over
+// the components (one scenario) or over the lanes (a batch: spectrum_terms.hpp). Reading 1536 phasors and their rotations from memory twice a step
 // would cost more than the rest of the step, so the block is advanced
 // kBlockSteps steps at a time, each phasor turned in registers, into a small
 // cache of per-signal sums; the midpoint needs no pass of its own:
@@ -25,13 +25,13 @@
 // Signal::evaluate does.
 #pragma once
 
-#include <array>
 #include <vector>
 
 #include "quadsim/core/controller.hpp"
 #include "quadsim/core/scenario.hpp"
 #include "quadsim/core/signal.hpp"
 #include "quadsim/core/sine_terms.hpp"
+#include "quadsim/core/spectrum_terms.hpp"
 #include "quadsim/core/types.hpp"
 
 namespace quadsim {
@@ -39,9 +39,9 @@ namespace quadsim {
 class ExogenousSource {
  public:
   static constexpr long long kResyncSteps = 64;
-  static constexpr long long kSpectrumResyncSteps = 4096;
+  static constexpr long long kSpectrumResyncSteps = SpectrumTermsOf<double>::kResyncSteps;
   /// Steps the spectrum block is turned on per pass (kSpectrumResyncSteps is a multiple).
-  static constexpr std::size_t kBlockSteps = 64;
+  static constexpr std::size_t kBlockSteps = SpectrumTermsOf<double>::kBlockSteps;
 
   /// The scenario's references and disturbances at its dt. Its spectrum terms
   /// must have been realised with its seed (realise_spectra, as the loader does);
@@ -60,40 +60,18 @@ class ExogenousSource {
 
   [[nodiscard]] double time() const { return static_cast<double>(step_) * dt_; }
 
-  // A batch (lockstep.hpp) turns every lane's sines at once and asks each lane's
-  // source for the rest.
+  // A batch (lockstep.hpp) turns every lane's sines (when they are the same
+  // terms) and spectra at once, and asks each lane's source for the rest.
   [[nodiscard]] const SineTermsOf<double>& sines() const { return sines_; }
-  /// Any spectrum, step or gust term.
-  [[nodiscard]] bool beyond_sines() const { return beyond_sines_; }
-  /// advance() but for the sines.
-  void advance_beyond_sines();
-  /// Adds the spectrum sums (from the cache, at step_ or its midpoint t), steps and
-  /// gusts at t (SPEC §12.2).
-  void add_terms_beyond_sines(bool midpoint, double t, Exogenous& out) const;
+  [[nodiscard]] const SpectrumTermsOf<double>& spectra() const { return spectra_; }
+  /// advance() but for the spectra.
+  void advance_sines();
+  /// Any step or gust term.
+  [[nodiscard]] bool steps_or_gusts() const { return !steps_.empty() || !gusts_.empty(); }
+  /// Adds the steps and gusts at t (SPEC §12.2).
+  void add_steps_and_gusts(double t, Exogenous& out) const;
 
  private:
-
-  /// The spectrum components of one signal: [begin, end) of the block, padded
-  /// with zero components to a whole number of SIMD lanes.
-  struct SpectrumSegment {
-    std::size_t signal, begin, end;
-  };
-  /// Per component: the phasor a (sin, cos)(w t + p), its rotation by w dt, the
-  /// midpoint weight 1 / (2 cos(w dt / 2)), and what the direct resync needs.
-  struct SpectrumBlock {
-    std::vector<double> sin, cos;
-    std::vector<double> cos_full, sin_full, midpoint_weight;
-    std::vector<double> omega, phase, amplitude;
-    std::vector<SpectrumSegment> segments;
-  };
-  /// One signal's spectrum at one step: sum S, sum w C, -sum w^2 S (value, rate,
-  /// acceleration), and the same weighted by the midpoint weight.
-  struct SpectrumSums {
-    SignalValue at_step, weighted;
-  };
-  /// Per segment, the sums at steps cache_first_ + 0 ... + kBlockSteps.
-  using SpectrumCache = std::array<SpectrumSums, kBlockSteps + 1>;
-
   template <class Item>
   struct OnSignal {
     std::size_t signal;
@@ -102,20 +80,11 @@ class ExogenousSource {
 
   void add_signal(std::size_t index, const Signal& signal, std::uint64_t seed,
                   std::string_view path);
-  /// The spectrum cache from t_k to t_{k+1}: turned on every kBlockSteps steps.
-  void advance_spectra();
-  /// The phasors directly at t_step_, and the cache's first entry from them.
-  void resync_spectra();
-  /// Turns the phasors kBlockSteps steps on, filling the cache's entries 1...
-  void fill_spectrum_cache();
 
   double dt_;
   long long step_ = 0;
   SineTermsOf<double> sines_;  // offsets, slopes and sines: all the paper's signals have
-  SpectrumBlock spectrum_;
-  std::vector<SpectrumCache> spectrum_cache_;  // one per segment
-  long long cache_first_ = 0;                  // the step of the cache's entry 0
-  long long spectrum_resync_step_ = 0;        // the step of the last direct evaluation
+  SpectrumTermsOf<double> spectra_;
   std::vector<OnSignal<StepTerm>> steps_;
   std::vector<OnSignal<GustTerm>> gusts_;
   bool beyond_sines_ = false;  // any spectrum, step or gust term
