@@ -30,8 +30,8 @@ enum class LanePath { scalar, sse2, avx2, avx512 };
 /// numbers (gains, amplitudes, tau, seeds, model and rotor parameters, signal
 /// terms). The key names the structure: attitude mode, rotors and their lag, the
 /// observer kind, a model mismatch, switching law, feedback, integrator, dt,
-/// duration, sensor, trajectory settings. Empty (sampled control): the scenario
-/// runs alone.
+/// duration, sensor, trajectory settings, each spectrum term's component count.
+/// Empty (sampled control): the scenario runs alone.
 [[nodiscard]] std::string batch_key(const Scenario& scenario);
 
 /// Runs the scenarios (validated, all with one non-empty batch_key, at most
