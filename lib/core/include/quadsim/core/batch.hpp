@@ -30,7 +30,7 @@ enum class LanePath { scalar, sse2, avx2, avx512 };
 /// (gains, amplitudes, tau, seeds, model and rotor parameters, signal terms). The
 /// key names the structure: attitude mode, rotors and their lag, the observer
 /// kind, a model mismatch, switching law, feedback, sample time, integrator, dt,
-/// duration, sensor, trajectory settings.
+/// duration, sensor, trajectory settings, each spectrum term's component count.
 [[nodiscard]] std::string batch_key(const Scenario& scenario);
 
 /// Runs the scenarios (validated, all with one batch_key, at most
