@@ -238,14 +238,18 @@ void run_lanes(const Scenario* scenarios, std::size_t count, const RunOptions& o
 
   signals_at(false, 0.0, *exo_start);
   draw();  // n_0, which y_0 and q_hat(0) use (SPEC §12.3)
-  State x;
+  // x_k and x_{k-1} (the last good sample's state when the law fails at t_k); the
+  // step writes x_{k+1} over x_{k-1}, and the two swap: no state is copied.
+  std::array<State, 2> states;
+  State* x_now = &states[0];
+  State* x_before = &states[1];
   for (std::size_t k = 0; k < kLanes; ++k) {
     std::array<double, Layout::size> x0;
     run_support::initial_state<Layout>(*loops[k], lane_of(*exo_start, k), *sensors[k],
                                        x0.data());
-    for (std::size_t i = 0; i < Layout::size; ++i) simd::set_lane(x[i], k, x0[i]);
+    for (std::size_t i = 0; i < Layout::size; ++i) simd::set_lane(states[0][i], k, x0[i]);
   }
-  State previous_x = x;
+  states[1] = states[0];
 
   /// Ends lane k's run: its status, and the metrics of the samples so far.
   const auto finish = [&](std::size_t k, RunStatus status, std::string detail) {
@@ -280,6 +284,7 @@ void run_lanes(const Scenario* scenarios, std::size_t count, const RunOptions& o
 
   for (long long k = 0;; ++k) {
     const double t = static_cast<double>(k) * dt;  // t_k = k dt, never accumulated
+    const State& x = *x_now;
 
     if (options.should_stop != nullptr && k % kStopPollSteps == 0 && options.should_stop()) {
       const std::string detail = run_support::interrupted(t, k);
@@ -294,13 +299,13 @@ void run_lanes(const Scenario* scenarios, std::size_t count, const RunOptions& o
     const FailureOf<T> failure = loop.template derivative<Layout>(*exo_start, sensor, x, k1, outputs);
     if constexpr (simd::kScalar<T>) {
       if (failure != ControlFailure::none) {
-        diverge(0, previous_x, run_support::diverged_in_law(t, k, failure, outputs));
+        diverge(0, *x_before, run_support::diverged_in_law(t, k, failure, outputs));
         break;
       }
     } else if (failure.any()) {
       for (std::size_t j = 0; j < count; ++j) {
         if (running[j] && failure.at(j) != ControlFailure::none) {
-          diverge(j, previous_x,
+          diverge(j, *x_before,
                   run_support::diverged_in_law(t, k, failure.at(j), lane_of(outputs, j)));
         }
       }
@@ -355,7 +360,7 @@ void run_lanes(const Scenario* scenarios, std::size_t count, const RunOptions& o
     if (rk4) signals_at(true, t + 0.5 * dt, exo_mid);
     advance_signals(k + 1);
     signals_at(false, t_next, *exo_end);
-    previous_x = x;
+    State& x_next = *x_before;
     if (rk4) {
       stage_failed = false;
       const auto rhs = [&](StagePoint point, const State& state, State& dx) {
@@ -378,7 +383,7 @@ void run_lanes(const Scenario* scenarios, std::size_t count, const RunOptions& o
           return true;  // the lanes that failed are finished after the step
         }
       };
-      const bool completed = rk4_step(rhs, x, k1, dt, workspace);
+      const bool completed = rk4_step(rhs, x, k1, dt, workspace, x_next);
       if constexpr (simd::kScalar<T>) {
         if (!completed) {
           diverge(0, x, run_support::diverged_in_step(t, k, stage_failure[0], stage_outputs));
@@ -387,7 +392,7 @@ void run_lanes(const Scenario* scenarios, std::size_t count, const RunOptions& o
       } else if (stage_failed) {
         for (std::size_t j = 0; j < count; ++j) {
           if (running[j] && stage_failure[j] != ControlFailure::none) {
-            diverge(j, previous_x,
+            diverge(j, x,
                     run_support::diverged_in_step(t, k, stage_failure[j], stage_law[j]));
           }
           stage_failure[j] = ControlFailure::none;
@@ -395,27 +400,27 @@ void run_lanes(const Scenario* scenarios, std::size_t count, const RunOptions& o
         if (lanes_running == 0) break;
       }
     } else {
-      euler_step(x, k1, dt);
+      euler_step(x, k1, dt, x_next);
     }
 
     // SPEC §5.3 on the new state: two reductions for the common case (the sum
     // carries any NaN), the single run's check of each lane where they do not pass.
     if constexpr (simd::kScalar<T>) {
-      if (!(x.cwiseAbs().maxCoeff() <= kDivergenceBound && std::isfinite(x.sum()))) {
-        std::string problem = run_support::state_problem<Layout>(x.data());
+      if (!(x_next.cwiseAbs().maxCoeff() <= kDivergenceBound && std::isfinite(x_next.sum()))) {
+        std::string problem = run_support::state_problem<Layout>(x_next.data());
         if (!problem.empty()) {
-          diverge(0, previous_x, run_support::diverged_state(t_next, k + 1, problem));
+          diverge(0, x, run_support::diverged_state(t_next, k + 1, problem));
         }
       }
     } else {
       // Two partial reductions: half the chain of dependent operations.
-      T largest[2] = {simd::abs_of(x[0]), simd::abs_of(x[1])};
-      T sum[2] = {x[0], x[1]};
+      T largest[2] = {simd::abs_of(x_next[0]), simd::abs_of(x_next[1])};
+      T sum[2] = {x_next[0], x_next[1]};
       static_assert(Layout::size % 2 == 0);
       for (std::size_t i = 2; i < Layout::size; i += 2) {
         for (std::size_t h = 0; h < 2; ++h) {
-          largest[h] = simd::max_of(largest[h], simd::abs_of(x[i + h]));
-          sum[h] += x[i + h];
+          largest[h] = simd::max_of(largest[h], simd::abs_of(x_next[i + h]));
+          sum[h] += x_next[i + h];
         }
       }
       const T lane_largest = simd::max_of(largest[0], largest[1]);
@@ -425,15 +430,16 @@ void run_lanes(const Scenario* scenarios, std::size_t count, const RunOptions& o
             (lane_largest[j] <= kDivergenceBound && std::isfinite(lane_sum[j]))) {
           continue;
         }
-        const auto state = lane_of<Layout, T>(x, j);
+        const auto state = lane_of<Layout, T>(x_next, j);
         std::string problem = run_support::state_problem<Layout>(state.data());
         if (!problem.empty()) {
-          diverge(j, previous_x, run_support::diverged_state(t_next, k + 1, problem));
+          diverge(j, x, run_support::diverged_state(t_next, k + 1, problem));
         }
       }
     }
     if (lanes_running == 0) break;
     std::swap(exo_start, exo_end);
+    std::swap(x_now, x_before);
   }
 
   for (std::size_t j = 0; j < count; ++j) {

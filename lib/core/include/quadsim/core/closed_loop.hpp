@@ -68,10 +68,11 @@ struct LaneState {
   friend void add_scaled(LaneState& out, const LaneState& x, double h, const LaneState& k) {
     for (std::size_t i = 0; i < N; ++i) out.values[i] = x.values[i] + h * k.values[i];
   }
-  friend void add_rk4_increment(LaneState& x, double h6, const LaneState& k1, const LaneState& k2,
-                                const LaneState& k3, const LaneState& k4) {
+  friend void add_rk4_increment(LaneState& out, const LaneState& x, double h6, const LaneState& k1,
+                                const LaneState& k2, const LaneState& k3, const LaneState& k4) {
     for (std::size_t i = 0; i < N; ++i) {
-      x.values[i] += h6 * (k1.values[i] + 2.0 * k2.values[i] + 2.0 * k3.values[i] + k4.values[i]);
+      out.values[i] = x.values[i] + h6 * (k1.values[i] + 2.0 * k2.values[i] + 2.0 * k3.values[i] +
+                                          k4.values[i]);
     }
   }
 };

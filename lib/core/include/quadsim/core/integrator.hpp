@@ -43,21 +43,26 @@ template <class State>
                                                             const State& k) {
   out = x + h * k;
 }
+/// out = x + h6 (k1 + 2 k2 + 2 k3 + k4); out may be x.
 template <class State>
-[[gnu::always_inline, gnu::flatten]] inline void add_rk4_increment(State& x, double h6,
-                                                                   const State& k1,
+[[gnu::always_inline, gnu::flatten]] inline void add_rk4_increment(State& out, const State& x,
+                                                                   double h6, const State& k1,
                                                                    const State& k2,
                                                                    const State& k3,
                                                                    const State& k4) {
-  x += h6 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+  out = x + h6 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
 }
 
-/// x <- x + dt/6 (k1 + 2 k2 + 2 k3 + k4). `k1` = f(start, x) is passed in because
-/// the simulation loop evaluates it anyway to record the sample at t_k.
-/// `f(StagePoint, const State&, State&)` returns false on failure, which stops the
-/// step (x unchanged) and is returned.
+/// out = x + dt/6 (k1 + 2 k2 + 2 k3 + k4); out may be x. `k1` = f(start, x) is
+/// passed in because the simulation loop evaluates it anyway to record the sample
+/// at t_k. `f(StagePoint, const State&, State&)` returns false on failure, which
+/// stops the step (out unwritten) and is returned. With out apart from x, the loop
+/// keeps x_k without copying it (the state of the last good sample on divergence).
+/// Out of line: inlined into the single run's loop, case 3 took 5.7 M more
+/// instructions (callgrind).
 template <class State, class Rhs>
-bool rk4_step(Rhs&& f, State& x, const State& k1, double dt, Rk4Workspace<State>& w) {
+[[gnu::noinline]] bool rk4_step(Rhs&& f, const State& x, const State& k1, double dt, Rk4Workspace<State>& w,
+              State& out) {
   const double half_dt = 0.5 * dt;
   add_scaled(w.stage, x, half_dt, k1);
   if (!f(StagePoint::mid, w.stage, w.k2)) return false;
@@ -65,14 +70,23 @@ bool rk4_step(Rhs&& f, State& x, const State& k1, double dt, Rk4Workspace<State>
   if (!f(StagePoint::mid, w.stage, w.k3)) return false;
   add_scaled(w.stage, x, dt, w.k3);
   if (!f(StagePoint::end, w.stage, w.k4)) return false;
-  add_rk4_increment(x, dt / 6.0, k1, w.k2, w.k3, w.k4);
+  add_rk4_increment(out, x, dt / 6.0, k1, w.k2, w.k3, w.k4);
   return true;
 }
+/// x <- x + dt/6 (k1 + 2 k2 + 2 k3 + k4), x unchanged on failure.
+template <class State, class Rhs>
+bool rk4_step(Rhs&& f, State& x, const State& k1, double dt, Rk4Workspace<State>& w) {
+  return rk4_step(f, x, k1, dt, w, x);
+}
 
-/// x <- x + dt k1, with k1 = f(start, x).
+/// out = x + dt k1, with k1 = f(start, x); out may be x.
+template <class State>
+void euler_step(const State& x, const State& k1, double dt, State& out) {
+  add_scaled(out, x, dt, k1);
+}
 template <class State>
 void euler_step(State& x, const State& k1, double dt) {
-  add_scaled(x, x, dt, k1);
+  euler_step(x, k1, dt, x);
 }
 
 }  // namespace quadsim
