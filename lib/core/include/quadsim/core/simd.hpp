@@ -124,6 +124,32 @@ template <class M>
   }
 }
 
+/// Whether every lane of a mask is set: one movemask (or AVX-512F test) of the
+/// comparison's lanes rather than a compare and branch per lane.
+template <class M>
+[[gnu::always_inline]] inline bool all(const M& mask) {
+  if constexpr (std::is_same_v<M, bool>) {
+    return mask;
+  } else {
+    constexpr std::size_t n = sizeof(M) / sizeof(std::int64_t);
+#if defined(__AVX512F__)
+    if constexpr (n == 8) {
+      const __m512i bits = std::bit_cast<__m512i>(mask);
+      return _mm512_test_epi64_mask(bits, bits) == 0xFF;
+    }
+#endif
+#if defined(__AVX__)
+    if constexpr (n == 4) return _mm256_movemask_pd(std::bit_cast<__m256d>(mask)) == 0xF;
+#endif
+#if defined(__SSE2__)
+    if constexpr (n == 2) return _mm_movemask_pd(std::bit_cast<__m128d>(mask)) == 0x3;
+#endif
+    std::int64_t folded = -1;
+    for (std::size_t k = 0; k < n; ++k) folded &= mask[k];
+    return folded != 0;
+  }
+}
+
 /// |x|: the sign bit cleared, as std::abs does (NaN too).
 template <class T>
 [[gnu::always_inline]] inline T abs_of(T x) {

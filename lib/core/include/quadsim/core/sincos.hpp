@@ -122,20 +122,19 @@ template <class V>
   constexpr std::size_t kLanes = simd::kLaneCount<V>;
   constexpr double kPiOver4 = 0x1.921fb54442d18p-1;  // pi/4 rounded down
   constexpr double kReducible = 0x1p20 * 1.5707963267948966;
-  double magnitude[kLanes];
-  bool small = true;
-  for (std::size_t lane = 0; lane < kLanes; ++lane) {
-    magnitude[lane] = std::abs(x[lane]);
-    small = small && magnitude[lane] <= kPiOver4;
-  }
+  // Both ranges tested on all lanes at once (simd::all): a compare and branch per
+  // lane cost a batch's right-hand side more than the polynomial.
+  const V magnitude = simd::abs_of(x);
   SinCosOf<V> out;
-  if (small) {
+  if (simd::all(magnitude <= kPiOver4)) {
     detail::sin_cos_reduced<false>(x, V{}, out.sin, out.cos);
     return out;
   }
   detail::sin_cos_reducing(x, out.sin, out.cos);
+  const auto reducible = magnitude < kReducible;  // not NaN either
+  if (simd::all(reducible)) return out;
   for (std::size_t lane = 0; lane < kLanes; ++lane) {
-    if (!(magnitude[lane] < kReducible)) {  // NaN too
+    if (!simd::is_set(reducible, lane)) {
       const elementary::SinCos library = elementary::sin_cos(x[lane]);
       out.sin[lane] = library.sin;
       out.cos[lane] = library.cos;
