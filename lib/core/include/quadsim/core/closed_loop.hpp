@@ -64,12 +64,16 @@ struct LaneState {
   T* data() { return values.data(); }
   const T* data() const { return values.data(); }
 
-  // The integrators' element-wise operations (integrator.hpp), each in one pass.
+  // The integrators' element-wise operations (integrator.hpp), each in one pass,
+  // unrolled: N is fixed, and the loop's counter and branch were a third of its
+  // instructions.
   friend void add_scaled(LaneState& out, const LaneState& x, double h, const LaneState& k) {
+#pragma GCC unroll 64
     for (std::size_t i = 0; i < N; ++i) out.values[i] = x.values[i] + h * k.values[i];
   }
   friend void add_rk4_increment(LaneState& out, const LaneState& x, double h6, const LaneState& k1,
                                 const LaneState& k2, const LaneState& k3, const LaneState& k4) {
+#pragma GCC unroll 64
     for (std::size_t i = 0; i < N; ++i) {
       out.values[i] = x.values[i] + h6 * (k1.values[i] + 2.0 * k2.values[i] + 2.0 * k3.values[i] +
                                           k4.values[i]);
