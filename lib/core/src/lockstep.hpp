@@ -138,7 +138,10 @@ void run_lanes(const Scenario* scenarios, std::size_t count, const RunOptions& o
       return *batch_sensor;
     }
   }();
+  // Without a sensor (batch_key: all lanes alike) a draw holds nothing new.
+  const bool sensor_active = sensors[0]->active();
   const auto draw = [&] {
+    if (!sensor_active) return;
     for (std::size_t k = 0; k < count; ++k) sensors[k]->draw();
     if constexpr (!simd::kScalar<T>) batch_sensor->held();
   };
