@@ -101,6 +101,24 @@ TEST(SinCos, ALaneDoesNotDependOnTheOthers) {
   }
 }
 
+TEST(SinCos, AllLanesMeansEveryLane) {
+  // sin_cos's range tests: simd::all of a comparison is true only when no lane
+  // fails it, whichever lane that is (NaN fails every comparison).
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_TRUE(simd::all(simd::Double2{0.1, -0.2} <= 0.5));
+  EXPECT_FALSE(simd::all(simd::Double2{0.1, 0.7} <= 0.5));
+  EXPECT_FALSE(simd::all(simd::Double2{nan, 0.1} <= 0.5));
+  for (std::size_t off = 0; off < 8; ++off) {
+    simd::Lanes<8> eight = simd::broadcast<simd::Lanes<8>>(0.25);
+    simd::Lanes<4> four = simd::broadcast<simd::Lanes<4>>(0.25);
+    EXPECT_TRUE(simd::all(eight <= 0.5) && simd::all(four <= 0.5));
+    eight[off] = off % 2 == 0 ? 0.75 : nan;
+    four[off % 4] = 0.75;
+    EXPECT_FALSE(simd::all(eight <= 0.5)) << off;
+    EXPECT_FALSE(simd::all(four <= 0.5)) << off;
+  }
+}
+
 TEST(SinCos, ExactWhereTheValueIsExact) {
   const SinCos4 zero = sin_cos({0.0, -0.0, 1e-300, -1e-300});
   EXPECT_EQ(zero.sin[0], 0.0);
