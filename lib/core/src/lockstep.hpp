@@ -335,7 +335,7 @@ void run_lanes(const Scenario* scenarios, std::size_t count, const RunOptions& o
 
   for (long long k = 0;; ++k) {
     const double t = static_cast<double>(k) * dt;  // t_k = k dt, never accumulated
-    const State& x = *x_now;
+    State& x = *x_now;  // a sample steps the observer and the filter in place (SPEC §13.3)
 
     if (options.should_stop != nullptr && k % kStopPollSteps == 0 && options.should_stop()) {
       const std::string detail = run_support::interrupted(t, k);
