@@ -50,7 +50,7 @@ if(QUADSIM_WIDE_LANE_KERNELS AND CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|
                      $<TARGET_FILE:${binary}>)
     # Label "isa": a property of the machine code built, which runs none of it;
     # scripts/sanitize.sh skips it (the sanitized binaries are not the ones shipped,
-    # and objdump over them is 29 s of CPU).
+    # and objdump over them takes 29 s there).
     set_tests_properties(BatchKernels.OnlyTheKernelsUseAvxIn_${binary} PROPERTIES LABELS isa)
   endforeach()
 endif()
@@ -191,7 +191,7 @@ endif()
 
 # The longest tests first (COST: ctest starts the costliest first when it has no
 # timings of its own yet, as on a clean clone), so that -j 2 does not end on one
-# of them alone: about their seconds of CPU under scripts/sanitize.sh.
+# of them alone: about their seconds under scripts/sanitize.sh.
 set_tests_properties(mutation.short PROPERTIES COST 60)
 set_tests_properties(random.Psd PROPERTIES COST 8)
 set_tests_properties(Sweep.shell_scripts PROPERTIES COST 6)
