@@ -144,13 +144,15 @@ bool eventually(Condition&& condition, std::chrono::milliseconds timeout) {
   return condition();
 }
 
-/// A fresh folder per test, quadsim_<suite>_<test> under the temporary directory
-/// (parameterised names made file-safe), removed with its captured output.
+/// A fresh folder per test, quadsim_<pid>_<suite>_<test> under the temporary
+/// directory (parameterised names made file-safe), removed with its captured
+/// output. The pid: other checkouts on the machine run the same tests at once.
 class ScratchFolder {
  public:
   ScratchFolder() {
     const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    std::string name = std::string("quadsim_") + info->test_suite_name() + "_" + info->name();
+    std::string name = std::string("quadsim_") + std::to_string(::getpid()) + "_" +
+                       info->test_suite_name() + "_" + info->name();
     for (char& c : name) {
       if (!std::isalnum(static_cast<unsigned char>(c)) && c != '_') c = '_';
     }
