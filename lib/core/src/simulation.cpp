@@ -54,24 +54,6 @@ std::string describe(ControlFailure failure, const LoopOutputs& outputs) {
   return "no failure";
 }
 
-/// Empty when the state is sane; otherwise what is wrong with it (SPEC §5.3).
-template <class Layout>
-std::string check_state(const StateOf<Layout>& x) {
-  // Two vectorised reductions for the common case: the sum carries any NaN.
-  if (x.cwiseAbs().maxCoeff() <= kDivergenceBound && std::isfinite(x.sum())) return {};
-  for (std::size_t i = 0; i < Layout::size; ++i) {
-    if (!std::isfinite(x[i])) {
-      return fmt::format("state component {} = {} is not finite",
-                         augmented_component_name<Layout>(i), x[i]);
-    }
-    if (std::abs(x[i]) > kDivergenceBound) {
-      return fmt::format("|state component {}| = {:.6g} exceeds {:g}",
-                         augmented_component_name<Layout>(i), std::abs(x[i]), kDivergenceBound);
-    }
-  }
-  return {};
-}
-
 template <class Layout>
 ObserverEstimates estimates_of(const StateOf<Layout>& x) {
   ObserverEstimates out;
@@ -166,9 +148,21 @@ std::string diverged_state(double t, long long k, const std::string& problem) {
   return fmt::format("diverged at t = {:.6g} s (step {}): {}", t, k, problem);
 }
 
+// SPEC §5.3: the first component that is not finite or beyond the bound (the
+// loop calls this where its two reductions did not pass, lockstep.hpp).
 template <class Layout>
 std::string state_problem(const double* x) {
-  return check_state<Layout>(Eigen::Map<const StateOf<Layout>>(x));
+  for (std::size_t i = 0; i < Layout::size; ++i) {
+    if (!std::isfinite(x[i])) {
+      return fmt::format("state component {} = {} is not finite",
+                         augmented_component_name<Layout>(i), x[i]);
+    }
+    if (std::abs(x[i]) > kDivergenceBound) {
+      return fmt::format("|state component {}| = {:.6g} exceeds {:g}",
+                         augmented_component_name<Layout>(i), std::abs(x[i]), kDivergenceBound);
+    }
+  }
+  return {};
 }
 
 template <class Layout>
