@@ -48,9 +48,11 @@ struct TuneArguments {
 };
 int run_tune(const TuneArguments& args);
 
-/// --lanes N of `sweep` and `tune` (sweep_command.cpp): runs per batch, checked
-/// against what this CPU runs (a usage error otherwise).
-void add_lanes_option(CLI::App& command, unsigned& lanes);
+/// The options `sweep` and `tune` share (sweep_command.cpp): -o, their folder;
+/// -j, batches at once; --lanes N, runs per batch, checked against what this
+/// CPU runs (a usage error otherwise).
+void add_batch_options(CLI::App& command, const std::string& folder_help, std::string& output,
+                       unsigned& jobs, unsigned& lanes);
 
 /// SIGINT and SIGTERM only set a flag that the simulation loops poll
 /// (RunOptions::should_stop), so a run ends through its normal path and its

@@ -215,7 +215,13 @@ int run_collect_command(const CollectArguments& args) {
 
 }  // namespace
 
-void add_lanes_option(CLI::App& command, unsigned& lanes) {
+void add_batch_options(CLI::App& command, const std::string& folder_help, std::string& output,
+                       unsigned& jobs, unsigned& lanes) {
+  command.add_option("-o,--output", output, folder_help);
+  command
+      .add_option("-j,--jobs", jobs,
+                  "Batches (or runs alone) at once (default: the CPUs available)")
+      ->check(CLI::PositiveNumber);
   const auto runs_here = [](std::string& text) -> std::string {
     unsigned count = 0;
     if (!CLI::detail::lexical_cast(text, count) || count == 0) {
@@ -239,12 +245,8 @@ void add_lanes_option(CLI::App& command, unsigned& lanes) {
 Command add_sweep_options(CLI::App& sweep) {
   auto args = std::make_shared<SweepArguments>();
   sweep.add_option("sweep", args->sweep_file, "Sweep YAML file")->required();
-  sweep.add_option("-o,--output", args->output,
-                   "Sweep folder (default: results/<sweep file name>)");
-  sweep.add_option("-j,--jobs", args->jobs,
-                   "Batches (or runs alone) at once (default: the CPUs available)")
-      ->check(CLI::PositiveNumber);
-  add_lanes_option(sweep, args->lanes);
+  add_batch_options(sweep, "Sweep folder (default: results/<sweep file name>)", args->output,
+                    args->jobs, args->lanes);
   sweep.add_option("--shard", args->shard,
                    "Run only shard K of N (runs r with r mod N = K), e.g. "
                    "--shard $SLURM_ARRAY_TASK_ID/$SLURM_ARRAY_TASK_COUNT");

@@ -9,12 +9,8 @@ namespace quadsim::cli {
 Command add_tune_options(CLI::App& tune) {
   auto args = std::make_shared<TuneArguments>();
   tune.add_option("tune", args->tune_file, "Tuning YAML file")->required();
-  tune.add_option("-o,--output", args->output,
-                  "Tuning folder (default: results/tune-<tuning file name>)");
-  tune.add_option("-j,--jobs", args->jobs,
-                  "Batches (or runs alone) at once (default: the CPUs available)")
-      ->check(CLI::PositiveNumber);
-  add_lanes_option(tune, args->lanes);
+  add_batch_options(tune, "Tuning folder (default: results/tune-<tuning file name>)",
+                    args->output, args->jobs, args->lanes);
   tune.add_flag("--resume", args->resume,
                 "Continue an interrupted tune in the folder: its completed generations are "
                 "replayed, not run again");
