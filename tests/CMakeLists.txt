@@ -68,13 +68,13 @@ endforeach()
 quadsim_unit_test(test_cli test_cli.cpp)
 add_dependencies(test_cli quadsim)
 
-# Figures and the reproduction report (scripts/plot.py, report.py, plot_sweep.py) on
-# short runs of the binary, with Debian's numpy, h5py and matplotlib; one ctest
-# entry per test class so they run in parallel.
+# Figures and the reproduction report (scripts/plot.py, report.py, plot_sweep.py,
+# plot_tune.py) on short runs of the binary, with Debian's numpy, h5py and
+# matplotlib; one ctest entry per test class so they run in parallel.
 set(QUADSIM_PLOT_PYTHON /usr/bin/python3 CACHE FILEPATH
     "Python with numpy, h5py and matplotlib for the plot tests")
 foreach(suite PlotCompleted PlotDiverged PlotRejects PlotBeyond Report ReportExtras Sweep
-        SweepStatistics)
+        SweepStatistics PlotTune)
   add_test(NAME plots.${suite}
     COMMAND ${QUADSIM_PLOT_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/plots/test_plots.py
             $<TARGET_FILE:quadsim> ${PROJECT_SOURCE_DIR} -k ${suite}Test)

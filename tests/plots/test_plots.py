@@ -1,6 +1,6 @@
 #!/usr/bin/python3
-"""End-to-end tests of scripts/plot.py, report.py, plot_sweep.py and collect_runs.py
-on short runs of the real binary.
+"""End-to-end tests of scripts/plot.py, report.py, plot_sweep.py, collect_runs.py
+and plot_tune.py on short runs of the real binary.
 
     /usr/bin/python3 tests/plots/test_plots.py QUADSIM SOURCE_DIR [unittest options, e.g. -k Report]
 
@@ -736,6 +736,93 @@ class SweepStatisticsTest(ImageChecks):
             self.assert_image(image, SWEEP_PIXELS)
         finally:
             self.plot_sweep.plt.close(figure)
+
+
+class PlotTuneTest(ImageChecks):
+    """plot_tune.py on two short tunes of case 3: a Pareto front (NSGA-II) and one
+    objective (CMA-ES), 24 evaluations of 0.5 s each."""
+
+    FRONT = ("tracking.x.ISE", "control.ux.total_variation")
+
+    @classmethod
+    def setUpClass(cls):
+        cls.work = tempfile.TemporaryDirectory()
+        cls.dir = Path(cls.work.name)
+        base = SOURCE / "configs" / "case3.yaml"
+        cls.front = cls.tune("front", f"""base: {base}
+set: {{controller.switching: tanh, simulation.duration: 0.5}}
+parameters:
+  controller.k1: {{bounds: [0.2, 5.0], scale: log}}
+  controller.boundary_layer: {{bounds: [1.0e-4, 1.0], scale: log}}
+objectives: [{cls.FRONT[0]}, {cls.FRONT[1]}]
+algorithm: {{name: nsga2, population: 8, generations: 2, seed: 1}}
+""")
+        cls.single = cls.tune("single", f"""base: {base}
+set: {{simulation.duration: 0.5}}
+parameters:
+  controller.k1: {{bounds: [0.1, 5.0], scale: log}}
+objective: tracking.x.ISE
+algorithm: {{name: cmaes, population: 8, generations: 2, seed: 1}}
+""")
+        sys.path.insert(0, str(SOURCE / "scripts"))
+        import plot_tune
+        cls.plot_tune = plot_tune
+
+    @classmethod
+    def tune(cls, name: str, text: str) -> Path:
+        tune_file, folder = cls.dir / f"{name}.yaml", cls.dir / name
+        tune_file.write_text(text)
+        run(QUADSIM, "tune", tune_file, "-o", folder, "-q")
+        return folder
+
+    @classmethod
+    def tearDownClass(cls):
+        cls.work.cleanup()
+
+    def test_front_and_best_per_generation(self):
+        out = self.dir / "front_figures"
+        listed = run(*script("plot_tune.py"), self.front, "-o", out).stdout.split()
+        self.assertEqual(listed, [str(out / "best_per_generation.png"), str(out / "front.png")])
+        self.assert_image(out / "best_per_generation.png", (1320, 480))  # two panels, 120 dpi
+        self.assert_image(out / "front.png", (720, 540))
+
+    def test_one_objective_has_no_front(self):
+        listed = run(*script("plot_tune.py"), self.single).stdout.split()
+        self.assertEqual(listed, [str(self.single / "best_per_generation.png")])
+        self.assert_image(self.single / "best_per_generation.png", (660, 480))
+        self.assertFalse((self.single / "front.png").exists())
+
+    def test_best_per_generation_is_the_running_best_of_the_feasible(self):
+        rows = self.plot_tune.read_rows(self.single / "evaluations.csv")
+        generations, values = self.plot_tune.best_per_generation(rows, "tracking.x.ISE",
+                                                                 "minimize")
+        self.assertEqual(generations, [0, 1, 2])
+        for generation, value in zip(generations, values):
+            so_far = [float(row["tracking.x.ISE"]) for row in rows
+                      if int(row["generation"]) <= generation and row["status"] == "feasible"]
+            self.assertEqual(value, min(so_far))
+        # the tuner's best.csv, the best evaluation's metric table, agrees
+        best = self.plot_tune.read_metrics(self.single / "best.csv")
+        self.assertEqual(values[-1], best["tracking.x.ISE"])
+
+    def test_a_marked_point_beside_the_front(self):
+        metrics = self.dir / "point.csv"
+        metrics.write_text(run(QUADSIM, SOURCE / "configs" / "case3.yaml", "--set",
+                               "simulation.duration=0.5", "--no-trajectory", "-o",
+                               self.dir / "point.h5", "--format", "csv").stdout)
+        out = self.dir / "marked"
+        run(*script("plot_tune.py"), self.front, "-o", out, "--point", f"sign={metrics}")
+        self.assert_image(out / "front.png", (720, 540))
+
+    def test_a_point_without_the_objectives_is_refused(self):
+        metrics = self.dir / "other.csv"
+        metrics.write_text("table,name,metric,value\ntracking,z,ISE,1.0\n")
+        completed = run(*script("plot_tune.py"), self.front, "-o", self.dir / "refused",
+                        "--point", f"other={metrics}", expect=1)
+        self.assertIn("--point other: no tracking.x.ISE or control.ux.total_variation",
+                      completed.stderr)
+        completed = run(*script("plot_tune.py"), self.front, "--point", str(metrics), expect=1)
+        self.assertIn("expected LABEL=METRICS.csv", completed.stderr)
 
 
 if __name__ == "__main__":
