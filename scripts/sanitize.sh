@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Builds quadsim and every test with AddressSanitizer and UndefinedBehaviorSanitizer
 # into build-asan/ (RelWithDebInfo with line tables only, clang) and runs the ctest suite
-# there but the figure and machine-code tests, the CLI tests running the sanitized executable. Any report fails
+# there but the figure, machine-code and install tests, the CLI tests running the sanitized executable. Any report fails
 # the run: UBSan halts on the first one, ASan and LeakSanitizer always do.
 #
 #   scripts/sanitize.sh
@@ -44,4 +44,4 @@ cmake --build "$build_dir" -j "$(nproc)"
 # golden, sweep and mutation tests that do run here. The tests labelled "isa"
 # (BatchKernels.OnlyTheKernelsUseAvxIn_*) read the machine code of the shipped
 # Release binaries with objdump and run none of it: scripts/test.sh runs them.
-ctest --test-dir "$build_dir" --output-on-failure -j "$(nproc)" -LE 'figures|isa'
+ctest --test-dir "$build_dir" --output-on-failure -j "$(nproc)" -LE 'figures|isa|install'

@@ -169,7 +169,10 @@ if(QUADSIM_INSTALL)
             -DCMAKE_CXX_COMPILER=${CMAKE_CXX_COMPILER} "-DCMAKE_CXX_FLAGS=${CMAKE_CXX_FLAGS}"
             "-DCMAKE_EXE_LINKER_FLAGS=${CMAKE_EXE_LINKER_FLAGS}"
             "-DCMAKE_CXX_COMPILER_LAUNCHER=${CMAKE_CXX_COMPILER_LAUNCHER}")
-  set_tests_properties(install.examples PROPERTIES TIMEOUT 300)
+  # Label "install": it compiles the examples, the longest test under
+  # scripts/sanitize.sh, which skips it; the API they call runs sanitized in
+  # the unit tests.
+  set_tests_properties(install.examples PROPERTIES TIMEOUT 300 LABELS install)
 endif()
 
 # The notices file (packaging/copyright) as DEP-5, one paragraph a library.
