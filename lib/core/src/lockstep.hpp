@@ -11,6 +11,7 @@
 #pragma once
 
 #include <array>
+#include <limits>
 #include <optional>
 
 #include "closed_loop_impl.hpp"
@@ -503,7 +504,12 @@ void run_lanes(const Scenario* scenarios, std::size_t count, const RunOptions& o
       }
       const T lane_largest = simd::max_of(largest[0], largest[1]);
       const T lane_sum = sum[0] + sum[1];
-      for (std::size_t j = 0; j < count; ++j) {
+      // Every lane within the bound and finite (NaN fails both comparisons): one
+      // test of the lanes' masks rather than a compare and branch per lane.
+      const bool all_within =
+          simd::all((lane_largest <= kDivergenceBound) &
+                    (simd::abs_of(lane_sum) <= std::numeric_limits<double>::max()));
+      for (std::size_t j = 0; !all_within && j < count; ++j) {
         if (!running[j] ||
             (lane_largest[j] <= kDivergenceBound && std::isfinite(lane_sum[j]))) {
           continue;

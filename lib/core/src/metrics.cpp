@@ -22,7 +22,7 @@ MetricTables MetricsAccumulatorOf<T>::finish() const
                         last_.time_weighted_absolute_error, i);
     tr.RMSE = span > 0.0 ? std::sqrt(tr.ISE / span) : 0.0;
     tr.max_abs = max_abs_error_[i];
-    tr.final_abs = last_abs_error_[i];
+    tr.final_abs = last_.absolute_error[i];
 
     DisturbanceMetrics& di = tables.disturbance[i];
     // FIT is undefined for a constant disturbance: NaN, printed "n/a" (SPEC §7).

@@ -121,7 +121,6 @@ class MetricsAccumulatorOf {
       sums_.time_weighted_absolute_error[i] += f.time_weighted_absolute_error[i];
       sums_.squared_estimate_error[i] += f.squared_estimate_error[i];
       max_abs_error_[i] = max_of(max_abs_error_[i], f.absolute_error[i]);
-      last_abs_error_[i] = f.absolute_error[i];
     }
 
     // Welford's running mean and squared deviation (SPEC §7 forbids sum d^2 - n mean^2).
@@ -166,7 +165,7 @@ class MetricsAccumulatorOf {
   // (delta - d_hat)^2: its sum, first and last sample (kept apart from Integrands,
   // whose copy a sample costs, as most runs have delta = d).
   Channels lumped_error_sum_{}, lumped_error_first_{}, lumped_error_last_{};
-  Channels max_abs_error_{}, last_abs_error_{};
+  Channels max_abs_error_{};  // |e(T)| is last_.absolute_error
   Channels disturbance_mean_{}, disturbance_m2_{};  // Welford, per channel
   Channels lumped_mean_{}, lumped_m2_{};            // the same for delta
   Controls total_variation_{}, max_abs_control_{}, previous_control_{};
@@ -196,7 +195,6 @@ MetricsAccumulatorOf<double> MetricsAccumulatorOf<T>::lane(std::size_t k) const 
   copy(one.lumped_error_first_, lumped_error_first_);
   copy(one.lumped_error_last_, lumped_error_last_);
   copy(one.max_abs_error_, max_abs_error_);
-  copy(one.last_abs_error_, last_abs_error_);
   copy(one.disturbance_mean_, disturbance_mean_);
   copy(one.disturbance_m2_, disturbance_m2_);
   copy(one.lumped_mean_, lumped_mean_);
