@@ -462,7 +462,17 @@ void run_lanes(const Scenario* scenarios, std::size_t count, const RunOptions& o
           return true;  // the lanes that failed are finished after the step
         }
       };
-      const bool completed = rk4_step(rhs, x, k1, dt, workspace, x_next);
+      bool completed;
+      if constexpr (simd::kScalar<T>) {
+        completed = rk4_step(rhs, x, k1, dt, workspace, x_next);
+      } else {
+        // A batch's stages with the right-hand side inlined (flatten): the call's
+        // entry and exit were 28 of a 4-lane evaluation's 575 instructions. A
+        // single run keeps the call.
+        const auto flat_rhs = [&](StagePoint point, const State& state, State& dx)
+                                  __attribute__((flatten)) { return rhs(point, state, dx); };
+        completed = rk4_step(flat_rhs, x, k1, dt, workspace, x_next);
+      }
       if constexpr (simd::kScalar<T>) {
         if (!completed) {
           diverge(0, x, run_support::diverged_in_step(t, k, stage_failure[0], stage_outputs));
