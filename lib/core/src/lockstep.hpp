@@ -11,6 +11,7 @@
 #pragma once
 
 #include <array>
+#include <limits>
 #include <optional>
 
 #include "closed_loop_impl.hpp"
@@ -461,7 +462,17 @@ void run_lanes(const Scenario* scenarios, std::size_t count, const RunOptions& o
           return true;  // the lanes that failed are finished after the step
         }
       };
-      const bool completed = rk4_step(rhs, x, k1, dt, workspace, x_next);
+      bool completed;
+      if constexpr (simd::kScalar<T>) {
+        completed = rk4_step(rhs, x, k1, dt, workspace, x_next);
+      } else {
+        // A batch's stages with the right-hand side inlined (flatten): the call's
+        // entry and exit were 28 of a 4-lane evaluation's 575 instructions. A
+        // single run keeps the call.
+        const auto flat_rhs = [&](StagePoint point, const State& state, State& dx)
+                                  __attribute__((flatten)) { return rhs(point, state, dx); };
+        completed = rk4_step(flat_rhs, x, k1, dt, workspace, x_next);
+      }
       if constexpr (simd::kScalar<T>) {
         if (!completed) {
           diverge(0, x, run_support::diverged_in_step(t, k, stage_failure[0], stage_outputs));
@@ -503,7 +514,12 @@ void run_lanes(const Scenario* scenarios, std::size_t count, const RunOptions& o
       }
       const T lane_largest = simd::max_of(largest[0], largest[1]);
       const T lane_sum = sum[0] + sum[1];
-      for (std::size_t j = 0; j < count; ++j) {
+      // Every lane within the bound and finite (NaN fails both comparisons): one
+      // test of the lanes' masks rather than a compare and branch per lane.
+      const bool all_within =
+          simd::all((lane_largest <= kDivergenceBound) &
+                    (simd::abs_of(lane_sum) <= std::numeric_limits<double>::max()));
+      for (std::size_t j = 0; !all_within && j < count; ++j) {
         if (!running[j] ||
             (lane_largest[j] <= kDivergenceBound && std::isfinite(lane_sum[j]))) {
           continue;
