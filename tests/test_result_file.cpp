@@ -268,6 +268,18 @@ class ResultFile : public ::testing::Test {
     writer.finish(diverged_result());
   }
 
+  /// Every /trajectory dataset holds the `rows` encoded samples, in chunks of `chunk_rows`.
+  void expect_encoded_rows(std::size_t rows, std::size_t chunk_rows) const {
+    for (std::size_t dataset = 0; dataset < kExpectedDatasets.size(); ++dataset) {
+      const ExpectedDataset& expected = kExpectedDatasets[dataset];
+      SCOPED_TRACE(expected.name);
+      const StoredDataset stored = read_trajectory_dataset(path_, expected.name);
+      ASSERT_EQ(stored.rows, rows);
+      EXPECT_EQ(stored.chunk_rows, chunk_rows);
+      EXPECT_EQ(encoding_mismatches(stored, dataset), 0U);
+    }
+  }
+
   fs::path folder_;
   fs::path path_;
 };
@@ -376,14 +388,23 @@ TEST_F(ResultFile, AFullRunHasChunksOfOneHeightWithTheLastNearlyFull) {
     for (std::size_t row = 0; row < kRows; ++row) writer.record(encoded_sample(row));
     writer.finish(diverged_result());
   }
-  for (std::size_t dataset = 0; dataset < kExpectedDatasets.size(); ++dataset) {
-    const ExpectedDataset& expected = kExpectedDatasets[dataset];
-    SCOPED_TRACE(expected.name);
-    const StoredDataset stored = read_trajectory_dataset(path_, expected.name);
-    ASSERT_EQ(stored.rows, kRows);
-    EXPECT_EQ(stored.chunk_rows, 501U);
-    EXPECT_EQ(encoding_mismatches(stored, dataset), 0U);
+  expect_encoded_rows(kRows, 501);
+}
+
+TEST_F(ResultFile, RowsPastTheLastPlannedOneRewriteTheChunkHandedOverEarly) {
+  // 1001 rows planned: chunks of 501, the second handed over with 500 rows at
+  // the last planned row, then filled and written again, and a third after it.
+  Scenario scenario = small_scenario();
+  scenario.simulation.duration = 1.0;
+  scenario.output.every = 1;
+  ASSERT_EQ(scenario.trajectory_rows(), 1001);
+  constexpr std::size_t kRows = 1500;
+  {
+    ResultWriter writer(path_, scenario, kScenarioYaml, true);
+    for (std::size_t row = 0; row < kRows; ++row) writer.record(encoded_sample(row));
+    writer.finish(diverged_result());
   }
+  expect_encoded_rows(kRows, 501);
 }
 
 TEST(TrajectoryChunkRows, AboutThirtyTwoChunksOf512To2048RowsAllOfOneHeight) {

@@ -120,12 +120,24 @@ class BackgroundChunkWriter {
   BackgroundChunkWriter& operator=(const BackgroundChunkWriter&) = delete;
   ~BackgroundChunkWriter() { stop(); }
 
-  /// Appends one row; hands the block over when it holds a chunk.
+  /// Appends one row; hands the block over when it holds a chunk, or the last
+  /// row the scenario plans: then the worker compresses the last chunk while
+  /// the caller ends its run, and a batch's lanes all hand their last chunks
+  /// over in the loop's last step, so that their workers compress them at once
+  /// rather than one lane's finish() after another's.
   void add(const double* row) {
+    if (tail_handed_) reopen_tail();
     TrajectoryBlock& block = blocks_[filling_];
     std::memcpy(block.rows.get() + block.count * kTrajectoryRowValues, row,
                 kTrajectoryRowValues * sizeof(double));
-    if (++block.count == chunk_rows_) submit();
+    ++block.count;
+    if (block.count == chunk_rows_) {
+      submit();
+    } else if (block.first_row + block.count == rows_) {
+      tail_ = {block.first_row, block.count};
+      submit();
+      tail_handed_ = true;
+    }
   }
 
   /// Writes what is buffered, waits for the worker and ends it; a run that
@@ -157,6 +169,20 @@ class BackgroundChunkWriter {
     blocks_[filling_].count = 0;
     blocks_[filling_].first_row = next_row;
     work_.notify_one();
+  }
+
+  /// A row past the last one planned (only a caller other than simulate()):
+  /// the partial chunk handed over goes on in the block being filled, so that it
+  /// is written again whole, at its own offset.
+  void reopen_tail() {
+    tail_handed_ = false;
+    TrajectoryBlock& block = blocks_[filling_];
+    if (threaded_) {
+      std::memcpy(block.rows.get(), blocks_[filling_ ^ 1].rows.get(),
+                  tail_.count * kTrajectoryRowValues * sizeof(double));
+    }
+    block.first_row = tail_.first_row;
+    block.count = tail_.count;
   }
 
   void throw_failure() const {
@@ -289,6 +315,10 @@ class BackgroundChunkWriter {
   bool prepared_ = false;  // without the worker: whether prepare() ran
   std::array<TrajectoryBlock, 2> blocks_;
   int filling_ = 0;
+  bool tail_handed_ = false;  // the last planned row's partial chunk was handed over
+  struct {
+    hsize_t first_row = 0, count = 0;
+  } tail_;  // that chunk's rows
 
   std::mutex mutex_;
   std::condition_variable work_, idle_;
