@@ -380,5 +380,18 @@ TEST(ShuffleDoubles, MatchesHdf5sByteShuffleWithZeroPadding) {
   }
 }
 
+TEST(Adler32, EqualsZlibsAcrossItsReductionBlocksAndStepTails) {
+  // Sizes around the 16-byte steps and the 5552-byte blocks between reductions,
+  // all-0xff bytes (the largest sums) as well as noise.
+  for (const std::size_t size : {0U, 1U, 15U, 16U, 17U, 31U, 5551U, 5552U, 5553U, 11104U,
+                                 11121U, 100003U}) {
+    for (const bool ones : {false, true}) {
+      SCOPED_TRACE(::testing::Message() << size << " bytes" << (ones ? " of 0xff" : ""));
+      const Bytes data = ones ? Bytes(size, 0xFF) : random_bytes(size, 9);
+      EXPECT_EQ(adler32(data), adler32_z(1, data.data(), data.size()));
+    }
+  }
+}
+
 }  // namespace
 }  // namespace quadsim::io

@@ -639,8 +639,10 @@ std::vector<std::uint8_t> hdf5_fletcher32_chunk(const fs::path& path,
 
 TEST_F(ResultFile, Fletcher32IsTheChecksumHdf5sFilterAppends) {
   std::mt19937 generator(10);
-  // Across the folds every 360 words, odd sizes, and all-ones bytes (the largest sums).
-  for (const std::size_t size : {1U, 2U, 3U, 719U, 720U, 721U, 1441U, 100001U}) {
+  // Across the eight-word steps, the folds every 360 words, odd sizes, and
+  // all-ones bytes (the largest sums).
+  for (const std::size_t size : {1U, 2U, 3U, 15U, 16U, 17U, 33U, 719U, 720U, 721U, 735U, 1441U,
+                                 100001U}) {
     for (const bool ones : {false, true}) {
       SCOPED_TRACE(fmt::format("{} bytes{}", size, ones ? " of 0xff" : ""));
       std::vector<std::uint8_t> data(size, 0xff);

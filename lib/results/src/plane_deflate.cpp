@@ -10,6 +10,10 @@
 
 #include "deflate_codes.hpp"
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 namespace quadsim::io {
 namespace {
 
@@ -561,6 +565,56 @@ void write_plane(BitWriter& out, const std::uint8_t* bytes, std::size_t size) {
 
 }  // namespace
 
+std::uint32_t adler32(std::span<const std::uint8_t> data) {
+#if defined(__SSE2__)
+  // RFC 1950 §8.2 over 16 bytes a step (SSE2 is part of x86-64): the byte sum
+  // by psadbw, the sum of running sums by pmaddwd with weights 16..1, plus 16
+  // times the byte sum before each step. Integer arithmetic mod 2^32 in any
+  // order: exact as long as each block's totals stay below 2^32, which zlib's
+  // NMAX (5552 bytes, 347 steps) ensures before each reduction mod 65521.
+  constexpr std::uint32_t kBase = 65521;
+  constexpr std::size_t kBlockBytes = 5552;
+  std::uint32_t a = 1;
+  std::uint32_t b = 0;
+  const std::uint8_t* byte = data.data();
+  std::size_t left = data.size();
+  const __m128i zero = _mm_setzero_si128();
+  const __m128i weights_low = _mm_setr_epi16(16, 15, 14, 13, 12, 11, 10, 9);
+  const __m128i weights_high = _mm_setr_epi16(8, 7, 6, 5, 4, 3, 2, 1);
+  const auto lane_sum = [](__m128i v) {
+    v = _mm_add_epi32(v, _mm_shuffle_epi32(v, _MM_SHUFFLE(1, 0, 3, 2)));
+    v = _mm_add_epi32(v, _mm_shuffle_epi32(v, _MM_SHUFFLE(2, 3, 0, 1)));
+    return static_cast<std::uint32_t>(_mm_cvtsi128_si32(v));
+  };
+  while (left > 0) {
+    const std::size_t block = std::min(left, kBlockBytes);
+    const std::size_t steps = block / 16;
+    __m128i sums = zero;          // byte sums, in two 64-bit lanes
+    __m128i sums_before = zero;   // sum over the steps of `sums` before each
+    __m128i weighted = zero;      // sum of (16 - j) x byte j of each step
+    for (std::size_t step = 0; step < steps; ++step, byte += 16) {
+      const __m128i v = _mm_loadu_si128(reinterpret_cast<const __m128i*>(byte));
+      sums_before = _mm_add_epi32(sums_before, sums);
+      sums = _mm_add_epi32(sums, _mm_sad_epu8(v, zero));
+      weighted = _mm_add_epi32(weighted, _mm_madd_epi16(_mm_unpacklo_epi8(v, zero), weights_low));
+      weighted = _mm_add_epi32(weighted, _mm_madd_epi16(_mm_unpackhi_epi8(v, zero), weights_high));
+    }
+    b += static_cast<std::uint32_t>(16 * steps) * a + 16 * lane_sum(sums_before) + lane_sum(weighted);
+    a += lane_sum(sums);
+    for (std::size_t i = 16 * steps; i < block; ++i) {
+      a += *byte++;
+      b += a;
+    }
+    a %= kBase;
+    b %= kBase;
+    left -= block;
+  }
+  return b << 16 | a;
+#else
+  return static_cast<std::uint32_t>(adler32_z(1, data.data(), data.size()));
+#endif
+}
+
 std::size_t deflate_planes_bound(std::size_t size, std::size_t plane_size) {
   // zlib header, Adler-32, the final block and alignment, BitWriter's spare word.
   std::size_t bound = 2 + 4 + 4 + 8;
@@ -584,7 +638,7 @@ std::size_t deflate_planes(std::span<const std::uint8_t> data, std::size_t plane
   bits.put(1 | (1 << 1), 3);
   bits.put(0, 7);
   bits.align();
-  const auto adler = static_cast<std::uint32_t>(adler32_z(1, data.data(), data.size()));
+  const std::uint32_t adler = adler32(data);
   const std::array<std::uint8_t, 4> trailer = {
       static_cast<std::uint8_t>(adler >> 24), static_cast<std::uint8_t>(adler >> 16),
       static_cast<std::uint8_t>(adler >> 8), static_cast<std::uint8_t>(adler)};

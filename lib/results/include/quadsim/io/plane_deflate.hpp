@@ -26,6 +26,10 @@ std::size_t deflate_planes_bound(std::size_t size, std::size_t plane_size);
 std::size_t deflate_planes(std::span<const std::uint8_t> data, std::size_t plane_size,
                            std::span<std::uint8_t> out);
 
+/// The Adler-32 checksum of `data` (RFC 1950 §8.2) that ends a zlib stream,
+/// equal to zlib's adler32_z(1, data, size).
+std::uint32_t adler32(std::span<const std::uint8_t> data);
+
 /// HDF5's shuffle filter over `count` doubles of `values` into `out`, as for a
 /// chunk of `elements` doubles (count <= elements): byte j of element i goes to
 /// out[j * elements + i], and the bytes of elements past `count` are zero.
