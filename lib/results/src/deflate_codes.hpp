@@ -9,6 +9,7 @@
 #include <bit>
 #include <cstddef>
 #include <cstdint>
+#include <utility>
 
 namespace quadsim::io::detail {
 
@@ -82,13 +83,47 @@ constexpr std::uint64_t leaf_key(std::uint32_t weight, std::size_t symbol) {
   return (std::uint64_t{weight} << 16) | symbol;
 }
 
+/// Sorts the `n` leaf_key()s of `leaves`, given in ascending symbol order, as
+/// std::sort would. A plane's few hundred leaves sorted by comparisons cost about
+/// as much as the rest of its code planning (mispredicted branches): a stable
+/// radix sort of the weights, a byte a pass, keeps equal weights in symbol
+/// order, so it gives std::sort's order without comparing. A few leaves are
+/// sorted by insertion, in fewer steps than the radix sort's 256 buckets.
+inline void sort_leaves(std::uint64_t* leaves, std::size_t n) {
+  constexpr std::size_t kInsertionLeaves = 32;
+  if (n <= kInsertionLeaves) {
+    for (std::size_t i = 1; i < n; ++i) {
+      const std::uint64_t key = leaves[i];
+      std::size_t j = i;
+      for (; j > 0 && leaves[j - 1] > key; --j) leaves[j] = leaves[j - 1];
+      leaves[j] = key;
+    }
+    return;
+  }
+  std::uint64_t weights = 0;
+  for (std::size_t i = 0; i < n; ++i) weights |= leaves[i];
+  std::array<std::uint64_t, kLiteralLengthSymbols> buffer;
+  std::uint64_t* from = leaves;
+  std::uint64_t* to = buffer.data();
+  for (unsigned shift = 16; (weights >> shift) != 0; shift += 8) {
+    std::array<std::uint32_t, 256> start{};
+    for (std::size_t i = 0; i < n; ++i) ++start[(from[i] >> shift) & 0xFF];
+    std::uint32_t position = 0;
+    for (std::uint32_t& bucket : start) position += std::exchange(bucket, position);
+    for (std::size_t i = 0; i < n; ++i) to[start[(from[i] >> shift) & 0xFF]++] = from[i];
+    std::swap(from, to);
+  }
+  if (from != leaves) std::copy_n(from, n, leaves);
+}
+
 /// Code lengths limited to `limit` bits for the `n` >= 2 leaves of `leaves`
-/// (leaf_key()s, at most kLiteralLengthSymbols), written to lengths[symbol] of
-/// each leaf; other entries of `lengths` are left as they are. Returns the bits
-/// the code takes for the weights (sum of weight x length).
+/// (leaf_key()s in ascending symbol order, at most kLiteralLengthSymbols),
+/// written to lengths[symbol] of each leaf; other entries of `lengths` are left
+/// as they are. Returns the bits the code takes for the weights (sum of weight
+/// x length).
 inline std::uint64_t huffman_lengths(std::uint64_t* leaves, std::size_t n, unsigned limit,
                                      std::uint8_t* lengths) {
-  std::sort(leaves, leaves + n);
+  sort_leaves(leaves, n);
 
   // Moffat and Katajainen's in-place minimum-redundancy code ("In-place
   // calculation of minimum-redundancy codes", 1995): weights sorted ascending
