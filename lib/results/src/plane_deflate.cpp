@@ -390,6 +390,23 @@ std::size_t count_repeats(const std::uint8_t* bytes, std::size_t size) {
   constexpr std::uint64_t kOnes = 0x0101010101010101ull;
   std::size_t repeats = 0;
   std::size_t i = 1;
+#if defined(__SSE2__)
+  // Sixteen at a time: pcmpeqb gives -1 a repeat, summed by byte lanes for
+  // up to 255 steps, then by psadbw.
+  constexpr std::size_t kStepsPerSum = 255;
+  const __m128i zero = _mm_setzero_si128();
+  while (i + 16 <= size) {
+    __m128i counts = zero;
+    for (std::size_t step = 0; step < kStepsPerSum && i + 16 <= size; ++step, i += 16) {
+      const __m128i current = _mm_loadu_si128(reinterpret_cast<const __m128i*>(bytes + i));
+      const __m128i previous = _mm_loadu_si128(reinterpret_cast<const __m128i*>(bytes + i - 1));
+      counts = _mm_sub_epi8(counts, _mm_cmpeq_epi8(current, previous));
+    }
+    const __m128i sums = _mm_sad_epu8(counts, zero);
+    repeats += static_cast<std::size_t>(_mm_cvtsi128_si32(sums)) +
+               static_cast<std::size_t>(_mm_cvtsi128_si32(_mm_unpackhi_epi64(sums, sums)));
+  }
+#endif
   for (; i + 8 <= size; i += 8) {
     std::uint64_t current = 0;
     std::uint64_t previous = 0;
@@ -655,6 +672,31 @@ void shuffle_doubles(const double* values, std::size_t count, std::size_t elemen
   if (elements == 0) return;
   const auto* in = reinterpret_cast<const std::uint8_t*>(values);
   std::size_t i = 0;
+#if defined(__SSE2__)
+  // Sixteen doubles as eight vectors, byte b of double e at bit string
+  // [e3 e2 e1 | e0 b2 b1 b0] (vector | byte in it). Interleaving the bytes of
+  // vectors v and v + 4 (punpck{l,h}bw) into vectors 2v and 2v + 1 rotates that
+  // string left by one bit; four rounds give [b2 b1 b0 | e3 e2 e1 e0]: vector j
+  // is byte j of the sixteen.
+  constexpr std::size_t kVectors = 8;
+  for (; i + 16 <= count; i += 16) {
+    std::array<__m128i, kVectors> x;
+    for (std::size_t v = 0; v < kVectors; ++v) {
+      x[v] = _mm_loadu_si128(reinterpret_cast<const __m128i*>(in + i * kBytes + 16 * v));
+    }
+    for (int round = 0; round < 4; ++round) {
+      std::array<__m128i, kVectors> y;
+      for (std::size_t v = 0; v < kVectors / 2; ++v) {
+        y[2 * v] = _mm_unpacklo_epi8(x[v], x[v + kVectors / 2]);
+        y[2 * v + 1] = _mm_unpackhi_epi8(x[v], x[v + kVectors / 2]);
+      }
+      x = y;
+    }
+    for (std::size_t j = 0; j < kBytes; ++j) {
+      _mm_storeu_si128(reinterpret_cast<__m128i*>(out + j * elements + i), x[j]);
+    }
+  }
+#endif
   for (; i + kBytes <= count; i += kBytes) {
     // Eight doubles as an 8x8 byte matrix, one row each, transposed by swapping
     // 4x4, 2x2 and 1x1 blocks across the diagonal: row j is then byte j of all.
