@@ -268,6 +268,18 @@ class ResultFile : public ::testing::Test {
     writer.finish(diverged_result());
   }
 
+  /// Every /trajectory dataset holds the `rows` encoded samples, in chunks of `chunk_rows`.
+  void expect_encoded_rows(std::size_t rows, std::size_t chunk_rows) const {
+    for (std::size_t dataset = 0; dataset < kExpectedDatasets.size(); ++dataset) {
+      const ExpectedDataset& expected = kExpectedDatasets[dataset];
+      SCOPED_TRACE(expected.name);
+      const StoredDataset stored = read_trajectory_dataset(path_, expected.name);
+      ASSERT_EQ(stored.rows, rows);
+      EXPECT_EQ(stored.chunk_rows, chunk_rows);
+      EXPECT_EQ(encoding_mismatches(stored, dataset), 0U);
+    }
+  }
+
   fs::path folder_;
   fs::path path_;
 };
@@ -376,14 +388,23 @@ TEST_F(ResultFile, AFullRunHasChunksOfOneHeightWithTheLastNearlyFull) {
     for (std::size_t row = 0; row < kRows; ++row) writer.record(encoded_sample(row));
     writer.finish(diverged_result());
   }
-  for (std::size_t dataset = 0; dataset < kExpectedDatasets.size(); ++dataset) {
-    const ExpectedDataset& expected = kExpectedDatasets[dataset];
-    SCOPED_TRACE(expected.name);
-    const StoredDataset stored = read_trajectory_dataset(path_, expected.name);
-    ASSERT_EQ(stored.rows, kRows);
-    EXPECT_EQ(stored.chunk_rows, 501U);
-    EXPECT_EQ(encoding_mismatches(stored, dataset), 0U);
+  expect_encoded_rows(kRows, 501);
+}
+
+TEST_F(ResultFile, RowsPastTheLastPlannedOneRewriteTheChunkHandedOverEarly) {
+  // 1001 rows planned: chunks of 501, the second handed over with 500 rows at
+  // the last planned row, then filled and written again, and a third after it.
+  Scenario scenario = small_scenario();
+  scenario.simulation.duration = 1.0;
+  scenario.output.every = 1;
+  ASSERT_EQ(scenario.trajectory_rows(), 1001);
+  constexpr std::size_t kRows = 1500;
+  {
+    ResultWriter writer(path_, scenario, kScenarioYaml, true);
+    for (std::size_t row = 0; row < kRows; ++row) writer.record(encoded_sample(row));
+    writer.finish(diverged_result());
   }
+  expect_encoded_rows(kRows, 501);
 }
 
 TEST(TrajectoryChunkRows, AboutThirtyTwoChunksOf512To2048RowsAllOfOneHeight) {
@@ -618,8 +639,10 @@ std::vector<std::uint8_t> hdf5_fletcher32_chunk(const fs::path& path,
 
 TEST_F(ResultFile, Fletcher32IsTheChecksumHdf5sFilterAppends) {
   std::mt19937 generator(10);
-  // Across the folds every 360 words, odd sizes, and all-ones bytes (the largest sums).
-  for (const std::size_t size : {1U, 2U, 3U, 719U, 720U, 721U, 1441U, 100001U}) {
+  // Across the eight-word steps, the folds every 360 words, odd sizes, and
+  // all-ones bytes (the largest sums).
+  for (const std::size_t size : {1U, 2U, 3U, 15U, 16U, 17U, 33U, 719U, 720U, 721U, 735U, 1441U,
+                                 100001U}) {
     for (const bool ones : {false, true}) {
       SCOPED_TRACE(fmt::format("{} bytes{}", size, ones ? " of 0xff" : ""));
       std::vector<std::uint8_t> data(size, 0xff);
