@@ -817,8 +817,8 @@ SpectrumTerm flat_spectrum(int components, double band, double rms) {
 }
 
 /// dryden_helix (a 1024-component spectrum on each of disturbances x, y, z)
-/// with more: 37 components on reference z (its rate and acceleration too,
-/// padded to 40), 13 and 100 on disturbance psi (one block of 120, padded),
+/// with more: 37 components on reference z (its rate and acceleration too),
+/// 13 and 100 on disturbance psi (two transforms, blocks of 26 and 78 steps),
 /// and a step and a gust on disturbance x after them.
 Scenario spectra_everywhere() {
   Scenario s = beyond("dryden_helix");
@@ -834,8 +834,8 @@ Scenario spectra_everywhere() {
 TEST_P(Lanes, SpectraTurnInLanesEachLaneWithItsOwnRealisation) {
   // GIVEN spectra on references and disturbances, each lane with a seed of its
   // own (so its own amplitudes, phases and frequencies), every other lane with
-  // new gains and spectrum gains too; the run's 10,000 steps pass two direct
-  // evaluations of the phasors (every 4096 steps)
+  // new gains and spectrum gains too; the run's 10,000 steps pass many blocks
+  // of each term (512 steps for 1024 components, 46 for 37)
   const Scenario base = spectra_everywhere();
   std::vector<Scenario> batch;
   std::mt19937_64 rng(700);

@@ -83,7 +83,7 @@ TEST(NoAllocation, StepLoopAllocatesNothing) {
 
 TEST(NoAllocation, StepsGustsAndSpectraAllocateNothingInTheLoop) {
   // GIVEN case 3 with steps, gusts and spectrum terms (SPEC §12.2) in references and
-  // disturbances, over 100 and over 20000 steps (several spectrum resyncs)
+  // disturbances, over 100 and over 20000 steps (many blocks of 78 steps)
   const auto with_terms = [](double duration) {
     Scenario s = case3_like(duration);
     SpectrumTerm flat;

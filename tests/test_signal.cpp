@@ -314,10 +314,11 @@ TEST(Spectrum, AllGivesEveryChannelItsOwnKeyAndRealisation) {
 // --- The fast evaluation of spectra (exogenous.hpp) --------------------------
 
 TEST(ExogenousSource, SpectrumPhasorsMatchDirectEvaluationOverALongRun) {
-  // 10^6 steps (245 spectrum resynchronisations): at every compared stage time
-  // the fast values stay within 1e-12 of sum |a_k| (sum |a_k w_k|, sum |a_k w_k^2|
-  // for the derivatives) of Signal::evaluate, also just before a resync, where
-  // the rotation has run longest.
+  // 10^6 steps (blocks of 78 and 46 steps): at every compared stage time the
+  // transformed values stay within 1e-12 of sum |a_k| (sum |a_k w_k|,
+  // sum |a_k w_k^2| for the derivatives) of Signal::evaluate, at every place in
+  // a block (31 is prime to both block lengths); Signal::evaluate's own
+  // rounding of w_k t + p_k (t up to 100 s) is of that order.
   constexpr double kDt = 1e-4;
   std::array<Signal, kChannels> references, disturbances;
   // 2 pi / dw = 10.5 s: a 100 s scenario would need >= 955 components.
@@ -361,12 +362,11 @@ TEST(ExogenousSource, SpectrumPhasorsMatchDirectEvaluationOverALongRun) {
     }
   };
   Exogenous at_step, at_mid;
-  constexpr long long kR = ExogenousSource::kSpectrumResyncSteps;
   for (long long k = 0; k < 1'000'000; ++k) {
     const double t = static_cast<double>(k) * kDt;
     source.at_step(at_step);
     source.at_midpoint(at_mid);
-    if (k % 997 == 0 || k % kR == kR - 1 || k % kR == 0) {
+    if (k % 31 == 0) {
       compare(at_step, t);
       compare(at_mid, t + 0.5 * kDt);
     }
@@ -374,6 +374,77 @@ TEST(ExogenousSource, SpectrumPhasorsMatchDirectEvaluationOverALongRun) {
   }
   EXPECT_LT(worst, 1e-12);
   std::printf("worst |fast - direct| / sum|a_k w_k^p| over 1e6 steps: %.3g\n", worst);
+}
+
+/// The largest |fast - exact| / rms over the compared stage times of a
+/// disturbance spectrum on x and a reference spectrum on y (value, rate and
+/// acceleration each against its own rms), exact = SPEC §12.2's sum in long
+/// double at t = k dt (k dt/2 for a midpoint).
+double worst_against_long_double(double duration, const SpectrumTerm& term, long long every) {
+  constexpr double kDt = 1e-4;
+  std::array<Signal, kChannels> references, disturbances;
+  disturbances[3].spectra = {term};
+  references[4].spectra = {term};
+  Scenario scenario = with_signals(references, disturbances, kDt);
+  scenario.simulation.duration = duration;
+  realise_spectra(scenario);
+  ExogenousSource source(scenario);
+  // value, rate, acceleration of the reference; value of the disturbance
+  std::array<std::vector<long double>, 4> exact;
+  std::array<std::vector<double>, 4> fast;
+  const auto sum = [](const Signal& s, long double t, int power) {
+    const SpectrumRealisation& r = s.spectra[0].realisation;
+    long double total = 0.0L;
+    for (std::size_t k = 0; k < r.omega.size(); ++k) {
+      const long double w = r.omega[k], x = w * t + static_cast<long double>(r.phase[k]);
+      const long double a = r.amplitude[k];
+      total += power == 0 ? a * std::sin(x) : power == 1 ? a * w * std::cos(x) : -a * w * w * std::sin(x);
+    }
+    return total;
+  };
+  const auto steps = static_cast<long long>(std::llround(duration / kDt));
+  Exogenous at_step, at_mid;
+  for (long long k = 0; k < steps; ++k) {
+    if (k % every == 0 || k == steps - 1) {
+      source.at_step(at_step);
+      source.at_midpoint(at_mid);
+      for (int half = 0; half < 2; ++half) {
+        const Exogenous& got = half == 0 ? at_step : at_mid;
+        const long double t =
+            static_cast<long double>(2 * k + half) * (static_cast<long double>(kDt) / 2.0L);
+        for (int p = 0; p < 3; ++p) exact[p].push_back(sum(scenario.reference[4], t, p));
+        exact[3].push_back(sum(scenario.disturbance[3], t, 0));
+        fast[0].push_back(got.reference[4]);
+        fast[1].push_back(got.reference_rate[4]);
+        fast[2].push_back(got.reference_acceleration[4]);
+        fast[3].push_back(got.disturbance[3]);
+      }
+    }
+    source.advance();
+  }
+  double worst = 0.0;
+  for (std::size_t p = 0; p < 4; ++p) {
+    long double square = 0.0L, error = 0.0L;
+    for (std::size_t i = 0; i < exact[p].size(); ++i) {
+      square += exact[p][i] * exact[p][i];
+      error = std::max(error, std::abs(fast[p][i] - exact[p][i]));
+    }
+    worst = std::max(worst, static_cast<double>(
+                                error / std::sqrt(square / static_cast<long double>(exact[p].size()))));
+  }
+  return worst;
+}
+
+TEST(ExogenousSource, SpectraStayWithinTinyErrorsOfTheExactSumOverLongRunsAndWideBands) {
+  // GIVEN 1000 s at dt = 1e-4 (2 pi / dw = 1029 s), and the widest band below
+  // pi / dt for 1 s (8192 components, 2 pi / dw = 1.64 s)
+  // WHEN the fast values are compared at steps and midpoints across the blocks
+  // THEN they stay within 1e-11 of each signal's rms of the exact sum
+  const double long_run = worst_against_long_double(1000.0, flat_term({0.0, 25.0}, 4096, 1e-3, 1.0), 33331);
+  const double wide = worst_against_long_double(1.0, flat_term({0.0, 31415.0}, 8192, 1e-9, 1.0), 97);
+  std::printf("worst |fast - exact| / rms: 1000 s %.3g, widest band %.3g\n", long_run, wide);
+  EXPECT_LT(long_run, 1e-11);
+  EXPECT_LT(wide, 1e-11);
 }
 
 TEST(ExogenousSource, RefusesUnrealisedSpectra) {

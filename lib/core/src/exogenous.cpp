@@ -4,37 +4,7 @@
 
 #include <stdexcept>
 
-#include "quadsim/core/simd.hpp"
-
 namespace quadsim {
-
-// The single run's spectrum kernel (spectrum_terms.hpp) is compiled for AVX2 and
-// for baseline x86-64 (the Debian target), the better one chosen at load time.
-// Neither may contract a b + c into an FMA (AVX2 has none; an AVX-512F clone
-// would, and AVX-512 on this project's machine is no faster): so every machine
-// computes the same bits, and the golden table of a spectrum scenario holds bit
-// for bit everywhere (measured: an FMA clone moved configs/beyond/dryden_helix.yaml's
-// final |e_x| by 1.3e-3 relative).
-#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
-#define QUADSIM_SIMD_CLONES __attribute__((target_clones("avx2", "default")))
-#else
-#define QUADSIM_SIMD_CLONES
-#endif
-
-namespace spectrum_kernel {
-
-/// Units of four components (one AVX2 register, two SSE2 ones), two vectors of
-/// partials, four units of a partial at a time in the registers.
-QUADSIM_SIMD_CLONES
-void turn_and_sum_one(double* s, double* c, const double* cr, const double* sr,
-                      const double* weight, std::size_t n, double* value_total,
-                      double* weighted_total) {
-  constexpr std::size_t kWidth = 4;
-  turn_and_sum<simd::Lanes<kWidth>, kPartials / kWidth, 4>(s, c, cr, sr, weight, n / kWidth,
-                                                           value_total, weighted_total);
-}
-
-}  // namespace spectrum_kernel
 
 ExogenousSource::ExogenousSource(const Scenario& scenario)
     : dt_(scenario.simulation.dt), spectra_(scenario.simulation.dt) {
@@ -66,11 +36,8 @@ void ExogenousSource::add_signal(std::size_t index, const Signal& signal, std::u
           "{}: the spectrum term is not realised for seed {} (call realise_spectra)", key, seed));
     }
     const SpectrumRealisation& r = term.realisation;
-    for (std::size_t k = 0; k < r.omega.size(); ++k) {
-      spectra_.add_component(r.omega[k], r.amplitude[k], r.phase[k]);
-    }
+    spectra_.add_term(index, term.band[0], term.step(), r.omega, r.amplitude, r.phase);
   }
-  spectra_.end_signal(index);
 }
 
 void ExogenousSource::seek(long long k) {

@@ -9,20 +9,19 @@
 // ulp: the values agree with Signal::evaluate to ~1e-14 relative, far inside the
 // agreement tolerance of SPEC §6.
 //
-// Spectrum terms (SPEC §12.2) are hundreds of sines per channel: their phasors,
-// scaled by a_k, live in a separate structure-of-arrays block, vectorised over
-// the components (one scenario) or over the lanes (a batch: spectrum_terms.hpp). Reading 1536 phasors and their rotations from memory twice a step
-// would cost more than the rest of the step, so the block is advanced
-// kBlockSteps steps at a time, each phasor turned in registers, into a small
-// cache of per-signal sums; the midpoint needs no pass of its own:
-//   sin(x + h/2) = (sin x + sin(x + h)) / (2 cos(h/2))
-// so the sum at t_k + dt/2 is W_k + W_{k+1} with W = sum S / (2 cos(w dt/2))
-// (and alike for the cosines of a reference's rate). The block is re-evaluated
-// directly only every kSpectrumResyncSteps steps (a direct sin and cos of every
-// component every 64 steps would again cost more than the step): over 4096
-// steps rounding stays below ~1e-13 of sum |a_k| (tests/test_signal.cpp
-// measures it over 10^6 steps). Steps and gusts are evaluated directly, as
-// Signal::evaluate does.
+// Spectrum terms (SPEC §12.2) are hundreds of sines per channel at equally
+// spaced frequencies w_k = w_lo + (k + 1/2) dw: turning each phasor every step
+// would cost more than the rest of the step (at least a multiply and two adds
+// per component and time). At the equally spaced times t_0 + j h, h = dt / 2
+// (the steps and the midpoints), the sum over k is a chirp-z transform:
+//   sum_k C_k e^{i w_k j h} = post_j sum_k (C_k pre_k) kernel_{j - k}
+// with C_k = a_k e^{i (w_k t_0 + p_k)} (spectrum_terms.hpp has the tables),
+// a convolution done by two FFTs of length L = 2^m >= 2 N for a block of
+// (L - N + 1) / 2 steps: about L log2(L) butterflies a block instead of
+// 2 N turns a step. Each block starts from C_k evaluated directly at
+// t_0 = k dt, so nothing accumulates from one block to the next
+// (tests/test_signal.cpp measures the error over 10^6 steps). Steps and gusts
+// are evaluated directly, as Signal::evaluate does.
 #pragma once
 
 #include <vector>
@@ -39,9 +38,6 @@ namespace quadsim {
 class ExogenousSource {
  public:
   static constexpr long long kResyncSteps = 64;
-  static constexpr long long kSpectrumResyncSteps = SpectrumTermsOf<double>::kResyncSteps;
-  /// Steps the spectrum block is turned on per pass (kSpectrumResyncSteps is a multiple).
-  static constexpr std::size_t kBlockSteps = SpectrumTermsOf<double>::kBlockSteps;
 
   /// The scenario's references and disturbances at its dt. Its spectrum terms
   /// must have been realised with its seed (realise_spectra, as the loader does);
