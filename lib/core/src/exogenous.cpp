@@ -6,6 +6,34 @@
 
 namespace quadsim {
 
+// A single run's FFTs (spectrum_terms.hpp) are compiled for AVX2 and for
+// baseline x86-64 (the Debian target), the better one chosen at load time.
+// Neither may contract a b + c into an FMA (AVX2 has none; an AVX-512F clone
+// would): so every machine computes the same bits, and the golden table of a
+// spectrum scenario holds bit for bit everywhere.
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
+#define QUADSIM_SIMD_CLONES __attribute__((target_clones("avx2", "default")))
+#else
+#define QUADSIM_SIMD_CLONES
+#endif
+
+namespace spectrum_kernel {
+
+// Four pairs of a stage to a vector (one AVX2 register, two SSE2 ones).
+QUADSIM_SIMD_CLONES
+void forward_fft_one(double* re, double* im, std::size_t length, const double* twiddle_re,
+                     const double* twiddle_im) {
+  forward_fft<4>(re, im, length, twiddle_re, twiddle_im);
+}
+
+QUADSIM_SIMD_CLONES
+void inverse_fft_one(double* re, double* im, std::size_t length, const double* twiddle_re,
+                     const double* twiddle_im) {
+  inverse_fft<4>(re, im, length, twiddle_re, twiddle_im);
+}
+
+}  // namespace spectrum_kernel
+
 ExogenousSource::ExogenousSource(const Scenario& scenario)
     : dt_(scenario.simulation.dt), spectra_(scenario.simulation.dt) {
   for (std::size_t i = 0; i < kChannels; ++i) {

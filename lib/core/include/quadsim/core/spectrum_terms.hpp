@@ -11,7 +11,9 @@
 #include <algorithm>
 #include <bit>
 #include <cstddef>
+#include <cstring>
 #include <stdexcept>
+#include <type_traits>
 #include <vector>
 
 #include "quadsim/core/controller.hpp"
@@ -34,54 +36,102 @@ namespace spectrum_kernel {
 }
 
 /// One stage of an in-place radix-2 FFT of length L: butterfly(a, b, w) on the
-/// pairs (x_{s + j}, x_{s + j + half}) of every group s, w = e^{-2 pi i j stride / L}
-/// from `twiddle_*` (e^{-2 pi i m / L}, m < L / 2, shared by the lanes).
-template <class T, class Butterfly>
+/// pairs (x_{s + j}, x_{s + j + half}) of every group s, w = e^{-2 pi i j / (2 half)}
+/// = `twiddle_*`[j] (the stage's own table, so that j reads it in order). With
+/// kWidth > 1 (T double, half a multiple of kWidth) kWidth pairs at a time as
+/// vectors: the same operations pair by pair.
+template <std::size_t kWidth, class T, class Butterfly>
 [[gnu::always_inline]] inline void fft_stage(T* __restrict re, T* __restrict im,
                                              std::size_t length, std::size_t half,
-                                             std::size_t stride, const double* twiddle_re,
-                                             const double* twiddle_im, Butterfly&& butterfly) {
+                                             const double* __restrict twiddle_re,
+                                             const double* __restrict twiddle_im,
+                                             Butterfly&& butterfly) {
+  using V = std::conditional_t<kWidth == 1, T, simd::Lanes<kWidth>>;
+  const auto load = [](const auto* p) {
+    V v;
+    std::memcpy(&v, p, sizeof v);
+    return v;
+  };
+  const auto load_twiddle = [](const double* p) {
+    if constexpr (kWidth == 1) {
+      return *p;
+    } else {
+      V v;
+      std::memcpy(&v, p, sizeof v);
+      return v;
+    }
+  };
   for (std::size_t start = 0; start < length; start += 2 * half) {
-    for (std::size_t j = start; j < start + half; ++j) {
-      const std::size_t m = (j - start) * stride;
-      butterfly(re[j], im[j], re[j + half], im[j + half], twiddle_re[m], twiddle_im[m]);
+    T* const re_a = re + start;
+    T* const im_a = im + start;
+    for (std::size_t j = 0; j < half; j += kWidth) {
+      V ar = load(re_a + j), ai = load(im_a + j), br = load(re_a + j + half),
+        bi = load(im_a + j + half);
+      butterfly(ar, ai, br, bi, load_twiddle(twiddle_re + j), load_twiddle(twiddle_im + j));
+      std::memcpy(re_a + j, &ar, sizeof ar);
+      std::memcpy(im_a + j, &ai, sizeof ai);
+      std::memcpy(re_a + j + half, &br, sizeof br);
+      std::memcpy(im_a + j + half, &bi, sizeof bi);
     }
   }
 }
 
+/// The stage's pairs kWidth at a time where half allows, else one at a time.
+template <std::size_t kWidth, class T, class Butterfly>
+[[gnu::always_inline]] inline void fft_stage_at(T* re, T* im, std::size_t length,
+                                                std::size_t half, const double* twiddle_re,
+                                                const double* twiddle_im, Butterfly&& butterfly) {
+  if (kWidth > 1 && half % kWidth == 0) {
+    fft_stage<kWidth>(re, im, length, half, twiddle_re + half - 1, twiddle_im + half - 1,
+                      butterfly);
+  } else {
+    fft_stage<1>(re, im, length, half, twiddle_re + half - 1, twiddle_im + half - 1, butterfly);
+  }
+}
+
 /// Decimation in frequency, x_m -> sum_n x_n e^{-2 pi i m n / L} in bit-reversed
-/// order of m.
-template <class T>
-void forward_fft(T* re, T* im, std::size_t length, const double* twiddle_re,
-                 const double* twiddle_im) {
-  for (std::size_t half = length / 2, stride = 1; half >= 1; half /= 2, stride *= 2) {
-    fft_stage(re, im, length, half, stride, twiddle_re, twiddle_im,
-              [](T& ar, T& ai, T& br, T& bi, double c, double s) {
-                const T dr = ar - br, di = ai - bi;
-                ar = ar + br;
-                ai = ai + bi;
-                br = dr * c - di * s;
-                bi = dr * s + di * c;
-              });
+/// order of m. `twiddle_*` hold each stage's table at [half - 1, 2 half - 1).
+/// kWidth > 1 only for T = double.
+template <std::size_t kWidth = 1, class T>
+[[gnu::always_inline]] inline void forward_fft(T* re, T* im, std::size_t length,
+                                               const double* twiddle_re,
+                                               const double* twiddle_im) {
+  for (std::size_t half = length / 2; half >= 1; half /= 2) {
+    fft_stage_at<kWidth>(re, im, length, half, twiddle_re, twiddle_im,
+                         [](auto& ar, auto& ai, auto& br, auto& bi, auto c, auto s) {
+                           const auto dr = ar - br, di = ai - bi;
+                           ar = ar + br;
+                           ai = ai + bi;
+                           br = dr * c - di * s;
+                           bi = dr * s + di * c;
+                         });
   }
 }
 
 /// The inverse of forward_fft times L: bit-reversed order in, natural order out
 /// (decimation in time with the conjugate twiddles).
-template <class T>
-void inverse_fft(T* re, T* im, std::size_t length, const double* twiddle_re,
-                 const double* twiddle_im) {
-  for (std::size_t half = 1, stride = length / 2; half < length; half *= 2, stride /= 2) {
-    fft_stage(re, im, length, half, stride, twiddle_re, twiddle_im,
-              [](T& ar, T& ai, T& br, T& bi, double c, double s) {
-                const T turned_r = br * c + bi * s, turned_i = bi * c - br * s;
-                br = ar - turned_r;
-                bi = ai - turned_i;
-                ar = ar + turned_r;
-                ai = ai + turned_i;
-              });
+template <std::size_t kWidth = 1, class T>
+[[gnu::always_inline]] inline void inverse_fft(T* re, T* im, std::size_t length,
+                                               const double* twiddle_re,
+                                               const double* twiddle_im) {
+  for (std::size_t half = 1; half < length; half *= 2) {
+    fft_stage_at<kWidth>(re, im, length, half, twiddle_re, twiddle_im,
+                         [](auto& ar, auto& ai, auto& br, auto& bi, auto c, auto s) {
+                           const auto turned_r = br * c + bi * s, turned_i = bi * c - br * s;
+                           br = ar - turned_r;
+                           bi = ai - turned_i;
+                           ar = ar + turned_r;
+                           ai = ai + turned_i;
+                         });
   }
 }
+
+/// forward_fft and inverse_fft over doubles (a single run), built for AVX2 and
+/// baseline x86-64, the better one chosen at load time (exogenous.cpp).
+void forward_fft_one(double* re, double* im, std::size_t length, const double* twiddle_re,
+                     const double* twiddle_im);
+void inverse_fft_one(double* re, double* im, std::size_t length, const double* twiddle_re,
+                     const double* twiddle_im);
 
 }  // namespace spectrum_kernel
 
@@ -131,11 +181,20 @@ class SpectrumTermsOf {
     const double d = d_omega * h;
     const double theta = (omega_lo + 0.5 * d_omega) * h;
     const auto square = [](std::size_t m) { return static_cast<double>(m * m); };
+    // e^{-2 pi i m / L}, m < L / 2, and from it each stage's table: the stage of
+    // pairs `half` apart takes m = j L / (2 half), j < half.
+    std::vector<double> base_re, base_im;
     for (std::size_t m = 0; m < length / 2; ++m) {
       const auto w = sin_cos(-6.283185307179586 * static_cast<double>(m) /
                              static_cast<double>(length));
-      term.twiddle_re.push_back(w.cos);
-      term.twiddle_im.push_back(w.sin);
+      base_re.push_back(w.cos);
+      base_im.push_back(w.sin);
+    }
+    for (std::size_t half = 1; half < length; half *= 2) {
+      for (std::size_t j = 0; j < half; ++j) {
+        term.twiddle_re.push_back(base_re[j * (length / (2 * half))]);
+        term.twiddle_im.push_back(base_im[j * (length / (2 * half))]);
+      }
     }
     for (std::size_t k = 0; k < n; ++k) {
       const auto w = sin_cos(0.5 * d * square(k));
@@ -255,7 +314,7 @@ class SpectrumTermsOf {
     std::size_t signal = 0, begin = 0, end = 0;
     long long block = 0;  // steps a block
     long long first = 0;
-    std::vector<double> twiddle_re, twiddle_im;  // e^{-2 pi i m / L}, m < L / 2
+    std::vector<double> twiddle_re, twiddle_im;  // [L - 1]: each stage's (forward_fft)
     std::vector<T> pre_re, pre_im;               // [n]
     std::vector<T> post_re, post_im;             // [2 block]
     std::vector<T> kernel_re, kernel_im;         // [L], transformed (bit-reversed order)
@@ -317,13 +376,23 @@ class SpectrumTermsOf {
       im[k] = c * term.pre_im[k] + s * term.pre_re[k];
     }
     for (std::size_t k = n; k < length; ++k) re[k] = im[k] = T{};
-    spectrum_kernel::forward_fft(re, im, length, term.twiddle_re.data(), term.twiddle_im.data());
+    const double* const twiddle_re = term.twiddle_re.data();
+    const double* const twiddle_im = term.twiddle_im.data();
+    if constexpr (simd::kScalar<T>) {
+      spectrum_kernel::forward_fft_one(re, im, length, twiddle_re, twiddle_im);
+    } else {
+      spectrum_kernel::forward_fft(re, im, length, twiddle_re, twiddle_im);
+    }
     for (std::size_t m = 0; m < length; ++m) {
       const T r = re[m] * term.kernel_re[m] - im[m] * term.kernel_im[m];
       im[m] = re[m] * term.kernel_im[m] + im[m] * term.kernel_re[m];
       re[m] = r;
     }
-    spectrum_kernel::inverse_fft(re, im, length, term.twiddle_re.data(), term.twiddle_im.data());
+    if constexpr (simd::kScalar<T>) {
+      spectrum_kernel::inverse_fft_one(re, im, length, twiddle_re, twiddle_im);
+    } else {
+      spectrum_kernel::inverse_fft(re, im, length, twiddle_re, twiddle_im);
+    }
   }
 
   /// The term's block from step_: sum_k C_k e^{i w_k j h} at j = 0 ... 2 block - 1.
