@@ -8,8 +8,12 @@
 #include <cstdint>
 #include <cstring>
 
+#include <complex>
 #include <filesystem>
 #include <string>
+#include <vector>
+
+#include <unsupported/Eigen/FFT>
 
 #include "quadsim/core/arcsine.hpp"
 #include "quadsim/core/closed_loop.hpp"
@@ -21,6 +25,7 @@
 #include "quadsim/core/metrics.hpp"
 #include "quadsim/core/simulation.hpp"
 #include "quadsim/core/sincos.hpp"
+#include "quadsim/core/spectrum_terms.hpp"
 #include "quadsim/io/result_file.hpp"
 #include "quadsim/io/scenario_yaml.hpp"
 
@@ -108,6 +113,68 @@ void BM_SpectrumSignalsStep(benchmark::State& state) {
   state.counters["sines"] = 1536;
 }
 BENCHMARK(BM_SpectrumSignalsStep);
+
+/// A spectrum term's block (spectrum_terms.hpp): the convolution of a chirped
+/// input with the transformed kernel, a forward FFT, a pointwise product and an
+/// inverse FFT of length L (2048 for dryden_helix's 1024 components), by the
+/// project's radix-2 FFT as a single run calls it, and by Eigen's FFT module
+/// (unsupported/Eigen/FFT, its default kissfft back end) on the same numbers:
+/// what writing the FFT here, once over the lane type, is measured against.
+struct ConvolutionInput {
+  explicit ConvolutionInput(std::size_t length) : re(length), im(length), kernel(length) {
+    for (std::size_t m = 0; m < length; ++m) {
+      re[m] = m < length / 2 ? std::cos(0.001 * static_cast<double>(m * m)) : 0.0;
+      im[m] = m < length / 2 ? std::sin(0.001 * static_cast<double>(m * m)) : 0.0;
+      kernel[m] = std::polar(1.0, -0.0005 * static_cast<double>(m * m));
+    }
+    for (std::size_t half = 1; half < length; half *= 2) {
+      for (std::size_t j = 0; j < half; ++j) {
+        const double angle = -6.283185307179586 * static_cast<double>(j) /
+                             static_cast<double>(2 * half);
+        twiddle_re.push_back(std::cos(angle));
+        twiddle_im.push_back(std::sin(angle));
+      }
+    }
+  }
+  std::vector<double> re, im, twiddle_re, twiddle_im;
+  std::vector<std::complex<double>> kernel;
+};
+
+void BM_ConvolutionProjectFft(benchmark::State& state) {
+  const auto length = static_cast<std::size_t>(state.range(0));
+  const ConvolutionInput input(length);
+  std::vector<double> re(length), im(length);
+  for (auto _ : state) {
+    re = input.re;
+    im = input.im;
+    spectrum_kernel::forward_fft_one(re.data(), im.data(), length, input.twiddle_re.data(),
+                                     input.twiddle_im.data());
+    for (std::size_t m = 0; m < length; ++m) {
+      const double r = re[m] * input.kernel[m].real() - im[m] * input.kernel[m].imag();
+      im[m] = re[m] * input.kernel[m].imag() + im[m] * input.kernel[m].real();
+      re[m] = r;
+    }
+    spectrum_kernel::inverse_fft_one(re.data(), im.data(), length, input.twiddle_re.data(),
+                                     input.twiddle_im.data());
+    benchmark::DoNotOptimize(re.data());
+  }
+}
+BENCHMARK(BM_ConvolutionProjectFft)->Arg(2048);
+
+void BM_ConvolutionEigenFft(benchmark::State& state) {
+  const auto length = static_cast<std::size_t>(state.range(0));
+  const ConvolutionInput input(length);
+  std::vector<std::complex<double>> in(length), spectrum(length), out(length);
+  for (std::size_t m = 0; m < length; ++m) in[m] = {input.re[m], input.im[m]};
+  Eigen::FFT<double> fft;
+  for (auto _ : state) {
+    fft.fwd(spectrum, in);
+    for (std::size_t m = 0; m < length; ++m) spectrum[m] *= input.kernel[m];
+    fft.inv(out, spectrum);
+    benchmark::DoNotOptimize(out.data());
+  }
+}
+BENCHMARK(BM_ConvolutionEigenFft)->Arg(2048);
 
 void BM_FullRun(benchmark::State& state) {
   const Scenario scenario = load_case(static_cast<int>(state.range(0)));
