@@ -22,16 +22,17 @@ class SineTermsOf {
   static constexpr std::size_t kSignals = 2 * kChannels;  // 0..5 references, 6..11 disturbances
 
   // A term's phasor (sin, cos of w t_k + p) beside its constants: the passes of
-  // a step walk one array.
+  // a step walk one array a kind.
   struct Term {
     T sin{};
     T cos = simd::broadcast<T>(1.0);
     T amplitude{};
-    T amplitude_omega{};     // a w, for the rate
-    T amplitude_omega_sq{};  // a w^2, for the acceleration
+    T amplitude_omega{};       // a w, for a reference's rate
+    T amplitude_omega_sq{};    // a w^2, for a reference's acceleration
     T cos_half{}, sin_half{};  // rotation by w dt / 2
     T cos_full{}, sin_full{};  // rotation by w dt
     T omega{}, phase{};
+    std::size_t channel = 0;   // of its kind: reference or disturbance i
   };
 
   void set_line(std::size_t signal, T offset, T slope) {
@@ -54,10 +55,8 @@ class SineTermsOf {
     term.sin_full = turn.sin[1];
     term.omega = omega;
     term.phase = phase;
-    std::ptrdiff_t at = 0;
-    for (std::size_t i = 0; i <= signal; ++i) at += count_[i];
-    terms_.insert(terms_.begin() + at, term);
-    ++count_[signal];
+    term.channel = signal % kChannels;
+    (signal < kChannels ? references_ : disturbances_).push_back(term);
   }
 
   /// The lanes of the terms of(0), of(1), ... (single-run ones, the same terms).
@@ -71,52 +70,60 @@ class SineTermsOf {
       out.offset_[i] = lanes([i](const auto& one) { return one.offset_[i]; });
       out.slope_[i] = lanes([i](const auto& one) { return one.slope_[i]; });
     }
-    out.count_ = of(0).count_;
-    out.terms_.resize(of(0).terms_.size());
-    for (std::size_t j = 0; j < out.terms_.size(); ++j) {
-      Term& term = out.terms_[j];
-      const auto field = [&](auto member) {
-        return lanes([&](const auto& one) { return member(one.terms_[j]); });
-      };
-      term.sin = field([](const auto& t) { return t.sin; });
-      term.cos = field([](const auto& t) { return t.cos; });
-      term.amplitude = field([](const auto& t) { return t.amplitude; });
-      term.amplitude_omega = field([](const auto& t) { return t.amplitude_omega; });
-      term.amplitude_omega_sq = field([](const auto& t) { return t.amplitude_omega_sq; });
-      term.cos_half = field([](const auto& t) { return t.cos_half; });
-      term.sin_half = field([](const auto& t) { return t.sin_half; });
-      term.cos_full = field([](const auto& t) { return t.cos_full; });
-      term.sin_full = field([](const auto& t) { return t.sin_full; });
-      term.omega = field([](const auto& t) { return t.omega; });
-      term.phase = field([](const auto& t) { return t.phase; });
-    }
+    const auto gather_kind = [&](auto kind, std::vector<Term>& terms) {
+      terms.resize(kind(of(0)).size());
+      for (std::size_t j = 0; j < terms.size(); ++j) {
+        const auto field = [&](auto member) {
+          return lanes([&](const auto& one) { return member(kind(one)[j]); });
+        };
+        Term& term = terms[j];
+        term.sin = field([](const auto& t) { return t.sin; });
+        term.cos = field([](const auto& t) { return t.cos; });
+        term.amplitude = field([](const auto& t) { return t.amplitude; });
+        term.amplitude_omega = field([](const auto& t) { return t.amplitude_omega; });
+        term.amplitude_omega_sq = field([](const auto& t) { return t.amplitude_omega_sq; });
+        term.cos_half = field([](const auto& t) { return t.cos_half; });
+        term.sin_half = field([](const auto& t) { return t.sin_half; });
+        term.cos_full = field([](const auto& t) { return t.cos_full; });
+        term.sin_full = field([](const auto& t) { return t.sin_full; });
+        term.omega = field([](const auto& t) { return t.omega; });
+        term.phase = field([](const auto& t) { return t.phase; });
+        term.channel = kind(of(0))[j].channel;
+      }
+    };
+    gather_kind([](const auto& one) -> const auto& { return one.references_; }, out.references_);
+    gather_kind([](const auto& one) -> const auto& { return one.disturbances_; },
+                out.disturbances_);
     return out;
   }
 
-  /// The terms as stored, signal by signal (each signal's in the order added):
-  /// the signal of term j, for every j.
-  [[nodiscard]] std::size_t size() const { return terms_.size(); }
+  /// The terms as stored, the references' then the disturbances' (each in the
+  /// order added): the signal of term j, for every j.
+  [[nodiscard]] std::size_t size() const { return references_.size() + disturbances_.size(); }
   [[nodiscard]] std::size_t signal_of(std::size_t j) const {
-    std::size_t i = 0;
-    for (std::size_t end = count_[0]; end <= j; end += count_[i]) ++i;
-    return i;
+    if (j < references_.size()) return references_[j].channel;
+    return kChannels + disturbances_[j - references_.size()].channel;
   }
 
   /// The phasors directly at t.
   void resync(double t) {
-    for (Term& term : terms_) {
-      const auto turned = sin_cos(term.omega * t + term.phase);
-      term.sin = turned.sin;
-      term.cos = turned.cos;
+    for (std::vector<Term>* terms : {&references_, &disturbances_}) {
+      for (Term& term : *terms) {
+        const auto turned = sin_cos(term.omega * t + term.phase);
+        term.sin = turned.sin;
+        term.cos = turned.cos;
+      }
     }
   }
   /// The phasors from t_k to t_{k+1}:
   /// sin(a + h) = sin a cos h + cos a sin h; cos(a + h) = cos a cos h - sin a sin h.
   void advance() {
-    for (Term& term : terms_) {
-      const T sin = term.sin;
-      term.sin = sin * term.cos_full + term.cos * term.sin_full;
-      term.cos = term.cos * term.cos_full - sin * term.sin_full;
+    for (std::vector<Term>* terms : {&references_, &disturbances_}) {
+      for (Term& term : *terms) {
+        const T sin = term.sin;
+        term.sin = sin * term.cos_full + term.cos * term.sin_full;
+        term.cos = term.cos * term.cos_full - sin * term.sin_full;
+      }
     }
   }
 
@@ -134,7 +141,8 @@ class SineTermsOf {
   friend class SineTermsOf;
 
   // s = offset + slope t + sum a sin; ds = slope + sum a w cos; dds = -sum a w^2 sin,
-  // each signal's sums in its terms' order. The midpoint turns each phasor by
+  // each signal's sums in its terms' order: the references' terms, then the
+  // disturbances', no branch on the kind. The midpoint turns each phasor by
   // w dt / 2 as advance() turns it by w dt, in registers, and a disturbance's
   // sine only.
   template <bool kMidpoint>
@@ -146,43 +154,30 @@ class SineTermsOf {
         return term.sin;
       }
     };
-    const auto cos_of = [](const Term& term) {
-      if constexpr (kMidpoint) {
-        return term.cos * term.cos_half - term.sin * term.sin_half;
-      } else {
-        return term.cos;
-      }
-    };
-    const Term* term = terms_.data();
 #pragma GCC unroll 6
     for (std::size_t i = 0; i < kChannels; ++i) {
-      T value = offset_[i] + slope_[i] * t;
-      T rate = slope_[i];
-      T acceleration{};
-      for (std::uint32_t n = count_[i]; n != 0; --n, ++term) {
-        const T sin = sin_of(*term);
-        value += term->amplitude * sin;
-        rate += term->amplitude_omega * cos_of(*term);
-        acceleration -= term->amplitude_omega_sq * sin;
-      }
-      out.reference[i] = value;
-      out.reference_rate[i] = rate;
-      out.reference_acceleration[i] = acceleration;
+      out.reference[i] = offset_[i] + slope_[i] * t;
+      out.reference_rate[i] = slope_[i];
+      out.reference_acceleration[i] = T{};
+      out.disturbance[i] = offset_[kChannels + i] + slope_[kChannels + i] * t;
     }
-#pragma GCC unroll 6
-    for (std::size_t i = kChannels; i < kSignals; ++i) {
-      T value = offset_[i] + slope_[i] * t;
-      for (std::uint32_t n = count_[i]; n != 0; --n, ++term) {
-        value += term->amplitude * sin_of(*term);
-      }
-      out.disturbance[i - kChannels] = value;
+    for (const Term& term : references_) {
+      const T sin = sin_of(term);
+      T cos = term.cos;
+      if constexpr (kMidpoint) cos = term.cos * term.cos_half - term.sin * term.sin_half;
+      out.reference[term.channel] += term.amplitude * sin;
+      out.reference_rate[term.channel] += term.amplitude_omega * cos;
+      out.reference_acceleration[term.channel] -= term.amplitude_omega_sq * sin;
+    }
+    for (const Term& term : disturbances_) {
+      out.disturbance[term.channel] += term.amplitude * sin_of(term);
     }
   }
 
   std::array<T, kSignals> offset_{};
   std::array<T, kSignals> slope_{};
-  std::array<std::uint32_t, kSignals> count_{};  // terms per signal
-  std::vector<Term> terms_;                     // signal by signal
+  std::vector<Term> references_;
+  std::vector<Term> disturbances_;
 };
 
 }  // namespace quadsim
