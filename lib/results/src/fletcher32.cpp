@@ -1,20 +1,13 @@
 #include "quadsim/io/fletcher32.hpp"
 
+#include "lane_sum.hpp"
+
 #if defined(__SSE2__)
 #include <emmintrin.h>
 #endif
 
 namespace quadsim::io {
 namespace {
-
-/// Sum of the four 32-bit lanes of `v`.
-#if defined(__SSE2__)
-std::uint32_t lane_sum(__m128i v) {
-  v = _mm_add_epi32(v, _mm_shuffle_epi32(v, _MM_SHUFFLE(1, 0, 3, 2)));
-  v = _mm_add_epi32(v, _mm_shuffle_epi32(v, _MM_SHUFFLE(2, 3, 0, 1)));
-  return static_cast<std::uint32_t>(_mm_cvtsi128_si32(v));
-}
-#endif
 
 /// sum(w_i) and sum((n - i) w_i) of the n 16-bit big-endian words at `byte`.
 struct BlockSums {
@@ -48,6 +41,7 @@ BlockSums block_sums(const std::uint8_t* byte, std::uint32_t n) {
     high_weighted = _mm_add_epi32(high_weighted, _mm_madd_epi16(high, weights));
     low_weighted = _mm_add_epi32(low_weighted, _mm_madd_epi16(low, weights));
   }
+  using detail::lane_sum;
   const std::uint32_t high_sum = lane_sum(high_sums);
   sums.plain = 256 * high_sum + (lane_sum(all_sums) - high_sum);
   // Relative to the steps' end 8m; the words after it add n - 8m per word.

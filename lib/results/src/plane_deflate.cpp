@@ -9,6 +9,7 @@
 #include <cstring>
 
 #include "deflate_codes.hpp"
+#include "lane_sum.hpp"
 
 #if defined(__SSE2__)
 #include <emmintrin.h>
@@ -598,11 +599,7 @@ std::uint32_t adler32(std::span<const std::uint8_t> data) {
   const __m128i zero = _mm_setzero_si128();
   const __m128i weights_low = _mm_setr_epi16(16, 15, 14, 13, 12, 11, 10, 9);
   const __m128i weights_high = _mm_setr_epi16(8, 7, 6, 5, 4, 3, 2, 1);
-  const auto lane_sum = [](__m128i v) {
-    v = _mm_add_epi32(v, _mm_shuffle_epi32(v, _MM_SHUFFLE(1, 0, 3, 2)));
-    v = _mm_add_epi32(v, _mm_shuffle_epi32(v, _MM_SHUFFLE(2, 3, 0, 1)));
-    return static_cast<std::uint32_t>(_mm_cvtsi128_si32(v));
-  };
+  using detail::lane_sum;
   while (left > 0) {
     const std::size_t block = std::min(left, kBlockBytes);
     const std::size_t steps = block / 16;
