@@ -677,17 +677,19 @@ void shuffle_doubles(const double* values, std::size_t count, std::size_t elemen
   // is byte j of the sixteen.
   constexpr std::size_t kVectors = 8;
   for (; i + 16 <= count; i += 16) {
-    std::array<__m128i, kVectors> x;
+    // Plain arrays: GCC warns that std::array<__m128i> ignores the type's
+    // attributes (-Wignored-attributes).
+    __m128i x[kVectors];
     for (std::size_t v = 0; v < kVectors; ++v) {
       x[v] = _mm_loadu_si128(reinterpret_cast<const __m128i*>(in + i * kBytes + 16 * v));
     }
     for (int round = 0; round < 4; ++round) {
-      std::array<__m128i, kVectors> y;
+      __m128i y[kVectors];
       for (std::size_t v = 0; v < kVectors / 2; ++v) {
         y[2 * v] = _mm_unpacklo_epi8(x[v], x[v + kVectors / 2]);
         y[2 * v + 1] = _mm_unpackhi_epi8(x[v], x[v + kVectors / 2]);
       }
-      x = y;
+      for (std::size_t v = 0; v < kVectors; ++v) x[v] = y[v];
     }
     for (std::size_t j = 0; j < kBytes; ++j) {
       _mm_storeu_si128(reinterpret_cast<__m128i*>(out + j * elements + i), x[j]);
