@@ -11,7 +11,6 @@
 #pragma once
 
 #include <array>
-#include <limits>
 #include <optional>
 
 #include "closed_loop_impl.hpp"
@@ -492,38 +491,31 @@ void run_lanes(const Scenario* scenarios, std::size_t count, const RunOptions& o
       euler_step(x, k1, dt, x_next);
     }
 
-    // SPEC §5.3 on the new state: two reductions for the common case (the sum
-    // carries any NaN), the single run's check of each lane where they do not pass.
+    // SPEC §5.3 on the new state: one reduction for the common case, sum |x_i|
+    // <= bound. A rounded sum of non-negative terms is at least each term, and
+    // a NaN or infinity fails the comparison: so it passes only where every
+    // component is finite and within the bound. Where it does not pass, the
+    // single run's check of the state decides (rare: sum |x_i| stays below 3e3
+    // in every file of configs/).
     if constexpr (simd::kScalar<T>) {
-      if (!(x_next.cwiseAbs().maxCoeff() <= kDivergenceBound && std::isfinite(x_next.sum()))) {
+      if (!(x_next.cwiseAbs().sum() <= kDivergenceBound)) {
         std::string problem = run_support::state_problem<Layout>(x_next.data());
         if (!problem.empty()) {
           diverge(0, x, run_support::diverged_state(t_next, k + 1, problem));
         }
       }
     } else {
-      // Two partial reductions: half the chain of dependent operations.
-      T largest[2] = {simd::abs_of(x_next[0]), simd::abs_of(x_next[1])};
-      T sum[2] = {x_next[0], x_next[1]};
+      // Two partial sums: half the chain of dependent additions.
+      T total[2] = {simd::abs_of(x_next[0]), simd::abs_of(x_next[1])};
       static_assert(Layout::size % 2 == 0);
       for (std::size_t i = 2; i < Layout::size; i += 2) {
-        for (std::size_t h = 0; h < 2; ++h) {
-          largest[h] = simd::max_of(largest[h], simd::abs_of(x_next[i + h]));
-          sum[h] += x_next[i + h];
-        }
+        for (std::size_t h = 0; h < 2; ++h) total[h] += simd::abs_of(x_next[i + h]);
       }
-      const T lane_largest = simd::max_of(largest[0], largest[1]);
-      const T lane_sum = sum[0] + sum[1];
-      // Every lane within the bound and finite (NaN fails both comparisons): one
-      // test of the lanes' masks rather than a compare and branch per lane.
-      const bool all_within =
-          simd::all((lane_largest <= kDivergenceBound) &
-                    (simd::abs_of(lane_sum) <= std::numeric_limits<double>::max()));
+      const T lane_total = total[0] + total[1];
+      // One test of the lanes' masks rather than a compare and branch per lane.
+      const bool all_within = simd::all(lane_total <= kDivergenceBound);
       for (std::size_t j = 0; !all_within && j < count; ++j) {
-        if (!running[j] ||
-            (lane_largest[j] <= kDivergenceBound && std::isfinite(lane_sum[j]))) {
-          continue;
-        }
+        if (!running[j] || lane_total[j] <= kDivergenceBound) continue;
         const auto state = lane_of<Layout, T>(x_next, j);
         std::string problem = run_support::state_problem<Layout>(state.data());
         if (!problem.empty()) {

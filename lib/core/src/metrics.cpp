@@ -11,18 +11,22 @@ MetricTables MetricsAccumulatorOf<T>::finish() const
 {
   MetricTables tables;
   const double span = last_time_;  // samples start at t = 0
-  const auto trapezoid = [&](const auto& sums, const auto& first, const auto& last, std::size_t i) {
-    return count_ < 2 ? 0.0 : dt_ * (sums[i] - 0.5 * (first[i] + last[i]));
+  const Integrands first =
+      integrands(first_time_, first_.error, first_.estimate_error, first_control_);
+  const Integrands last =
+      integrands(last_time_, last_.error, last_.estimate_error, previous_control_);
+  const auto trapezoid = [&](const auto& sums, const auto& from, const auto& to, std::size_t i) {
+    return count_ < 2 ? 0.0 : dt_ * (sums[i] - 0.5 * (from[i] + to[i]));
   };
   for (std::size_t i = 0; i < kChannels; ++i) {
     TrackingMetrics& tr = tables.tracking[i];
-    tr.ISE = trapezoid(sums_.squared_error, first_.squared_error, last_.squared_error, i);
-    tr.IAE = trapezoid(sums_.absolute_error, first_.absolute_error, last_.absolute_error, i);
-    tr.ITAE = trapezoid(sums_.time_weighted_absolute_error, first_.time_weighted_absolute_error,
-                        last_.time_weighted_absolute_error, i);
+    tr.ISE = trapezoid(sums_.squared_error, first.squared_error, last.squared_error, i);
+    tr.IAE = trapezoid(sums_.absolute_error, first.absolute_error, last.absolute_error, i);
+    tr.ITAE = trapezoid(sums_.time_weighted_absolute_error, first.time_weighted_absolute_error,
+                        last.time_weighted_absolute_error, i);
     tr.RMSE = span > 0.0 ? std::sqrt(tr.ISE / span) : 0.0;
     tr.max_abs = max_abs_error_[i];
-    tr.final_abs = last_.absolute_error[i];
+    tr.final_abs = last.absolute_error[i];
 
     DisturbanceMetrics& di = tables.disturbance[i];
     // FIT is undefined for a constant disturbance: NaN, printed "n/a" (SPEC §7).
@@ -32,13 +36,13 @@ MetricTables MetricsAccumulatorOf<T>::finish() const
       return spread > 0.0 ? 100.0 * (1.0 - std::sqrt(squared_error_sum) / spread)
                           : std::numeric_limits<double>::quiet_NaN();
     };
-    const auto rms = [&](const PerChannel& sums, const PerChannel& first, const PerChannel& last) {
-      const double integral = trapezoid(sums, first, last, i);
+    const auto rms = [&](const PerChannel& sums, const PerChannel& from, const PerChannel& to) {
+      const double integral = trapezoid(sums, from, to, i);
       return span > 0.0 ? std::sqrt(integral / span) : 0.0;
     };
     di.FIT = fit(disturbance_m2_[i], sums_.squared_estimate_error[i]);
-    di.RMSE = rms(sums_.squared_estimate_error, first_.squared_estimate_error,
-                  last_.squared_estimate_error);
+    di.RMSE = rms(sums_.squared_estimate_error, first.squared_estimate_error,
+                  last.squared_estimate_error);
     // The same against delta (SPEC §13.7).
     if (lumped_is_disturbance_) {
       di.FIT_lumped = di.FIT;
@@ -50,8 +54,8 @@ MetricTables MetricsAccumulatorOf<T>::finish() const
   }
   for (std::size_t j = 0; j < kInputs; ++j) {
     tables.control[j] = {total_variation_[j],
-                         trapezoid(sums_.squared_control, first_.squared_control,
-                                   last_.squared_control, j),
+                         trapezoid(sums_.squared_control, first.squared_control,
+                                   last.squared_control, j),
                          max_abs_control_[j]};
   }
   return tables;

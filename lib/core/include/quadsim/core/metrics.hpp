@@ -98,23 +98,45 @@ class MetricsAccumulatorOf {
     Channels squared_estimate_error{};
     Controls squared_control{};
   };
+  /// What a sample's integrands are computed from but its t and u: the first
+  /// and the last sample keep these (12 values) rather than their 28
+  /// integrands, and finish() computes the integrands again, so that no
+  /// sample's integrands leave the registers.
+  struct Sample {
+    Channels error{}, estimate_error{};  // e, d - d_hat
+  };
+  /// The integrands at t of e, d - d_hat and u: the same operations at every
+  /// sample and in finish().
+  [[gnu::always_inline]] static Integrands integrands(double t, const Channels& e,
+                                                      const Channels& estimate_error,
+                                                      const Controls& u) {
+    Integrands f;
+    for (std::size_t i = 0; i < kChannels; ++i) {
+      const T abs_e = simd::abs_of(e[i]);
+      f.squared_error[i] = e[i] * e[i];
+      f.absolute_error[i] = abs_e;
+      f.time_weighted_absolute_error[i] = t * abs_e;
+      f.squared_estimate_error[i] = estimate_error[i] * estimate_error[i];
+    }
+    for (std::size_t j = 0; j < kInputs; ++j) f.squared_control[j] = u[j] * u[j];
+    return f;
+  }
   /// Everything but delta's sums (which add_lumped keeps, after it).
   void add_sample(double t, const Channels& e, const Channels& d, const Channels& d_hat,
                   const Controls& u) {
     using simd::abs_of;
     using simd::max_of;
-    Integrands f;
     for (std::size_t i = 0; i < kChannels; ++i) {
-      const T abs_e = abs_of(e[i]);
-      const T estimate_error = d[i] - d_hat[i];
-      f.squared_error[i] = e[i] * e[i];
-      f.absolute_error[i] = abs_e;
-      f.time_weighted_absolute_error[i] = t * abs_e;
-      f.squared_estimate_error[i] = estimate_error * estimate_error;
+      last_.error[i] = e[i];
+      last_.estimate_error[i] = d[i] - d_hat[i];
     }
-    for (std::size_t j = 0; j < kInputs; ++j) f.squared_control[j] = u[j] * u[j];
-    if (count_ == 0) first_ = f;
-    last_ = f;
+    if (count_ == 0) {
+      first_ = last_;
+      first_time_ = t;
+      first_control_ = u;
+      previous_control_ = u;  // so that u_0 adds |u_0 - u_0| = 0 to TV
+    }
+    const Integrands f = integrands(t, e, last_.estimate_error, u);
     for (std::size_t i = 0; i < kChannels; ++i) {
       sums_.squared_error[i] += f.squared_error[i];
       sums_.absolute_error[i] += f.absolute_error[i];
@@ -135,8 +157,7 @@ class MetricsAccumulatorOf {
     for (std::size_t j = 0; j < kInputs; ++j) {
       sums_.squared_control[j] += f.squared_control[j];
       // TV sums |u_k - u_{k-1}| from k = 1; at k = 0 previous_control_ is u_0 itself.
-      const T previous = count_ == 1 ? u[j] : previous_control_[j];
-      total_variation_[j] += abs_of(u[j] - previous);
+      total_variation_[j] += abs_of(u[j] - previous_control_[j]);
       max_abs_control_[j] = max_of(max_abs_control_[j], abs_of(u[j]));
       previous_control_[j] = u[j];
     }
@@ -161,11 +182,14 @@ class MetricsAccumulatorOf {
   bool lumped_is_disturbance_;
   long long count_ = 0;
   double last_time_ = 0.0;
-  Integrands sums_{}, first_{}, last_{};
+  Integrands sums_{};
+  Sample first_{}, last_{};  // the last's u is previous_control_, its t last_time_
+  double first_time_ = 0.0;
+  Controls first_control_{};
   // (delta - d_hat)^2: its sum, first and last sample (kept apart from Integrands,
   // whose copy a sample costs, as most runs have delta = d).
   Channels lumped_error_sum_{}, lumped_error_first_{}, lumped_error_last_{};
-  Channels max_abs_error_{};  // |e(T)| is last_.absolute_error
+  Channels max_abs_error_{};  // |e(T)| is |last_.error|
   Channels disturbance_mean_{}, disturbance_m2_{};  // Welford, per channel
   Channels lumped_mean_{}, lumped_m2_{};            // the same for delta
   Controls total_variation_{}, max_abs_control_{}, previous_control_{};
@@ -189,8 +213,14 @@ MetricsAccumulatorOf<double> MetricsAccumulatorOf<T>::lane(std::size_t k) const 
     copy(to.squared_control, from.squared_control);
   };
   copy_integrands(one.sums_, sums_);
-  copy_integrands(one.first_, first_);
-  copy_integrands(one.last_, last_);
+  const auto copy_sample = [&](auto& to, const Sample& from) {
+    copy(to.error, from.error);
+    copy(to.estimate_error, from.estimate_error);
+  };
+  copy_sample(one.first_, first_);
+  copy_sample(one.last_, last_);
+  one.first_time_ = first_time_;
+  copy(one.first_control_, first_control_);
   copy(one.lumped_error_sum_, lumped_error_sum_);
   copy(one.lumped_error_first_, lumped_error_first_);
   copy(one.lumped_error_last_, lumped_error_last_);
