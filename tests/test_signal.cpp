@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <numbers>
 #include <numeric>
 #include <string>
@@ -445,6 +446,37 @@ TEST(ExogenousSource, SpectraStayWithinTinyErrorsOfTheExactSumOverLongRunsAndWid
   std::printf("worst |fast - exact| / rms: 1000 s %.3g, widest band %.3g\n", long_run, wide);
   EXPECT_LT(long_run, 1e-11);
   EXPECT_LT(wide, 1e-11);
+}
+
+TEST(ExogenousSource, StepGivesTheBitsOfMidpointAdvanceAndStep) {
+  // step() is at_midpoint, advance and at_step in one pass over the sines: the
+  // same bits, across resyncs and spectrum blocks, with steps and gusts on top.
+  constexpr double kDt = 1e-3;
+  std::array<Signal, kChannels> references, disturbances;
+  references[0] = rich_signal();
+  references[2].sines = {{-0.5, 3.0, 0.0}};  // a negative amplitude
+  references[4].spectra = {flat_term({0.0, 3.0}, 40, 0.02, 1.0)};
+  references[5].slope = 0.5;
+  disturbances[1].sines = {{1.3, 0.8, 0.1}, {0.2, 7.0, 0.0}};
+  disturbances[1].steps = {{0.4, 0.5}};
+  disturbances[3].gusts = {{0.2, 0.3, 1.5}};
+  disturbances[3].spectra = {flat_term({0.0, 60.0}, 24, 0.02, 1.0)};
+  Scenario scenario = with_signals(references, disturbances, kDt);
+  realise_spectra(scenario);
+  ExogenousSource fused(scenario), apart(scenario);
+  Exogenous mid, next, mid_apart, next_apart;
+  const auto same_bits = [](const Exogenous& a, const Exogenous& b) {
+    return std::memcmp(&a, &b, sizeof a) == 0;
+  };
+  for (long long k = 0; k < 3 * ExogenousSource::kResyncSteps + 5; ++k) {
+    fused.step(mid, next);
+    apart.at_midpoint(mid_apart);
+    apart.advance();
+    apart.at_step(next_apart);
+    ASSERT_TRUE(same_bits(mid, mid_apart)) << "midpoint of step " << k;
+    ASSERT_TRUE(same_bits(next, next_apart)) << "step " << k + 1;
+  }
+  EXPECT_EQ(fused.time(), apart.time());
 }
 
 TEST(ExogenousSource, RefusesUnrealisedSpectra) {

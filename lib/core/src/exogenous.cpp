@@ -88,6 +88,25 @@ void ExogenousSource::advance_sines() {
   }
 }
 
+void ExogenousSource::step(Exogenous& midpoint, Exogenous& next) {
+  if ((step_ + 1) % kResyncSteps == 0) {
+    at_midpoint(midpoint);
+    advance();
+    at_step(next);
+    return;
+  }
+  const double t_mid = time() + 0.5 * dt_;  // at_midpoint's
+  ++step_;
+  sines_.step(t_mid, time(), midpoint, next);
+  if (beyond_sines_) {  // each signal's terms in at_midpoint's and at_step's order
+    spectra_.add_to(true, midpoint);
+    add_steps_and_gusts(t_mid, midpoint);
+    spectra_.advance();
+    spectra_.add_to(false, next);
+    add_steps_and_gusts(time(), next);
+  }
+}
+
 void ExogenousSource::at_step(Exogenous& out) const {
   sines_.at(false, time(), out);
   if (beyond_sines_) {

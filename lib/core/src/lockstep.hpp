@@ -208,6 +208,16 @@ void run_lanes(const Scenario* scenarios, std::size_t count, const RunOptions& o
       simd::set_lane(out.disturbance[i], k, one.disturbance[i]);
     }
   };
+  // A batch's spectra, steps and gusts at t_k, or at its midpoint t, after its sines.
+  const auto add_beyond_sines = [&](bool midpoint, double t, Exo& out) {
+    batch_spectra->add_to(midpoint, out);
+    if (!steps_or_gusts) return;
+    for (std::size_t k = 0; k < kLanes; ++k) {
+      Exogenous one = lane_of(out, k < count ? k : count - 1);
+      if (k < count) signals[k]->add_steps_and_gusts(t, one);
+      set_lane(out, k, one);
+    }
+  };
   // The signals at t_k, or at its midpoint t: sines, spectra, steps and gusts,
   // in the order Signal::evaluate adds them.
   const auto signals_at = [&](bool midpoint, double t, Exo& out) {
@@ -223,13 +233,7 @@ void run_lanes(const Scenario* scenarios, std::size_t count, const RunOptions& o
           set_lane(out, k, one);
         }
       }
-      batch_spectra->add_to(midpoint, out);
-      if (!steps_or_gusts) return;
-      for (std::size_t k = 0; k < kLanes; ++k) {
-        Exogenous one = lane_of(out, k < count ? k : count - 1);
-        if (k < count) signals[k]->add_steps_and_gusts(t, one);
-        set_lane(out, k, one);
-      }
+      add_beyond_sines(midpoint, t, out);
     }
   };
   // The signals from t_k to t_{k+1} (k + 1 = next), as ExogenousSource::advance.
@@ -247,6 +251,26 @@ void run_lanes(const Scenario* scenarios, std::size_t count, const RunOptions& o
         for (std::size_t k = 0; k < count; ++k) signals[k]->advance_sines();
       }
       batch_spectra->advance();
+    }
+  };
+  // RK4's signals from t_k to t_{k+1} (k + 1 = next): at the midpoint into `mid`,
+  // advance_signals, at t_{k+1} into `end`, with one pass over the sines (the
+  // same values) where no resync falls.
+  const auto step_signals = [&](long long next, double t_mid, double t_next, Exo& mid,
+                                Exo& end) {
+    if constexpr (simd::kScalar<T>) {
+      signals[0]->step(mid, end);
+    } else {
+      if (!batch_sines || next % ExogenousSource::kResyncSteps == 0) {
+        signals_at(true, t_mid, mid);
+        advance_signals(next);
+        signals_at(false, t_next, end);
+        return;
+      }
+      batch_sines->step(t_mid, t_next, mid, end);
+      add_beyond_sines(true, t_mid, mid);
+      batch_spectra->advance();
+      add_beyond_sines(false, t_next, end);
     }
   };
 
@@ -425,9 +449,12 @@ void run_lanes(const Scenario* scenarios, std::size_t count, const RunOptions& o
 
     // Integrate from t_k to t_{k+1}.
     const double t_next = static_cast<double>(k + 1) * dt;
-    if (rk4) signals_at(true, t + 0.5 * dt, exo_mid);
-    advance_signals(k + 1);
-    signals_at(false, t_next, *exo_end);
+    if (rk4) {
+      step_signals(k + 1, t + 0.5 * dt, t_next, exo_mid, *exo_end);
+    } else {
+      advance_signals(k + 1);
+      signals_at(false, t_next, *exo_end);
+    }
     State& x_next = *x_before;
     if (rk4 && sampled) {
       if constexpr (!Layout::paper_pieces) {

@@ -49,6 +49,10 @@ class ExogenousSource {
   /// Moves the phasors from t_k to t_{k+1}; directly every kResyncSteps steps.
   void advance();
 
+  /// at_midpoint(midpoint), advance() and at_step(next) with one pass over the
+  /// sines where no resync falls: the same values.
+  void step(Exogenous& midpoint, Exogenous& next);
+
   /// The signals at the current t_k.
   void at_step(Exogenous& out) const;
   /// The signals at t_k + dt/2.

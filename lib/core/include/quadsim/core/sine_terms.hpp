@@ -119,10 +119,38 @@ class SineTermsOf {
   void advance() {
     for (std::vector<Term>* terms : {&references_, &disturbances_}) {
       for (Term& term : *terms) {
-        const T sin = term.sin;
-        term.sin = sin * term.cos_full + term.cos * term.sin_full;
-        term.cos = term.cos * term.cos_full - sin * term.sin_full;
+        const Phasor turned = advanced(term);
+        term.sin = turned.sin;
+        term.cos = turned.cos;
       }
+    }
+  }
+
+  /// at(true, t_mid, mid), advance() and at(false, t_next, next) in one pass over
+  /// the terms: each phasor is read once and turned by w dt / 2 and by w dt in
+  /// registers, each value computed with the operations of those three, in
+  /// their order.
+  void step(double t_mid, double t_next, ExogenousOf<T>& mid, ExogenousOf<T>& next) {
+    lines(t_mid, mid);
+    lines(t_next, next);
+    for (Term& term : references_) {
+      const Term one = term;  // out's stores cannot alias it
+      const T sin_mid = one.sin * one.cos_half + one.cos * one.sin_half;
+      const T cos_mid = one.cos * one.cos_half - one.sin * one.sin_half;
+      const Phasor turned = advanced(one);
+      add_reference(one, sin_mid, cos_mid, mid);
+      add_reference(one, turned.sin, turned.cos, next);
+      term.sin = turned.sin;
+      term.cos = turned.cos;
+    }
+    for (Term& term : disturbances_) {
+      const Term one = term;
+      const Phasor turned = advanced(one);
+      const T sin_mid = one.sin * one.cos_half + one.cos * one.sin_half;
+      mid.disturbance[one.channel] += one.amplitude * sin_mid;
+      next.disturbance[one.channel] += one.amplitude * turned.sin;
+      term.sin = turned.sin;
+      term.cos = turned.cos;
     }
   }
 
@@ -139,6 +167,32 @@ class SineTermsOf {
   template <class>
   friend class SineTermsOf;
 
+  struct Phasor {
+    T sin, cos;
+  };
+  /// The term's phasor turned by w dt.
+  [[gnu::always_inline]] static Phasor advanced(const Term& term) {
+    return {term.sin * term.cos_full + term.cos * term.sin_full,
+            term.cos * term.cos_full - term.sin * term.sin_full};
+  }
+  /// The offsets and slopes at t.
+  [[gnu::always_inline]] void lines(double t, ExogenousOf<T>& out) const {
+#pragma GCC unroll 6
+    for (std::size_t i = 0; i < kChannels; ++i) {
+      out.reference[i] = offset_[i] + slope_[i] * t;
+      out.reference_rate[i] = slope_[i];
+      out.reference_acceleration[i] = T{};
+      out.disturbance[i] = offset_[kChannels + i] + slope_[kChannels + i] * t;
+    }
+  }
+  /// A reference term's value, rate and acceleration from its phasor (sin, cos).
+  [[gnu::always_inline]] static void add_reference(const Term& term, T sin, T cos,
+                                                   ExogenousOf<T>& out) {
+    out.reference[term.channel] += term.amplitude * sin;
+    out.reference_rate[term.channel] += term.amplitude_omega * cos;
+    out.reference_acceleration[term.channel] -= term.amplitude_omega_sq * sin;
+  }
+
   // s = offset + slope t + sum a sin; ds = slope + sum a w cos; dds = -sum a w^2 sin,
   // each signal's sums in its terms' order: the references' terms, then the
   // disturbances', no branch on the kind. The midpoint turns each phasor by
@@ -153,20 +207,11 @@ class SineTermsOf {
         return term.sin;
       }
     };
-#pragma GCC unroll 6
-    for (std::size_t i = 0; i < kChannels; ++i) {
-      out.reference[i] = offset_[i] + slope_[i] * t;
-      out.reference_rate[i] = slope_[i];
-      out.reference_acceleration[i] = T{};
-      out.disturbance[i] = offset_[kChannels + i] + slope_[kChannels + i] * t;
-    }
+    lines(t, out);
     for (const Term& term : references_) {
-      const T sin = sin_of(term);
       T cos = term.cos;
       if constexpr (kMidpoint) cos = term.cos * term.cos_half - term.sin * term.sin_half;
-      out.reference[term.channel] += term.amplitude * sin;
-      out.reference_rate[term.channel] += term.amplitude_omega * cos;
-      out.reference_acceleration[term.channel] -= term.amplitude_omega_sq * sin;
+      add_reference(term, sin_of(term), cos, out);
     }
     for (const Term& term : disturbances_) {
       out.disturbance[term.channel] += term.amplitude * sin_of(term);
