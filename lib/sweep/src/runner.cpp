@@ -121,11 +121,35 @@ Scenario sweep_scenario(const Resolver& resolver, std::size_t run, const SweepOp
   return scenario;
 }
 
+/// Scenarios kept from the first pass over the runs, at most this many bytes
+/// (kept_bytes): a spectrum term's realisation may take 1.5 MiB.
+constexpr std::size_t kKeptScenarioBytes = std::size_t{64} << 20;
+
+/// About what `scenario` holds in memory.
+std::size_t kept_bytes(const Scenario& scenario) {
+  std::size_t bytes = sizeof(Scenario);
+  for (const auto* signals : {&scenario.reference, &scenario.disturbance}) {
+    for (const Signal& signal : *signals) {
+      bytes += signal.sines.size() * sizeof(SineTerm) + signal.steps.size() * sizeof(StepTerm) +
+               signal.gusts.size() * sizeof(GustTerm);
+      for (const SpectrumTerm& term : signal.spectra) {
+        const SpectrumRealisation& r = term.realisation;
+        bytes += sizeof(SpectrumTerm) + term.points.size() * sizeof(term.points[0]) +
+                 (r.omega.size() + r.amplitude.size() + r.phase.size()) * sizeof(double);
+      }
+    }
+  }
+  return bytes;
+}
+
 /// What the runs need from the first pass over them: each run's hash and, when
-/// the sweep runs batches, its kind (BatchKinds; else kRunsAlone).
+/// the sweep runs batches, its kind (BatchKinds; else kRunsAlone); and each
+/// run's scenario while they fit kKeptScenarioBytes, for the run to take rather
+/// than resolve it again (a resolution costs what the file of a short run does).
 struct ResolvedRuns {
   std::vector<std::uint64_t> hashes;
   std::vector<std::size_t> kinds;
+  std::vector<std::optional<Scenario>> scenarios;
 };
 
 /// Resolves every run of the shard. On failure, throws the error of the lowest
@@ -135,8 +159,10 @@ struct ResolvedRuns {
 ResolvedRuns resolve_runs(const Resolver& resolver, const std::vector<std::size_t>& runs,
                           unsigned jobs, bool batches, const SweepOptions& options) {
   ResolvedRuns resolved{std::vector<std::uint64_t>(runs.size()),
-                        std::vector<std::size_t>(runs.size(), kRunsAlone)};
+                        std::vector<std::size_t>(runs.size(), kRunsAlone),
+                        std::vector<std::optional<Scenario>>(runs.size())};
   BatchKinds kinds;
+  std::size_t kept = 0;  // bytes, under the mutex
   std::mutex mutex;
   std::size_t first_failure = std::numeric_limits<std::size_t>::max();
   std::string failure;
@@ -149,12 +175,15 @@ ResolvedRuns resolve_runs(const Resolver& resolver, const std::vector<std::size_
           if (i > first_failure) return;
         }
         try {
-          const Scenario scenario = sweep_scenario(resolver, runs[i], options);
+          Scenario scenario = sweep_scenario(resolver, runs[i], options);
           resolved.hashes[i] = scenario_hash(scenario);
-          if (batches) {
-            std::string key = batch_key(scenario);
-            const std::scoped_lock lock(mutex);
-            resolved.kinds[i] = kinds.of(std::move(key));
+          std::string key = batches ? batch_key(scenario) : std::string();
+          const std::size_t bytes = kept_bytes(scenario);
+          const std::scoped_lock lock(mutex);
+          if (batches) resolved.kinds[i] = kinds.of(std::move(key));
+          if (kept + bytes <= kKeptScenarioBytes) {
+            kept += bytes;
+            resolved.scenarios[i] = std::move(scenario);
           }
         } catch (const std::exception& error) {
           const std::scoped_lock lock(mutex);
@@ -293,6 +322,7 @@ struct SweepJobs {
   const fs::path& dir;
   const std::vector<std::size_t>& runs;
   const std::vector<std::uint64_t>& hashes;
+  std::vector<std::optional<Scenario>>& kept;  // resolve_runs' scenarios, taken once
   LanePath path;
   ResultFileThread& results;
   std::function<void(std::size_t position, RunRecord record)> finish;
@@ -300,8 +330,13 @@ struct SweepJobs {
   [[nodiscard]] fs::path file(std::size_t position) const {
     return dir / run_file(runs[position], resolver.plan.size(), hashes[position]);
   }
+  /// The kept scenario the first time (each position is run by one thread),
+  /// else resolved again (a batch's runs run again alone).
   [[nodiscard]] Scenario scenario(std::size_t position) const {
-    Scenario scenario = sweep_scenario(resolver, runs[position], options);
+    std::optional<Scenario>& taken = kept[position];
+    Scenario scenario =
+        taken ? std::move(*taken) : sweep_scenario(resolver, runs[position], options);
+    taken.reset();
     scenario.output.file = file(position).string();
     return scenario;
   }
@@ -533,7 +568,7 @@ SweepOutcome run_sweep(const SweepOptions& options, const ProgressCallback& on_p
 
   outcome.path = lane_path_for(options.lanes);
   const bool batched = lanes_of(outcome.path) > 1;
-  const ResolvedRuns resolved = resolve_runs(resolver, runs, outcome.jobs, batched, options);
+  ResolvedRuns resolved = resolve_runs(resolver, runs, outcome.jobs, batched, options);
   const std::vector<std::uint64_t>& hashes = resolved.hashes;
   if (stop_requested(options)) {
     outcome.interrupted = true;
@@ -593,7 +628,8 @@ SweepOutcome run_sweep(const SweepOptions& options, const ProgressCallback& on_p
     {
       const std::size_t lanes = lanes_of(outcome.path);
       ResultFileThread files(2 * lanes * outcome.jobs, finish);
-      const SweepJobs jobs{resolver, options, dir, runs, hashes, outcome.path, files, finish};
+      const SweepJobs jobs{resolver, options, dir, runs, hashes, resolved.scenarios,
+                           outcome.path, files, finish};
       // --resume first, so that only the runs to run go into batches.
       std::vector<std::size_t> to_run;
       if (options.resume) {
@@ -608,7 +644,11 @@ SweepOutcome run_sweep(const SweepOptions& options, const ProgressCallback& on_p
             },
             [&] { return !stop_requested(options); });
         for (std::size_t i = 0; i < runs.size(); ++i) {
-          if (kept[i] == 0) to_run.push_back(i);
+          if (kept[i] == 0) {
+            to_run.push_back(i);
+          } else {
+            resolved.scenarios[i].reset();
+          }
         }
       } else {
         to_run.resize(runs.size());
