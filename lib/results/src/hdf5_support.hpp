@@ -145,20 +145,64 @@ inline constexpr std::size_t kCompactDatasetBytes = 16 * 1024;
 /// Chunks of larger datasets hold at most this many bytes.
 inline constexpr std::size_t kChecksummedChunkBytes = 1 << 20;
 
-/// Libver bounds [1.10, 1.10]: checksummed metadata, and files that HDF5 1.10
-/// and later read.
-inline H5::FileAccPropList checksummed_file_access() {
-  H5::FileAccPropList access;
-  access.setLibverBounds(H5F_LIBVER_V110, H5F_LIBVER_V110);
+// The property lists and the dataspace below are made once per process (a
+// function's static: a failure throws, and the next call tries again) and never
+// closed; H5close frees them at exit. An H5Pcreate copies every property of its
+// class, some 40 K instructions, and a sweep creates a file a run. HDF5 (built
+// thread-safe) serialises the threads that share them.
+
+/// `id`, or throws `what` failed when it is negative.
+inline hid_t checked_id(hid_t id, const char* what) {
+  if (id < 0) throw H5::PropListIException(what, "HDF5 could not create it");
+  return id;
+}
+
+/// File access for the writer: libver bounds [1.10, 1.10] (checksummed
+/// metadata, and files that HDF5 1.10 and later read), and closing the file
+/// closes every object still open in it.
+inline hid_t checksummed_file_access() {
+  static const hid_t access = [] {
+    const hid_t id = checked_id(H5Pcreate(H5P_FILE_ACCESS), "checksummed_file_access");
+    if (H5Pset_libver_bounds(id, H5F_LIBVER_V110, H5F_LIBVER_V110) < 0 ||
+        H5Pset_fclose_degree(id, H5F_CLOSE_STRONG) < 0) {
+      H5Pclose(id);
+      checked_id(-1, "checksummed_file_access");
+    }
+    return id;
+  }();
   return access;
 }
 
-inline H5::FileCreatPropList checksummed_file_creation() {
-  H5::FileCreatPropList creation;
-  if (H5Pset_attr_phase_change(creation.getId(), kMaxHeaderAttributes, kMaxHeaderAttributes) < 0) {
-    throw H5::PropListIException("checksummed_file_creation", "H5Pset_attr_phase_change failed");
-  }
+/// File creation: the root keeps every attribute in its object header.
+inline hid_t checksummed_file_creation() {
+  static const hid_t creation = [] {
+    const hid_t id = checked_id(H5Pcreate(H5P_FILE_CREATE), "checksummed_file_creation");
+    if (H5Pset_attr_phase_change(id, kMaxHeaderAttributes, kMaxHeaderAttributes) < 0) {
+      H5Pclose(id);
+      checked_id(-1, "checksummed_file_creation");
+    }
+    return id;
+  }();
   return creation;
+}
+
+/// Dataset creation of a compact dataset.
+inline hid_t compact_dataset_creation() {
+  static const hid_t creation = [] {
+    const hid_t id = checked_id(H5Pcreate(H5P_DATASET_CREATE), "compact_dataset_creation");
+    if (H5Pset_layout(id, H5D_COMPACT) < 0) {
+      H5Pclose(id);
+      checked_id(-1, "compact_dataset_creation");
+    }
+    return id;
+  }();
+  return creation;
+}
+
+/// The dataspace of one value, for attributes.
+inline hid_t scalar_space() {
+  static const hid_t space = checked_id(H5Screate(H5S_SCALAR), "scalar_space");
+  return space;
 }
 
 /// A dataset of `type` over `space` under the checksum policy: compact up to
@@ -171,10 +215,16 @@ inline H5::DataSet create_checksummed_dataset(H5::Group& group, const std::strin
   std::vector<hsize_t> dims(static_cast<std::size_t>(std::max(rank, 0)));
   if (rank > 0) space.getSimpleExtentDims(dims.data());
   const auto points = static_cast<std::size_t>(space.getSimpleExtentNpoints());
-  H5::DSetCreatPropList creation;
   if (points * type.getSize() <= kCompactDatasetBytes || rank == 0) {
-    creation.setLayout(H5D_COMPACT);
-  } else {
+    const hid_t id = H5Dcreate2(group.getId(), name.c_str(), type.getId(), space.getId(),
+                                H5P_DEFAULT, compact_dataset_creation(), H5P_DEFAULT);
+    if (id < 0) throw H5::GroupIException("create_checksummed_dataset", "H5Dcreate2 failed");
+    H5::DataSet dataset(id);
+    H5Idec_ref(id);  // the wrapper took its own reference
+    return dataset;
+  }
+  H5::DSetCreatPropList creation;
+  {
     const std::size_t row_bytes = points / std::max<hsize_t>(dims[0], 1) * type.getSize();
     std::vector<hsize_t> chunk = dims;
     chunk[0] = std::clamp<hsize_t>(kChecksummedChunkBytes / std::max<std::size_t>(row_bytes, 1),
@@ -198,14 +248,22 @@ inline H5::StrType utf8_string_type(std::size_t length = H5T_VARIABLE) {
 }
 
 /// A scalar attribute of HDF5's predefined `file_type` from `value`, of `memory_type`.
+/// Through the C API, with HDF5's own type ids: the wrappers' objects cost
+/// more than the attribute (a scalar attribute took ~27 K instructions).
+inline void write_scalar_attribute(hid_t object, const char* name, hid_t file_type,
+                                   hid_t memory_type, const void* value) {
+  const hid_t attribute =
+      H5Acreate2(object, name, file_type, scalar_space(), H5P_DEFAULT, H5P_DEFAULT);
+  if (attribute < 0) throw H5::AttributeIException("write_attribute", "H5Acreate2 failed");
+  const herr_t written = H5Awrite(attribute, memory_type, value);
+  H5Aclose(attribute);
+  if (written < 0) throw H5::AttributeIException("write_attribute", "H5Awrite failed");
+}
+
 template <class Number>
 void write_attribute(H5::H5Object& object, const char* name, hid_t file_type, hid_t memory_type,
                      Number value) {
-  const H5::Attribute attribute =
-      object.createAttribute(name, copy_of(file_type), H5::DataSpace(H5S_SCALAR));
-  if (H5Awrite(attribute.getId(), memory_type, &value) < 0) {
-    throw H5::AttributeIException("write_attribute", "H5Awrite failed");
-  }
+  write_scalar_attribute(object.getId(), name, file_type, memory_type, &value);
 }
 
 /// The companion attribute that holds the Fletcher32 checksum of a long text.
@@ -223,7 +281,7 @@ inline void write_attribute(H5::H5Object& object, const char* name, std::string_
   std::string stored(value);
   stored.resize(std::max<std::size_t>(stored.size(), 1), '\0');
   const H5::StrType type = utf8_string_type(stored.size());
-  object.createAttribute(name, type, H5::DataSpace(H5S_SCALAR)).write(type, stored.data());
+  write_scalar_attribute(object.getId(), name, type.getId(), type.getId(), stored.data());
   if (value.size() > kMaxHeaderText) {
     write_attribute(object, checksum_attribute_name(name).c_str(), H5T_STD_U32LE,
                     H5T_NATIVE_UINT32, text_checksum(value));

@@ -42,8 +42,8 @@ std::string_view from_name(const Name& name) {
 
 /// The compound type of a table with `fields`, its row names in `name_field`.
 template <class Metrics, std::size_t Fields>
-H5::CompType metric_record_type(const char* name_field,
-                                const std::array<MetricField<Metrics>, Fields>& fields) {
+H5::CompType make_record_type(const char* name_field,
+                              const std::array<MetricField<Metrics>, Fields>& fields) {
   using Record = MetricRecord<Fields>;
   static_assert(sizeof(Record) == kNameLength + Fields * sizeof(double));
   H5::CompType type(sizeof(Record));
@@ -58,6 +58,18 @@ H5::CompType metric_record_type(const char* name_field,
   return type;
 }
 
+/// make_record_type's type, made once per table (per Metrics: each table type
+/// has one name field) and kept for the process, as hdf5_support.hpp's property
+/// lists are: building it took ~60 K instructions a table and file.
+template <class Metrics, std::size_t Fields>
+const H5::CompType& metric_record_type(const char* name_field,
+                                       const std::array<MetricField<Metrics>, Fields>& fields) {
+  // Never destroyed: H5close frees the type at exit, after which closing it would fail.
+  static const H5::CompType* const type =
+      new H5::CompType(make_record_type(name_field, fields));
+  return *type;
+}
+
 /// One /metrics table: row i is named `names[i]` and holds `metrics[i]`.
 template <class Metrics, std::size_t Fields, std::size_t Rows>
 void write_table(H5::Group& group, const char* table, const char* name_field,
@@ -69,7 +81,7 @@ void write_table(H5::Group& group, const char* table, const char* name_field,
     records[i].name = to_name(names[i]);
     for (std::size_t k = 0; k < Fields; ++k) records[i].values[k] = metrics[i].*fields[k].member;
   }
-  const H5::CompType type = metric_record_type(name_field, fields);
+  const H5::CompType& type = metric_record_type(name_field, fields);
   const hsize_t count = Rows;
   create_checksummed_dataset(group, table, type, H5::DataSpace(1, &count))
       .write(records.data(), type);

@@ -426,14 +426,11 @@ ResultWriter::ResultWriter(const fs::path& path, const Scenario& scenario,
   impl.temporary = temporary;
 
   translating_hdf5_errors(path, "create", [&] {
-    // Checksummed metadata (hdf5_support.hpp). Closing the file closes every
-    // object still open in it.
-    H5::FileAccPropList access = checksummed_file_access();
-    access.setFcloseDegree(H5F_CLOSE_STRONG);
-    const H5::FileCreatPropList creation = checksummed_file_creation();
-    // Through the C API: the C++ constructor's unwinding clears the error stack
-    // that says why (e.g. "No space left on device") before it can be read.
-    const hid_t id = H5Fcreate(temporary.c_str(), H5F_ACC_TRUNC, creation.getId(), access.getId());
+    // Checksummed metadata (hdf5_support.hpp). Through the C API: the C++
+    // constructor's unwinding clears the error stack that says why (e.g. "No
+    // space left on device") before it can be read.
+    const hid_t id = H5Fcreate(temporary.c_str(), H5F_ACC_TRUNC, checksummed_file_creation(),
+                               checksummed_file_access());
     if (id < 0) {
       throw ResultFileError(
           fmt::format("cannot create results file {}: {}", quoted(path), innermost_hdf5_message()));
