@@ -3,7 +3,9 @@
 #include <fmt/format.h>
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <cstddef>
+#include <iterator>
 #include <optional>
 #include <string>
 #include <vector>
@@ -20,18 +22,14 @@ using detail::Presence;
 
 // ---------------------------------------------------------------------------
 // Writer: Scenario -> YAML text with every key. Sections are block maps; signals
-// and lists are written in flow style, one line each.
-
-struct OutputNode {
-  enum class Style { scalar, block_map, flow_map, flow_list };
-  Style style = Style::scalar;
-  std::string text;                // scalar
-  std::vector<std::string> keys;   // maps: one per child
-  std::vector<OutputNode> children;
-};
+// and lists are written in flow style, one line each. The text is appended as
+// the schema is walked (a tree of the output first, then rendered, took three
+// times the instructions: a sweep writes this text twice a run).
 
 /// Shortest text that reads back to the same double (fmt's default).
-std::string format_number(double value) { return fmt::format("{}", value); }
+void append_number(std::string& out, double value) {
+  fmt::format_to(std::back_inserter(out), "{}", value);
+}
 
 std::string quoted(const std::string& text) {
   YAML::Emitter emitter;
@@ -41,34 +39,34 @@ std::string quoted(const std::string& text) {
 
 class Writer {
  public:
-  Writer() { root_.style = OutputNode::Style::block_map; }
-
   void scalar(std::string_view key, double value, Presence = Presence::optional) {
-    add(key, leaf(format_number(value)));
+    begin_entry(key, false);
+    append_number(out_, value);
+    end_entry(false);
   }
   void scalar(std::string_view key, int value, Presence = Presence::optional) {
-    add(key, leaf(fmt::format("{}", value)));
+    leaf(key, fmt::format("{}", value));
   }
   void scalar(std::string_view key, std::uint64_t value, Presence = Presence::optional) {
-    add(key, leaf(fmt::format("{}", value)));
+    leaf(key, fmt::format("{}", value));
   }
   void scalar(std::string_view key, bool value, Presence = Presence::optional) {
-    add(key, leaf(value ? "true" : "false"));
+    leaf(key, value ? "true" : "false");
   }
   void scalar(std::string_view key, const std::string& value, Presence = Presence::optional) {
-    add(key, leaf(quoted(value)));
+    leaf(key, quoted(value));
   }
 
   template <class Enum, std::size_t N>
   void choice(std::string_view key, Enum value, const std::array<EnumName<Enum>, N>& names,
               Presence = Presence::optional) {
-    add(key, leaf(std::string(name_of(names, value))));
+    leaf(key, name_of(names, value));
   }
 
   template <std::size_t N>
   void fixed_list(std::string_view key, const std::array<double, N>& values,
                   Presence = Presence::optional) {
-    add(key, number_list(values));
+    number_list(key, values);
   }
 
   /// Written only when given.
@@ -83,11 +81,11 @@ class Writer {
   /// A section written only when it has a key.
   template <class Describe>
   void optional_section(std::string_view key, Describe&& describe) {
-    section(key, describe);
-    OutputNode& parent = *open_.back();
-    if (parent.children.back().children.empty()) {
-      parent.children.pop_back();
-      parent.keys.pop_back();
+    const std::size_t written = out_.size();
+    const Frame parent = open_.back();
+    if (section(key, describe) == 0) {
+      out_.resize(written);
+      open_.back() = parent;
     }
   }
 
@@ -95,18 +93,22 @@ class Writer {
   void per_channel(std::string_view key, const PerChannel& values) {
     const bool uniform = std::all_of(values.begin(), values.end(),
                                      [&](double value) { return value == values[0]; });
-    add(key, uniform ? leaf(format_number(values[0])) : number_list(values));
+    if (uniform) {
+      scalar(key, values[0]);
+    } else {
+      number_list(key, values);
+    }
   }
 
+  /// Returns the number of keys written in it.
   template <class Describe>
-  void section(std::string_view key, Describe&& describe) {
-    within(key, flow_depth_ > 0 ? OutputNode::Style::flow_map : OutputNode::Style::block_map,
-           describe);
+  std::size_t section(std::string_view key, Describe&& describe) {
+    return within(key, flow_depth_ > 0 ? Kind::flow_map : Kind::block_map, describe);
   }
 
   void signal(std::string_view key, const Signal& source) {
     ++flow_depth_;
-    within(key, OutputNode::Style::flow_map, [&] { describe_signal(*this, source); });
+    within(key, Kind::flow_map, [&] { describe_signal(*this, source); });
     --flow_depth_;
   }
 
@@ -120,15 +122,13 @@ class Writer {
 
   template <class Item, class Describe>
   void list(std::string_view key, const std::vector<Item>& items, Describe&& describe_item) {
-    OutputNode& list_node = add(key, OutputNode{OutputNode::Style::flow_list, {}, {}, {}});
-    for (const Item& item : items) {
-      list_node.children.push_back(OutputNode{OutputNode::Style::flow_map, {}, {}, {}});
-      open_.push_back(&list_node.children.back());
-      ++flow_depth_;
-      describe_item(item);
-      --flow_depth_;
-      open_.pop_back();
-    }
+    within(key, Kind::flow_list, [&] {
+      for (const Item& item : items) {
+        ++flow_depth_;
+        within({}, Kind::flow_map, [&] { describe_item(item); });
+        --flow_depth_;
+      }
+    });
   }
 
   template <class Item, class Describe>
@@ -138,8 +138,9 @@ class Writer {
 
   void point_list(std::string_view key, const std::vector<std::array<double, 2>>& points,
                   Presence) {
-    OutputNode& list_node = add(key, OutputNode{OutputNode::Style::flow_list, {}, {}, {}});
-    for (const auto& point : points) list_node.children.push_back(number_list(point));
+    within(key, Kind::flow_list, [&] {
+      for (const auto& point : points) number_list({}, point);
+    });
   }
 
   void exactly_one_of(std::string_view first_key, double first, std::string_view second_key,
@@ -164,64 +165,65 @@ class Writer {
     scalar(omega_key, omega);
   }
 
-  [[nodiscard]] std::string render() const {
-    std::string out;
-    render_block(root_, 0, out);
-    return out;
-  }
+  [[nodiscard]] std::string take() { return std::move(out_); }
 
  private:
-  static OutputNode leaf(std::string text) {
-    return OutputNode{OutputNode::Style::scalar, std::move(text), {}, {}};
+  enum class Kind { block_map, flow_map, flow_list };
+  /// A map or list being written: block maps put a key a line at `indent`
+  /// spaces, flow maps and lists separate their entries with ", ".
+  struct Frame {
+    Kind kind;
+    std::size_t indent;
+    std::size_t entries = 0;
+  };
+
+  /// Starts an entry of the innermost container: its key (none in a list), and
+  /// for a block map as the value a line of its own.
+  void begin_entry(std::string_view key, bool block_value) {
+    Frame& parent = open_.back();
+    if (parent.kind == Kind::block_map) {
+      out_.append(parent.indent, ' ').append(key).append(block_value ? ":\n" : ": ");
+    } else {
+      if (parent.entries > 0) out_ += ", ";
+      if (parent.kind == Kind::flow_map) out_.append(key).append(": ");
+    }
+    ++parent.entries;
+  }
+  void end_entry(bool block_value) {
+    if (open_.back().kind == Kind::block_map && !block_value) out_ += '\n';
+  }
+
+  void leaf(std::string_view key, std::string_view text) {
+    begin_entry(key, false);
+    out_ += text;
+    end_entry(false);
   }
 
   template <std::size_t N>
-  static OutputNode number_list(const std::array<double, N>& values) {
-    OutputNode node{OutputNode::Style::flow_list, {}, {}, {}};
-    for (double value : values) node.children.push_back(leaf(format_number(value)));
-    return node;
+  void number_list(std::string_view key, const std::array<double, N>& values) {
+    within(key, Kind::flow_list, [&] {
+      for (double value : values) scalar({}, value);
+    });
   }
 
-  OutputNode& add(std::string_view key, OutputNode node) {
-    OutputNode& parent = *open_.back();
-    parent.keys.emplace_back(key);
-    return parent.children.emplace_back(std::move(node));
-  }
-
+  /// Writes the entry `key` as a container of `kind` that `describe` fills;
+  /// returns the number of entries it got.
   template <class Describe>
-  void within(std::string_view key, OutputNode::Style style, Describe&& describe) {
-    open_.push_back(&add(key, OutputNode{style, {}, {}, {}}));
+  std::size_t within(std::string_view key, Kind kind, Describe&& describe) {
+    const bool block = kind == Kind::block_map;
+    begin_entry(key, block);
+    if (!block) out_ += kind == Kind::flow_list ? '[' : '{';
+    open_.push_back({kind, open_.back().indent + 2});
     describe();
+    const std::size_t entries = open_.back().entries;
     open_.pop_back();
+    if (!block) out_ += kind == Kind::flow_list ? ']' : '}';
+    end_entry(block);
+    return entries;
   }
 
-  static std::string render_flow(const OutputNode& node) {
-    std::vector<std::string> parts;
-    for (std::size_t i = 0; i < node.children.size(); ++i) {
-      const std::string value = render_flow(node.children[i]);
-      parts.push_back(node.keys.empty() ? value : fmt::format("{}: {}", node.keys[i], value));
-    }
-    switch (node.style) {
-      case OutputNode::Style::scalar: return node.text;
-      case OutputNode::Style::flow_list: return fmt::format("[{}]", fmt::join(parts, ", "));
-      default: return fmt::format("{{{}}}", fmt::join(parts, ", "));
-    }
-  }
-
-  static void render_block(const OutputNode& map, std::size_t indent, std::string& out) {
-    for (std::size_t i = 0; i < map.children.size(); ++i) {
-      const OutputNode& child = map.children[i];
-      if (child.style == OutputNode::Style::block_map) {
-        out += fmt::format("{:{}}{}:\n", "", indent, map.keys[i]);
-        render_block(child, indent + 2, out);
-      } else {
-        out += fmt::format("{:{}}{}: {}\n", "", indent, map.keys[i], render_flow(child));
-      }
-    }
-  }
-
-  OutputNode root_;
-  std::vector<OutputNode*> open_{&root_};  // the maps being filled, innermost last
+  std::string out_;
+  std::vector<Frame> open_{{Kind::block_map, 0}};  // innermost last; the first is the document
   int flow_depth_ = 0;
 };
 
@@ -230,7 +232,7 @@ class Writer {
 std::string to_yaml(const Scenario& scenario) {
   Writer writer;
   describe_scenario(writer, scenario);
-  return writer.render();
+  return writer.take();
 }
 
 }  // namespace quadsim::io
