@@ -2,6 +2,7 @@
 // and signal forms, --set overrides, and the YAML round trip.
 #include <fmt/format.h>
 #include <gtest/gtest.h>
+#include <yaml-cpp/yaml.h>
 
 #include <cmath>
 #include <fstream>
@@ -413,6 +414,29 @@ TEST(ScenarioYamlOverrides, ParseSplitsAtTheFirstEquals) {
 TEST(ScenarioYamlOverrides, ScalarValue) {
   const Scenario s = load(kWithDisturbance, {{"controller.k1", "0.8"}});
   EXPECT_EQ(s.controller.k1, filled(0.8));
+}
+
+// A value is_plain_number accepts skips the YAML parser: it must be one that the
+// parser reads as the plain scalar of its own text.
+TEST(ScenarioYamlOverrides, PlainNumbersAreTheirOwnScalar) {
+  for (const char* text : {"0", "0.8", "-2", "+2", ".5", "-.5", "1.", "1e3", "2.5E-3", "007"}) {
+    EXPECT_TRUE(is_plain_number(text)) << text;
+    const YAML::Node parsed = YAML::Load(text);
+    ASSERT_TRUE(parsed.IsScalar()) << text;
+    EXPECT_EQ(parsed.Scalar(), text);
+    EXPECT_NE(parsed.Tag(), "!");
+  }
+  for (const char* text :
+       {"", "-", ".", "+", "e3", "1e", "1e999", "--1", "1-2", "0x10", "1_000", ".inf", "nan",
+        "1 ", " 1", "'1'", "[1]", "1 # two"}) {
+    EXPECT_FALSE(is_plain_number(text)) << text;
+  }
+  // Through --set: the same scenario as the parser's node, and its errors.
+  EXPECT_EQ(load(kWithDisturbance, {{"controller.k1", "+2"}}).controller.k1, filled(2.0));
+  EXPECT_EQ(load(kWithDisturbance, {{"description", "1.50"}}).description, "1.50");
+  const std::vector<Override> out_of_range{{"controller.k1", "1e999"}};
+  EXPECT_LOAD_ERROR(kWithDisturbance, out_of_range,
+                    "--set controller.k1=1e999: controller.k1: '1e999' is out of range");
 }
 
 TEST(ScenarioYamlOverrides, ValueParsedAsList) {

@@ -782,7 +782,8 @@ void set_below(YAML::Node node, const std::vector<std::string>& segments, std::s
 void apply_override(YAML::Node& root, const Override& override_arg) {
   YAML::Node value;
   try {
-    value = parse_screened(override_arg.value);
+    value = is_plain_number(override_arg.value) ? YAML::Node(override_arg.value)
+                                                : parse_screened(override_arg.value);
   } catch (const YamlRejection& rejection) {
     fail(override_text(override_arg), excerpt(override_arg.key),
          rejection.syntax_error ? fmt::format("the value is not valid YAML: {}", rejection.message)
@@ -866,6 +867,11 @@ Override parse_override(std::string_view text) {
   }
   if (equals == 0) throw_one_line(fmt::format("--set {}: the key is empty", excerpt(text)));
   return {std::string(text.substr(0, equals)), std::string(text.substr(equals + 1))};
+}
+
+bool is_plain_number(std::string_view text) {
+  return !text.empty() && text.find_first_not_of("0123456789+-.eE") == std::string_view::npos &&
+         parse_number_text<double>(text).error == std::errc{};
 }
 
 Scenario load_scenario_file(const std::filesystem::path& path,

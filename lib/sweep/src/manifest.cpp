@@ -5,6 +5,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "quadsim/io/result_file.hpp"
+#include "quadsim/io/scenario_yaml.hpp"
 
 namespace quadsim::sweep {
 namespace {
@@ -13,6 +14,10 @@ constexpr const char* kManifestFormat = "quadsim-sweep-manifest";
 
 /// A value's YAML text as a node of the manifest (a number stays a number).
 void emit_value(YAML::Emitter& out, const std::string& text) {
+  if (io::is_plain_number(text)) {
+    out << text;  // what the node would be
+    return;
+  }
   YAML::Node node;
   try {
     node = YAML::Load(text);

@@ -48,6 +48,12 @@ struct Override {
 /// Splits "KEY=VALUE"; throws ScenarioError when there is no '=' or no key.
 Override parse_override(std::string_view text);
 
+/// True when YAML reads `text` as the plain scalar of the same text and that
+/// text is a number: digits, signs, points and exponents only, read whole by
+/// from_chars (not "-", ".", "1e" or "1e999"). Such a value needs no parser (a
+/// parse costs ~45 K instructions, and a sweep sets a few values a run).
+bool is_plain_number(std::string_view text);
+
 /// Reads, applies the overrides in order, converts and validates.
 Scenario load_scenario_file(const std::filesystem::path& path,
                             std::span<const Override> overrides = {});
