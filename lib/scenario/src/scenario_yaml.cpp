@@ -260,16 +260,23 @@ std::optional<std::size_t> parse_index(std::string_view segment) {
 }
 
 /// Canonical path -> location of the node it was read from, so that validate()'s
-/// ConfigError paths point back into the file or at a --set.
+/// ConfigError paths point back into the file or at a --set. Only kept when a
+/// message needs it: a scenario is read without it (its ~300 locations took a
+/// fifth of a resolution's instructions) and read again with it after a failure.
 class LocationIndex {
  public:
+  explicit LocationIndex(bool kept) : kept_(kept) {}
+
+  [[nodiscard]] bool kept() const { return kept_; }
+
   void record(const std::string& canonical_path, std::string location) {
-    locations_[canonical_path] = std::move(location);
+    if (kept_) locations_[canonical_path] = std::move(location);
   }
 
   /// Registers every location under `from` again under `to` (a disturbance
   /// channel that takes the `all` signal points at `all`).
   void alias(const std::string& from, const std::string& to) {
+    if (!kept_) return;
     std::vector<std::pair<std::string, std::string>> copies;
     for (const auto& [path, location] : locations_) {
       if (is_path_prefix(from, path)) copies.emplace_back(to + path.substr(from.size()), location);
@@ -290,6 +297,7 @@ class LocationIndex {
   }
 
  private:
+  bool kept_;
   std::map<std::string, std::string> locations_;
 };
 
@@ -344,7 +352,7 @@ class Reader {
                                       node.IsSequence() ? fmt::format("{} items", node.size())
                                                         : describe_node(node)));
     }
-    locations_.record(path.canonical, locate(path, node));
+    record(path, node);
     for (std::size_t i = 0; i < N; ++i) {
       values[i] = read<double>(node[i], path.child(std::to_string(i)));
     }
@@ -371,11 +379,13 @@ class Reader {
     if (!member) return;
     const KeyPath path = current_path().child(key);
     const YAML::Node& node = member->value;
-    locations_.record(path.canonical, locate(path, node));
+    record(path, node);
     if (is_plain_scalar(node)) {
       values = filled(read<double>(node, path));
-      for (std::string_view channel : kChannelNames) {
-        locations_.record(path.child(channel).canonical, locate(path, node));
+      if (locations_.kept()) {
+        for (std::string_view channel : kChannelNames) {
+          record(path.child(channel).canonical, path, node);
+        }
       }
     } else if (node.IsSequence()) {
       if (node.size() != kChannels) {
@@ -391,7 +401,7 @@ class Reader {
         std::string fallback_location;
         if (const Member* given = find_member("default", Presence::optional)) {
           fallback = read<double>(given->value, path.child("default"));
-          fallback_location = locate(path.child("default"), given->value);
+          if (locations_.kept()) fallback_location = locate(path.child("default"), given->value);
         }
         for (std::size_t i = 0; i < kChannels; ++i) {
           const std::string_view channel = kChannelNames[i];
@@ -466,7 +476,7 @@ class Reader {
     if (!node.IsSequence() && !node.IsNull()) {
       fail_wrong_type(path, node, "a list");
     }
-    locations_.record(path.canonical, locate(path, node));
+    record(path, node);
     items.clear();
     for (std::size_t i = 0; i < node.size(); ++i) {
       const KeyPath item_path = path.child(std::to_string(i));
@@ -492,7 +502,7 @@ class Reader {
     const KeyPath path = current_path().child(key);
     const YAML::Node& node = member->value;
     if (!node.IsSequence()) fail_wrong_type(path, node, "a list of [w, S] pairs");
-    locations_.record(path.canonical, locate(path, node));
+    record(path, node);
     points.clear();
     for (std::size_t i = 0; i < node.size(); ++i) {
       const KeyPath item_path = path.child(std::to_string(i));
@@ -500,7 +510,7 @@ class Reader {
       if (!item.IsSequence() || item.size() != 2) {
         fail_wrong_type(item_path, item, "a pair [w, S]");
       }
-      locations_.record(item_path.canonical, locate(item_path, item));
+      record(item_path, item);
       points.push_back({read<double>(item[0], item_path.child("0")),
                         read<double>(item[1], item_path.child("1"))});
     }
@@ -580,7 +590,7 @@ class Reader {
     } else {
       const KeyPath hz_path = path.child(frequency_key);
       omega = 2.0 * std::numbers::pi * read<double>(in_hz->value, hz_path);
-      locations_.record(path.child(omega_key).canonical, locate(hz_path, in_hz->value));
+      record(path.child(omega_key).canonical, hz_path, in_hz->value);
     }
   }
 
@@ -601,6 +611,12 @@ class Reader {
   };
 
   [[nodiscard]] const KeyPath& current_path() const { return scopes_.back().path; }
+
+  /// Records that `canonical` was read from `node` at `path`, when the index is kept.
+  void record(const std::string& canonical, const KeyPath& path, const YAML::Node& node) {
+    if (locations_.kept()) locations_.record(canonical, locate(path, node));
+  }
+  void record(const KeyPath& path, const YAML::Node& node) { record(path.canonical, path, node); }
 
   [[nodiscard]] std::string locate(const KeyPath& path, const YAML::Node& node) const {
     return locator_.locate(path.yaml, node.Mark());
@@ -643,7 +659,7 @@ class Reader {
   /// refuses every key that `describe` did not declare.
   template <class Describe>
   void within_map(const YAML::Node& map, const KeyPath& path, Describe&& describe) {
-    locations_.record(path.canonical, locate(path, map));
+    record(path, map);
     MapScope& scope = scopes_.emplace_back(MapScope{path, map, {}, {}, {}});
     if (map.IsMap()) {
       for (const auto& entry : map) {
@@ -678,7 +694,7 @@ class Reader {
 
   template <class Value>
   Value read(const YAML::Node& node, const KeyPath& path) {
-    locations_.record(path.canonical, locate(path, node));
+    record(path, node);
     if constexpr (std::is_same_v<Value, std::string>) {
       if (node.IsNull()) return {};
       if (!node.IsScalar()) fail_wrong_type(path, node, "a string");
@@ -828,12 +844,22 @@ Scenario read_root(YAML::Node root, const Locator& locator, std::span<const Over
   }
   for (const Override& override_arg : overrides) apply_override(root, override_arg);
 
-  LocationIndex locations;
-  Reader reader(locator, locations);
-  Scenario scenario;
-  reader.read_document(root, [&] { describe_scenario(reader, scenario); });
+  const auto read = [&](LocationIndex& locations) {
+    Reader reader(locator, locations);
+    Scenario scenario;
+    reader.read_document(root, [&] { describe_scenario(reader, scenario); });
+    return scenario;
+  };
+  LocationIndex not_kept(false);
+  Scenario scenario = read(not_kept);
+  // Where `path` was read: the tree read again, this time keeping the locations.
+  const auto location_of = [&](std::string_view path) {
+    LocationIndex locations(true);
+    read(locations);
+    return locations.find(path).value_or(locator.source_name());
+  };
   if (scenario.name.size() > kMaxNameLength) {
-    fail(locations.find("name").value_or(locator.source_name()), "name",
+    fail(location_of("name"), "name",
          fmt::format("'{}' is longer than {} bytes (it names the output file)",
                      excerpt(scenario.name), kMaxNameLength));
   }
@@ -841,7 +867,7 @@ Scenario read_root(YAML::Node root, const Locator& locator, std::span<const Over
   try {
     validate(scenario);
   } catch (const ConfigError& error) {
-    const std::string location = locations.find(error.path()).value_or(locator.source_name());
+    const std::string location = location_of(error.path());
     const std::string_view message = error.what();
     // validate()'s messages normally start with the path already.
     fail(location, message.starts_with(error.path()) ? "" : error.path(), message);
@@ -850,7 +876,7 @@ Scenario read_root(YAML::Node root, const Locator& locator, std::span<const Over
   // validate() accepts any integer T/dt; beyond kMaxSteps it is no step count.
   if (const double steps = scenario.simulation.duration / scenario.simulation.dt;
       steps > kMaxSteps) {
-    fail(locations.find("simulation.duration").value_or(locator.source_name()), "",
+    fail(location_of("simulation.duration"), "",
          fmt::format("simulation.duration / simulation.dt = {:g} / {:g} = {:.3g} steps, more "
                      "than the {:g} a run can take",
                      scenario.simulation.duration, scenario.simulation.dt, steps, kMaxSteps));
