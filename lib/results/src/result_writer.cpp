@@ -76,6 +76,34 @@ class PageBuffer {
   std::size_t bytes_ = 0;
 };
 
+/// Copies `rows` rows of `width` doubles, kTrajectoryRowValues apart from
+/// `first` on, to `out` one after another.
+template <std::size_t Width>
+void gather_rows(const double* first, std::size_t rows, double* out) {
+  for (std::size_t r = 0; r < rows; ++r) {
+    std::memcpy(out + r * Width, first + r * kTrajectoryRowValues, Width * sizeof(double));
+  }
+}
+
+/// One dataset's columns of a block, row-major. The datasets' widths are known
+/// at compile time, and a copy of a known size is a few moves, where a copy of
+/// a width known only at run time is a call to memmove per row: the writer's
+/// thread in a run of case 3 at every 10, 188.5 M -> 186.0 M instructions
+/// (callgrind).
+void gather_columns(const double* first, std::size_t width, std::size_t rows, double* out) {
+  switch (width) {
+    case 1: return gather_rows<1>(first, rows, out);
+    case 4: return gather_rows<4>(first, rows, out);
+    case kChannels: return gather_rows<kChannels>(first, rows, out);
+    case kPlantStates: return gather_rows<kPlantStates>(first, rows, out);
+    case 3 * kChannels: return gather_rows<3 * kChannels>(first, rows, out);
+    default:
+      for (std::size_t r = 0; r < rows; ++r) {
+        std::copy_n(first + r * kTrajectoryRowValues, width, out + r * width);
+      }
+  }
+}
+
 /// Up to one chunk of trajectory rows, kTrajectoryRowValues doubles each.
 struct TrajectoryBlock {
   PageBuffer rows;
@@ -287,10 +315,8 @@ class BackgroundChunkWriter {
     if (block.first_row + block.count > rows_) resize(block.first_row + block.count);
     for (std::size_t d = 0; d < datasets_.size(); ++d) {
       const std::size_t width = fields[d].width;
-      for (std::size_t r = 0; r < block.count; ++r) {
-        std::copy_n(block.rows.get() + r * kTrajectoryRowValues + fields[d].first_value, width,
-                    gathered_.data() + r * width);
-      }
+      gather_columns(block.rows.get() + fields[d].first_value, width, block.count,
+                     gathered_.data());
       // An edge chunk is still a whole chunk to the filters: padded with zeros.
       const std::size_t elements = chunk_rows_ * width;
       const std::size_t bytes = elements * sizeof(double);
