@@ -1,10 +1,11 @@
 // Writing HDF5 result files, layout version 1 (SPEC §9), under a temporary name
 // renamed into place (SPEC §8). The trajectory is compressed and stored by a
-// worker thread while the simulation runs.
+// pool of worker threads while the simulation runs.
 #include <H5Cpp.h>
 #include <fcntl.h>
 #include <stdio.h>
 #include <fmt/format.h>
+#include <sched.h>
 #include <sys/mman.h>
 #include <unistd.h>
 
@@ -15,6 +16,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
+#include <deque>
 #include <memory>
 #include <mutex>
 #include <new>
@@ -111,18 +113,94 @@ struct TrajectoryBlock {
   hsize_t first_row = 0;  // where its first row goes in the datasets
 };
 
+/// The threads that compress and store trajectory chunks, one pool for every
+/// writer of the process and at most one thread per CPU. A batch has a writer
+/// per lane: a thread per writer put eight compressing threads on two cores,
+/// each started and ended per run. A thread is started only when a task finds
+/// every thread busy, so that a single run starts one.
+class ChunkWorkers {
+ public:
+  struct Task {
+    void (*run)(void*);
+    void* owner;
+  };
+
+  static ChunkWorkers& shared() {
+    static ChunkWorkers workers;
+    return workers;
+  }
+
+  void post(Task task) {
+    {
+      const std::scoped_lock lock(mutex_);
+      tasks_.push_back(task);
+      if (idle_ == 0 && threads_.size() < limit_) {
+        threads_.emplace_back([this] { work(); });
+        return;
+      }
+    }
+    ready_.notify_one();
+  }
+
+ private:
+  ChunkWorkers() {
+    cpu_set_t set;
+    CPU_ZERO(&set);
+    if (::sched_getaffinity(0, sizeof set, &set) == 0 && CPU_COUNT(&set) > 0) {
+      limit_ = static_cast<std::size_t>(CPU_COUNT(&set));
+    }
+  }
+  /// At exit: every writer has ended, so the threads only wait.
+  ~ChunkWorkers() {
+    {
+      const std::scoped_lock lock(mutex_);
+      stopping_ = true;
+    }
+    ready_.notify_all();
+    for (std::thread& thread : threads_) thread.join();
+  }
+
+  void work() {
+    // HDF5's error stack, and whether it prints, is per thread.
+    H5::Exception::dontPrint();
+    for (;;) {
+      Task task{};
+      {
+        std::unique_lock lock(mutex_);
+        ++idle_;
+        ready_.wait(lock, [&] { return stopping_ || !tasks_.empty(); });
+        --idle_;
+        if (tasks_.empty()) return;
+        task = tasks_.front();
+        tasks_.pop_front();
+      }
+      task.run(task.owner);
+    }
+  }
+
+  std::size_t limit_ = 1;
+  std::mutex mutex_;
+  std::condition_variable ready_;
+  std::deque<Task> tasks_;
+  std::size_t idle_ = 0;  // threads waiting for a task
+  bool stopping_ = false;
+  std::vector<std::thread> threads_;
+};
+
 /// Filters full chunks itself (the shuffle, deflate and Fletcher32 filters the
-/// datasets declare, SPEC §9) and stores them with H5Dwrite_chunk on a worker thread, so
-/// that compression runs on the second core while the simulation goes on. Two
-/// blocks alternate: the caller fills one while the worker writes the other.
-/// HDF5 is only ever called by one thread at a time: the worker between
-/// construction and finish(), the caller before and after.
-/// The worker also creates the datasets, and fresh memory costs a page fault a
+/// datasets declare, SPEC §9) and stores them with H5Dwrite_chunk on the shared
+/// ChunkWorkers, so that compression runs on the other cores while the
+/// simulation goes on. Two blocks alternate: the caller fills one while a worker
+/// writes the other; at most one task of a writer is queued or running, so its
+/// chunks are written in order. HDF5 is only ever called by one thread at a
+/// time for a file: the workers between construction and finish(), the caller
+/// before and after.
+/// The first task also creates the datasets, and fresh memory costs a page fault a
 /// page (some 10 us on a virtual machine), so it first faults in both blocks, the
 /// first while the caller starts filling it: the caller's simulation starts at once.
 /// A trajectory of one chunk (a run of at most kMinChunkRows rows) has nothing
-/// to overlap: it fills one block and writes it in finish(), with no worker
-/// thread to start (a cost at start-up), and the same HDF5 calls in the same order.
+/// to overlap: it fills one block and writes it in finish(), with no task
+/// to hand over, and the same HDF5 calls in the same order.
 class BackgroundChunkWriter {
  public:
   /// Creates /trajectory in `file` with datasets `rows` long, in chunks of
@@ -142,7 +220,8 @@ class BackgroundChunkWriter {
       return;
     }
     for (TrajectoryBlock& block : blocks_) block.rows = PageBuffer(block_bytes);
-    worker_ = std::thread([this] { run(); });
+    scheduled_ = true;
+    ChunkWorkers::shared().post({&BackgroundChunkWriter::drain, this});
   }
   BackgroundChunkWriter(const BackgroundChunkWriter&) = delete;
   BackgroundChunkWriter& operator=(const BackgroundChunkWriter&) = delete;
@@ -168,8 +247,8 @@ class BackgroundChunkWriter {
     }
   }
 
-  /// Writes what is buffered, waits for the worker and ends it; a run that
-  /// stopped early leaves the datasets as long as what it recorded.
+  /// Writes what is buffered and waits until the workers are done with it; a
+  /// run that stopped early leaves the datasets as long as what it recorded.
   void finish() {
     const TrajectoryBlock& last = blocks_[filling_];
     const hsize_t rows = last.first_row + last.count;
@@ -188,15 +267,19 @@ class BackgroundChunkWriter {
       write_inline();
       return;
     }
-    std::unique_lock lock(mutex_);
-    idle_.wait(lock, [&] { return !busy_ && pending_ == nullptr; });
-    throw_failure();
-    const hsize_t next_row = blocks_[filling_].first_row + blocks_[filling_].count;
-    pending_ = &blocks_[filling_];
-    filling_ ^= 1;
-    blocks_[filling_].count = 0;
-    blocks_[filling_].first_row = next_row;
-    work_.notify_one();
+    bool post = false;
+    {
+      std::unique_lock lock(mutex_);
+      idle_.wait(lock, [&] { return !busy_ && pending_ == nullptr; });
+      throw_failure();
+      const hsize_t next_row = blocks_[filling_].first_row + blocks_[filling_].count;
+      pending_ = &blocks_[filling_];
+      filling_ ^= 1;
+      blocks_[filling_].count = 0;
+      blocks_[filling_].first_row = next_row;
+      post = !std::exchange(scheduled_, true);  // a running task takes it otherwise
+    }
+    if (post) ChunkWorkers::shared().post({&BackgroundChunkWriter::drain, this});
   }
 
   /// A row past the last one planned (only a caller other than simulate()):
@@ -226,14 +309,10 @@ class BackgroundChunkWriter {
     rows_ = rows;
   }
 
+  /// Waits until no task of this writer is queued or running.
   void stop() {
-    {
-      std::unique_lock lock(mutex_);
-      idle_.wait(lock, [&] { return !busy_ && pending_ == nullptr; });
-      stopping_ = true;
-    }
-    work_.notify_one();
-    if (worker_.joinable()) worker_.join();
+    std::unique_lock lock(mutex_);
+    idle_.wait(lock, [&] { return !scheduled_; });
   }
 
   /// Runs `action`, returning what it failed with ("" if nothing).
@@ -277,35 +356,41 @@ class BackgroundChunkWriter {
     compressed_.resize(deflate_planes_bound(shuffled_.size(), chunk_values) + kFletcher32Bytes);
   }
 
-  void run() {
-    // HDF5's error stack, and whether it prints, is per thread.
-    H5::Exception::dontPrint();
-    const std::string preparation_failure = failure_of([&] { prepare(); });
-    {
-      std::lock_guard lock(mutex_);
-      busy_ = false;
-      failure_ = preparation_failure;
+  /// A task on ChunkWorkers: the preparation the first time, then every block
+  /// handed over until none is pending. Once it clears scheduled_, the writer
+  /// may be gone.
+  static void drain(void* owner) {
+    auto& writer = *static_cast<BackgroundChunkWriter*>(owner);
+    if (!writer.prepared_) {
+      writer.prepared_ = true;
+      const std::string failure = failure_of([&] { writer.prepare(); });
+      writer.preparation_failed_ = !failure.empty();
+      std::lock_guard lock(writer.mutex_);
+      writer.busy_ = false;
+      writer.failure_ = failure;
     }
-    idle_.notify_all();
     for (;;) {
       TrajectoryBlock* block = nullptr;
       {
-        std::unique_lock lock(mutex_);
-        work_.wait(lock, [&] { return stopping_ || pending_ != nullptr; });
-        if (pending_ == nullptr) return;
-        block = pending_;
-        pending_ = nullptr;
-        busy_ = true;
+        std::lock_guard lock(writer.mutex_);
+        if (writer.pending_ == nullptr) {
+          writer.scheduled_ = false;
+          writer.idle_.notify_all();
+          return;
+        }
+        block = std::exchange(writer.pending_, nullptr);
+        writer.busy_ = true;
       }
       // After a failure the blocks are only taken, so that the caller never waits.
-      const std::string failure =
-          preparation_failure.empty() ? failure_of([&] { write_block(*block); }) : std::string();
+      const std::string failure = writer.preparation_failed_
+                                      ? std::string()
+                                      : failure_of([&] { writer.write_block(*block); });
       {
-        std::lock_guard lock(mutex_);
-        busy_ = false;
-        if (!failure.empty() && failure_.empty()) failure_ = failure;
+        std::lock_guard lock(writer.mutex_);
+        writer.busy_ = false;
+        if (!failure.empty() && writer.failure_.empty()) writer.failure_ = failure;
       }
-      idle_.notify_all();
+      writer.idle_.notify_all();
     }
   }
 
@@ -338,7 +423,8 @@ class BackgroundChunkWriter {
   hsize_t rows_;                       // the datasets' extent
   hsize_t chunk_rows_;
   bool threaded_;         // false: one chunk, written by the caller in finish()
-  bool prepared_ = false;  // without the worker: whether prepare() ran
+  bool prepared_ = false;  // whether prepare() ran (the first task's, or finish()'s)
+  bool preparation_failed_ = false;  // a worker's: the blocks are then only taken
   std::array<TrajectoryBlock, 2> blocks_;
   int filling_ = 0;
   bool tail_handed_ = false;  // the last planned row's partial chunk was handed over
@@ -347,17 +433,15 @@ class BackgroundChunkWriter {
   } tail_;  // that chunk's rows
 
   std::mutex mutex_;
-  std::condition_variable work_, idle_;
+  std::condition_variable idle_;
   TrajectoryBlock* pending_ = nullptr;
-  bool busy_ = true;  // until the worker has its datasets and memory
-  bool stopping_ = false;
-  std::string failure_;  // the worker's first failure, reported by the caller
+  bool busy_ = true;        // until the first task has made the datasets and memory
+  bool scheduled_ = false;  // a task of this writer is queued or running
+  std::string failure_;  // the workers' first failure, reported by the caller
 
   // The worker's scratch, sized once for the widest chunk.
   std::vector<double> gathered_;  // one dataset's rows of a block, row-major
   std::vector<std::uint8_t> shuffled_, compressed_;
-
-  std::thread worker_;  // last: started once everything above exists
 };
 
 fs::path temporary_path_for(const fs::path& destination) {
