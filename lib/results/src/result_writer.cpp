@@ -115,8 +115,9 @@ struct TrajectoryBlock {
 
 /// The threads that compress and store trajectory chunks, one pool for every
 /// writer of the process and at most one thread per CPU. A batch has a writer
-/// per lane: a thread per writer put eight compressing threads on two cores,
-/// each started and ended per run. A thread is started only when a task finds
+/// per lane, and a sweep ends one batch's files while the next runs: a thread
+/// per writer put eight to sixteen compressing threads on two cores, each
+/// started and ended per run. A thread is started only when a task finds
 /// every thread busy, so that a single run starts one.
 class ChunkWorkers {
  public:

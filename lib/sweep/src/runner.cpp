@@ -203,19 +203,26 @@ RunRecord error_record(const std::exception& error) {
   return {std::string(kStatusError), {}, error.what(), false};
 }
 
-/// A metrics-only run's result, on its way to its file.
+/// A run's result on its way to its file: a metrics-only run's, whose file is
+/// written whole, or a batch lane's, whose `writer` holds its trajectory.
 struct WriteJob {
   std::size_t position = 0;  // in the shard's run list
   fs::path file;
   Scenario scenario;
   RunResult result;
+  std::unique_ptr<io::ResultWriter> writer;  // null: metrics only
 };
 
-/// Writes the result files of metrics-only runs on a thread of its own, so that
-/// the compute threads never wait for the file system: creating, closing and
-/// renaming a file takes milliseconds on a cluster file system, and HDF5 makes
-/// its callers wait for each other anyway (one global lock). At most `capacity`
-/// results wait; push() blocks beyond that.
+/// Writes the result files of metrics-only runs, and ends the files of batch
+/// lanes that keep trajectories, on a thread of its own, so that the compute
+/// threads never wait for the file system: creating, closing and renaming a file
+/// takes milliseconds on a cluster file system, and HDF5 makes its callers wait
+/// for each other anyway (one global lock). A batch's lanes are ended here while
+/// the next batch runs: their last chunks are still being compressed when the
+/// loop ends, and the batch thread would otherwise wait for them and close the
+/// files one by one before starting the next batch, with a core idle once fewer
+/// chunks than cores remain. At most `capacity` results wait; push() blocks
+/// beyond that, which bounds the trajectories in flight.
 class ResultFileThread {
  public:
   using Done = std::function<void(std::size_t position, RunRecord record)>;
@@ -260,8 +267,12 @@ class ResultFileThread {
 
   static RunRecord write(const WriteJob& job) {
     try {
-      io::ResultWriter writer(job.file, job.scenario, io::to_yaml(job.scenario), false);
-      writer.finish(job.result);
+      if (job.writer) {
+        job.writer->finish(job.result);
+      } else {
+        io::ResultWriter writer(job.file, job.scenario, io::to_yaml(job.scenario), false);
+        writer.finish(job.result);
+      }
       return finished_record(job.result);
     } catch (const std::exception& error) {
       return error_record(error);
@@ -317,7 +328,8 @@ void run_alone(const SweepJobs& jobs, std::size_t position) {
     if (!scenario.output.trajectory) {
       RunResult result = simulate(scenario, run_options, nullptr);
       if (result.status == RunStatus::interrupted) return jobs.finish(position, RunRecord{});
-      jobs.results.push({position, scenario.output.file, std::move(scenario), std::move(result)});
+      jobs.results.push(
+          {position, scenario.output.file, std::move(scenario), std::move(result), nullptr});
       return;
     }
     io::ResultWriter writer(scenario.output.file, scenario, io::to_yaml(scenario), true);
@@ -332,7 +344,8 @@ void run_alone(const SweepJobs& jobs, std::size_t position) {
 }
 
 /// Runs the runs at `positions` (of one batch_key) in lockstep on jobs.path,
-/// each lane with a writer of its own when they keep trajectories. A lane whose
+/// each lane with a writer of its own when they keep trajectories; the file
+/// thread ends every lane's file (ResultFileThread). A lane whose
 /// file cannot be started is an error row and stays out of the batch. A batch
 /// that throws (a trajectory write failed) runs its runs again alone, so that
 /// the error is the row of the run that caused it, as without batches.
@@ -369,17 +382,13 @@ void run_batch(const SweepJobs& jobs, std::span<const std::size_t> positions) {
     RunResult& result = results[k];
     if (result.status == RunStatus::interrupted) {
       jobs.finish(lanes[k], RunRecord{});
-    } else if (writers.empty()) {
-      fs::path file = scenarios[k].output.file;
-      jobs.results.push({lanes[k], std::move(file), std::move(scenarios[k]), std::move(result)});
-    } else {
-      try {
-        writers[k]->finish(result);
-        jobs.finish(lanes[k], finished_record(result));
-      } catch (const std::exception& error) {
-        jobs.finish(lanes[k], error_record(error));
-      }
+      continue;
     }
+    fs::path file = scenarios[k].output.file;
+    std::unique_ptr<io::ResultWriter> writer =
+        writers.empty() ? nullptr : std::move(writers[k]);
+    jobs.results.push({lanes[k], std::move(file), std::move(scenarios[k]), std::move(result),
+                       std::move(writer)});
   }
 }
 
