@@ -4,7 +4,9 @@
 
 #include <Eigen/Core>
 #include <cmath>
+#include <cstring>
 
+#include "quadsim/core/closed_loop.hpp"
 #include "quadsim/core/integrator.hpp"
 
 namespace quadsim {
@@ -82,6 +84,39 @@ TEST(Integrator, Rk4StopsAndLeavesStateWhenRhsFails) {
   };
   EXPECT_FALSE(rk4_step(failing, x, k1, 0.1, workspace));
   EXPECT_EQ(x[0], 1.0);
+}
+
+// A right-hand side that takes the stage's state unevaluated (a batch's paper
+// loop) gets the bits of one that takes it stored: the same x + h k per component.
+TEST(Integrator, Rk4StageStateUnevaluatedGivesTheStoredStagesBits) {
+  using Lane = simd::Lanes<2>;
+  using State = LaneState<Lane, 2>;
+  const auto f = [](const auto& state, State& dx) {
+    dx[0] = state[1];
+    dx[1] = -state[0] * state[0] * state[0] - 0.3 * state[1];  // Duffing, damped
+  };
+  const auto stored = [&](StagePoint, const State& state, State& dx) {
+    f(state, dx);
+    return true;
+  };
+  const auto unevaluated = [&](StagePoint, const StageStateOf<State>& state, State& dx) {
+    f(state, dx);
+    return true;
+  };
+  State a, b;
+  a[0] = Lane{1.0, -0.7};
+  a[1] = Lane{0.1, 2.3};
+  b = a;
+  Rk4Workspace<State> workspace;
+  for (int k = 0; k < 1000; ++k) {
+    State k1;
+    f(a, k1);
+    ASSERT_TRUE(rk4_step(stored, a, k1, 1e-2, workspace));
+    f(b, k1);
+    ASSERT_TRUE(rk4_step(unevaluated, b, k1, 1e-2, workspace));
+  }
+  EXPECT_EQ(std::memcmp(a.data(), b.data(), sizeof a), 0);
+  EXPECT_NE(a[0][0], 1.0);  // the state moved
 }
 
 }  // namespace

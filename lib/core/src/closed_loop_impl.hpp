@@ -9,8 +9,8 @@ namespace quadsim {
 namespace loop_detail {
 
 /// The augmented state's channel blocks, read once per evaluation.
-template <class Layout, class T>
-[[gnu::always_inline]] inline ChannelBlocksOf<T> read_channels(const StateOf<Layout, T>& x) {
+template <class Layout, class T, class State>
+[[gnu::always_inline]] inline ChannelBlocksOf<T> read_channels(const State& x) {
   ChannelBlocksOf<T> out;
   for (std::size_t i = 0; i < kChannels; ++i) {
     out.q[i] = x[Layout::plant + position_index(i)];
@@ -72,10 +72,9 @@ ClosedLoopOf<T>::ClosedLoopOf(const Scenario& scenario)
 }
 
 template <class T>
-template <class Layout>
+template <class Layout, class State>
 inline FailureOf<T> ClosedLoopOf<T>::evaluate_law(const Exo& exo, const Sensor& sensor,
-                                                  const ChannelBlocksOf<T>& blocks,
-                                                  const StateOf<Layout, T>& x,
+                                                  const ChannelBlocksOf<T>& blocks, const State& x,
                                                   Outputs& outputs) const {
   using namespace loop_detail;
   // The law sees y where SPEC §5 writes q (SPEC §12.3); `measurement` is only
@@ -133,9 +132,8 @@ inline void ClosedLoopOf<T>::command_rotors(Outputs& outputs) const {
 }
 
 template <class T>
-template <class Layout>
-RotorValuesOf<T> ClosedLoopOf<T>::rotor_speeds(const StateOf<Layout, T>& x,
-                                               const Outputs& law) const {
+template <class Layout, class State>
+RotorValuesOf<T> ClosedLoopOf<T>::rotor_speeds(const State& x, const Outputs& law) const {
   if constexpr (Layout::has_rotor_lag) {
     RotorValuesOf<T> speed;
     for (std::size_t i = 0; i < kRotors; ++i) speed[i] = x[Layout::rotor_speed + i];
@@ -146,9 +144,8 @@ RotorValuesOf<T> ClosedLoopOf<T>::rotor_speeds(const StateOf<Layout, T>& x,
 }
 
 template <class T>
-template <class Layout>
-inline MixedInputsOf<T> ClosedLoopOf<T>::applied_inputs(const StateOf<Layout, T>& x,
-                                                   const Outputs& law) const {
+template <class Layout, class State>
+inline MixedInputsOf<T> ClosedLoopOf<T>::applied_inputs(const State& x, const Outputs& law) const {
   if (!rotors_on<Layout>()) return loop_detail::mixed_part(law.control);
   return rotors_.applied(rotor_speeds<Layout>(x, law));
 }
@@ -218,10 +215,9 @@ StateOf<Layout, T> ClosedLoopOf<T>::initial_state(const Exo& exo, const Sensor& 
 }
 
 template <class T>
-template <class Layout>
-FailureOf<T> ClosedLoopOf<T>::derivative(const Exo& exo, const Sensor& sensor,
-                                         const StateOf<Layout, T>& x, StateOf<Layout, T>& dx,
-                                         Outputs& outputs) const {
+template <class Layout, class State>
+FailureOf<T> ClosedLoopOf<T>::derivative(const Exo& exo, const Sensor& sensor, const State& x,
+                                         StateOf<Layout, T>& dx, Outputs& outputs) const {
   using namespace loop_detail;
   using L = Layout;
   const ChannelBlocksOf<T> c = read_channels<Layout, T>(x);

@@ -13,6 +13,7 @@
 #include <array>
 #include <limits>
 #include <optional>
+#include <type_traits>
 
 #include "closed_loop_impl.hpp"
 #include "quadsim/core/exogenous.hpp"
@@ -442,7 +443,10 @@ void run_lanes(const Scenario* scenarios, std::size_t count, const RunOptions& o
       }
     } else if (rk4) {
       stage_failed = false;
-      const auto rhs = [&](StagePoint point, const State& state, State& dx) {
+      // A batch's paper loop gets each stage's state unevaluated (integrator.hpp).
+      using StageState = std::conditional_t<Layout::paper_pieces && !simd::kScalar<T>,
+                                            StageStateOf<State>, State>;
+      const auto rhs = [&](StagePoint point, const StageState& state, State& dx) {
         const Exo& exo = point == StagePoint::mid ? exo_mid : *exo_end;
         const FailureOf<T> stage =
             loop.template derivative<Layout>(exo, sensor, state, dx, stage_outputs);
@@ -469,7 +473,7 @@ void run_lanes(const Scenario* scenarios, std::size_t count, const RunOptions& o
         // A batch's stages with the right-hand side inlined (flatten): the call's
         // entry and exit were 28 of a 4-lane evaluation's 575 instructions. A
         // single run keeps the call.
-        const auto flat_rhs = [&](StagePoint point, const State& state, State& dx)
+        const auto flat_rhs = [&](StagePoint point, const StageState& state, State& dx)
                                   __attribute__((flatten)) { return rhs(point, state, dx); };
         completed = rk4_step(flat_rhs, x, k1, dt, workspace, x_next);
       }

@@ -160,11 +160,11 @@ class ClosedLoopOf {
   [[nodiscard]] StateOf<Layout, T> initial_state(const Exo& exo,
                                               const Sensor& sensor) const;
 
-  /// Continuous control: dx = F(x, exo) with the law inside.
-  template <class Layout>
-  FailureOf<T> derivative(const Exo& exo, const Sensor& sensor,
-                            const StateOf<Layout, T>& x, StateOf<Layout, T>& dx,
-                            Outputs& outputs) const;
+  /// Continuous control: dx = F(x, exo) with the law inside. x may be a stage's
+  /// state unevaluated (StageStateOf, integrator.hpp).
+  template <class Layout, class State = StateOf<Layout, T>>
+  FailureOf<T> derivative(const Exo& exo, const Sensor& sensor, const State& x,
+                          StateOf<Layout, T>& dx, Outputs& outputs) const;
 
   /// Sampled control at t_j: measures, computes u_j into `held`, and steps the
   /// observer (forward Euler) and the command filter (exact ZOH) in x over Ts.
@@ -200,21 +200,18 @@ class ClosedLoopOf {
  private:
   // The helpers of the right-hand side are forced inline: as calls they cost the
   // paper's loop a third of its speed (callgrind, case 3).
-  template <class Layout>
-  [[gnu::always_inline]] FailureOf<T> evaluate_law(const Exo& exo,
-                                                     const Sensor& sensor,
-                                                     const ChannelBlocksOf<T>& blocks,
-                                                     const StateOf<Layout, T>& x,
-                                                     Outputs& outputs) const;
+  template <class Layout, class State>
+  [[gnu::always_inline]] FailureOf<T> evaluate_law(const Exo& exo, const Sensor& sensor,
+                                                   const ChannelBlocksOf<T>& blocks,
+                                                   const State& x, Outputs& outputs) const;
   /// omega_c from the law's U1..U4, with rotors (SPEC §13.2).
   template <class Layout>
   [[gnu::always_inline]] void command_rotors(Outputs& outputs) const;
-  template <class Layout>
-  [[nodiscard, gnu::always_inline]] MixedInputsOf<T> applied_inputs(const StateOf<Layout, T>& x,
-                                                              const Outputs& law) const;
-  template <class Layout>
-  [[nodiscard]] RotorValuesOf<T> rotor_speeds(const StateOf<Layout, T>& x,
-                                              const Outputs& law) const;
+  template <class Layout, class State>
+  [[nodiscard, gnu::always_inline]] MixedInputsOf<T> applied_inputs(const State& x,
+                                                                    const Outputs& law) const;
+  template <class Layout, class State>
+  [[nodiscard]] RotorValuesOf<T> rotor_speeds(const State& x, const Outputs& law) const;
   /// f(q, v, U) of the plant (SPEC §2, §13.1): applied U1..U4 and the law's ux, uy
   /// (or the thrust direction of the true angles in attitude mode), with the
   /// attitude terms of the true q.

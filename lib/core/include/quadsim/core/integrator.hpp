@@ -11,6 +11,9 @@
 //       | 1/6  1/3  1/3  1/6
 #pragma once
 
+#include <cstddef>
+#include <type_traits>
+
 namespace quadsim {
 
 enum class StagePoint { start, mid, end };  // t, t + dt/2, t + dt
@@ -53,23 +56,40 @@ template <class State>
   out = x + h6 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
 }
 
+/// A stage's state x + h k, unevaluated: component i is add_scaled's, computed
+/// where the right-hand side reads it, so that the stage state is not stored and
+/// read back (a batch's, docs/performance.md).
+template <class State>
+struct StageStateOf {
+  const State& x;
+  double h;
+  const State& k;
+  [[gnu::always_inline]] auto operator[](std::size_t i) const { return x[i] + h * k[i]; }
+};
+
 /// out = x + dt/6 (k1 + 2 k2 + 2 k3 + k4); out may be x. `k1` = f(start, x) is
 /// passed in because the simulation loop evaluates it anyway to record the sample
 /// at t_k. `f(StagePoint, const State&, State&)` returns false on failure, which
-/// stops the step (out unwritten) and is returned. With out apart from x, the loop
-/// keeps x_k without copying it (the state of the last good sample on divergence).
-/// Out of line: inlined into the single run's loop, case 3 took 5.7 M more
-/// instructions (callgrind).
+/// stops the step (out unwritten) and is returned; an f that takes a
+/// `const StageStateOf<State>&` instead gets each stage's state unevaluated. With
+/// out apart from x, the loop keeps x_k without copying it (the state of the
+/// last good sample on divergence). Out of line: inlined into the single run's
+/// loop, case 3 took 5.7 M more instructions (callgrind).
 template <class State, class Rhs>
 [[gnu::noinline]] bool rk4_step(Rhs&& f, const State& x, const State& k1, double dt, Rk4Workspace<State>& w,
               State& out) {
+  const auto stage = [&](double h, const State& k) -> decltype(auto) {
+    if constexpr (std::is_invocable_v<Rhs, StagePoint, const StageStateOf<State>&, State&>) {
+      return StageStateOf<State>{x, h, k};
+    } else {
+      add_scaled(w.stage, x, h, k);
+      return static_cast<const State&>(w.stage);
+    }
+  };
   const double half_dt = 0.5 * dt;
-  add_scaled(w.stage, x, half_dt, k1);
-  if (!f(StagePoint::mid, w.stage, w.k2)) return false;
-  add_scaled(w.stage, x, half_dt, w.k2);
-  if (!f(StagePoint::mid, w.stage, w.k3)) return false;
-  add_scaled(w.stage, x, dt, w.k3);
-  if (!f(StagePoint::end, w.stage, w.k4)) return false;
+  if (!f(StagePoint::mid, stage(half_dt, k1), w.k2)) return false;
+  if (!f(StagePoint::mid, stage(half_dt, w.k2), w.k3)) return false;
+  if (!f(StagePoint::end, stage(dt, w.k3), w.k4)) return false;
   add_rk4_increment(out, x, dt / 6.0, k1, w.k2, w.k3, w.k4);
   return true;
 }
