@@ -43,17 +43,30 @@ struct ObserverRatesOf {
 };
 using ObserverRates = ObserverRatesOf<double>;
 
+/// The output injections of e = q - q_hat: lambda |e|^(1/2) sign(e) into dq_hat
+/// and alpha sign(e) into dv_hat and the filter.
+template <class T>
+struct InjectionsOf {
+  T position{};
+  T velocity{};
+};
+
+template <class T>
+[[gnu::always_inline]] inline InjectionsOf<T> super_twisting_injections(
+    const ObserverGainsOf<T>& gains, T measured, T position_estimate) {
+  const T e = measured - position_estimate;
+  const T s = sign_of(e);
+  return {gains.lambda * simd::sqrt_of(simd::abs_of(e)) * s, gains.alpha * s};
+}
+
 /// `nominal_acceleration` is f(q, v_hat, u) for this channel.
 template <class T>
 [[gnu::always_inline]] inline ObserverRatesOf<T> super_twisting_rates(
     const ObserverGainsOf<T>& gains, T measured, T position_estimate, T velocity_estimate,
     T disturbance_estimate, T nominal_acceleration) {
-  const T e = measured - position_estimate;
-  const T s = sign_of(e);
-  const T injection = gains.alpha * s;
-  return {velocity_estimate + gains.lambda * simd::sqrt_of(simd::abs_of(e)) * s,
-          nominal_acceleration + injection,
-          (injection - disturbance_estimate) * gains.inverse_tau};
+  const InjectionsOf<T> injection = super_twisting_injections(gains, measured, position_estimate);
+  return {velocity_estimate + injection.position, nominal_acceleration + injection.velocity,
+          (injection.velocity - disturbance_estimate) * gains.inverse_tau};
 }
 
 /// One channel's estimates (q_hat, v_hat, d_hat).
@@ -69,17 +82,16 @@ using ChannelEstimate = ChannelEstimateOf<double>;
 ///   q_hat += Ts (v_hat + lambda |e|^1/2 sign e)
 ///   v_hat += Ts (f + alpha sign e)
 ///   d_hat += (Ts / tau)(alpha sign e - d_hat)
+/// The rates' injections; d_hat's row is not Ts times the rates' (injection -
+/// d_hat) / tau, which rounds otherwise.
 template <class T>
 [[gnu::always_inline]] inline ChannelEstimateOf<T> super_twisting_sample_step(
     const ObserverGainsOf<T>& gains, T step_over_tau, double sample_time, T measured,
     const ChannelEstimateOf<T>& now, T nominal_acceleration) {
-  const T e = measured - now.position;
-  const T s = sign_of(e);
-  const T injection = gains.alpha * s;
-  return {now.position +
-              sample_time * (now.velocity + gains.lambda * simd::sqrt_of(simd::abs_of(e)) * s),
-          now.velocity + sample_time * (nominal_acceleration + injection),
-          now.disturbance + step_over_tau * (injection - now.disturbance)};
+  const InjectionsOf<T> injection = super_twisting_injections(gains, measured, now.position);
+  return {now.position + sample_time * (now.velocity + injection.position),
+          now.velocity + sample_time * (nominal_acceleration + injection.velocity),
+          now.disturbance + step_over_tau * (injection.velocity - now.disturbance)};
 }
 
 // Linear extended-state observer, bandwidth omega_o (SPEC §13.5):
