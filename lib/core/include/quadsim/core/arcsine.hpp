@@ -44,9 +44,12 @@ template <class V>
                     ((c4 + c5 * z) + (c6 + c7 * z) * z2) * z4 +
                     (((c8 + c9 * z) + (c10 + c11 * z) * z2) + c12 * z4) * z8;
   Double2 out = x + x * z * p;
-  // z <= 1/4 is false for |x| > 1/2 (up to x_sq's rounding) and for NaN.
+  // z <= 1/4 is false for |x| > 1/2 (up to x_sq's rounding) and for NaN; tested on
+  // all lanes at once (simd::all), as sin_cos does.
+  const auto in_range = z <= 0.25;
+  if (simd::all(in_range)) return out;
   for (std::size_t lane = 0; lane < simd::kLaneCount<V>; ++lane) {
-    if (!(z[lane] <= 0.25)) out[lane] = elementary::asin(x[lane]);
+    if (!simd::is_set(in_range, lane)) out[lane] = elementary::asin(x[lane]);
   }
   return out;
 }

@@ -47,8 +47,12 @@ template <class Double2>
   const Bits2 exponent =
       std::bit_cast<Bits2>(shifted) - std::bit_cast<Bits2>(Double2{} + kRoundingShift);
   Double2 out = (1.0 + (r + r2 * q)) * std::bit_cast<Double2>((exponent + 1023) << 52);
+  // The range tested on all lanes at once (simd::all), as sin_cos does: a compare
+  // and branch per lane cost an 8-lane tanh law more than the polynomial.
+  const auto reducible = simd::abs_of(x) <= kReducible;  // not NaN either
+  if (simd::all(reducible)) return out;
   for (std::size_t lane = 0; lane < simd::kLaneCount<Double2>; ++lane) {
-    if (!(std::abs(x[lane]) <= kReducible)) out[lane] = elementary::exp(x[lane]);  // NaN too
+    if (!simd::is_set(reducible, lane)) out[lane] = elementary::exp(x[lane]);
   }
   return out;
 }
