@@ -16,6 +16,7 @@
 // (docs/design.md, "Elementary functions").
 #pragma once
 
+#include "quadsim/core/coefficients.hpp"
 #include "quadsim/core/elementary.hpp"
 #include "quadsim/core/simd.hpp"
 
@@ -28,21 +29,21 @@ template <class V>
 [[gnu::always_inline]] inline V arcsine(V x, V x_sq) {
   using Double2 = V;
   // P(z) = sum c_k z^k (scripts/fit_arcsine.py); c_0 = 1/6 and c_1 = 3/40 as in
-  // the Taylor series, the others fitted.
-  constexpr double c0 = 0x1.5555555555556p-3, c1 = 0x1.3333333332ecap-4,
-                   c2 = 0x1.6db6db6e31f13p-5, c3 = 0x1.f1c71c1db0623p-6,
-                   c4 = 0x1.6e8bb1c8209a2p-6, c5 = 0x1.1c4d35cf95421p-6,
-                   c6 = 0x1.c9cf07674736ap-7, c7 = 0x1.782651caa6547p-7,
-                   c8 = 0x1.52420b04b37bep-7, c9 = 0x1.65a9c4dfcf8b2p-8,
-                   c10 = 0x1.1d189408314eep-6, c11 = -0x1.e6aaa8a0a04ccp-7,
-                   c12 = 0x1.d72b2bc8155f8p-6;
+  // the Taylor series, the others fitted. Read from memory (coefficients.hpp).
+  static constexpr auto kTable = coefficients<V, 13>(
+      {0x1.5555555555556p-3, 0x1.3333333332ecap-4, 0x1.6db6db6e31f13p-5,
+       0x1.f1c71c1db0623p-6, 0x1.6e8bb1c8209a2p-6, 0x1.1c4d35cf95421p-6,
+       0x1.c9cf07674736ap-7, 0x1.782651caa6547p-7, 0x1.52420b04b37bep-7,
+       0x1.65a9c4dfcf8b2p-8, 0x1.1d189408314eep-6, -0x1.e6aaa8a0a04ccp-7,
+       0x1.d72b2bc8155f8p-6});
+  const auto& c = from_memory(kTable).c;
   const Double2 z = x_sq;
   const Double2 z2 = z * z;
   const Double2 z4 = z2 * z2;
   const Double2 z8 = z4 * z4;
-  const Double2 p = ((c0 + c1 * z) + (c2 + c3 * z) * z2) +
-                    ((c4 + c5 * z) + (c6 + c7 * z) * z2) * z4 +
-                    (((c8 + c9 * z) + (c10 + c11 * z) * z2) + c12 * z4) * z8;
+  const Double2 p = ((c[0] + c[1] * z) + (c[2] + c[3] * z) * z2) +
+                    ((c[4] + c[5] * z) + (c[6] + c[7] * z) * z2) * z4 +
+                    (((c[8] + c[9] * z) + (c[10] + c[11] * z) * z2) + c[12] * z4) * z8;
   Double2 out = x + x * z * p;
   // z <= 1/4 is false for |x| > 1/2 (up to x_sq's rounding) and for NaN; tested on
   // all lanes at once (simd::all), as sin_cos does.

@@ -22,6 +22,7 @@
 #include <cmath>
 #include <cstdint>
 
+#include "quadsim/core/coefficients.hpp"
 #include "quadsim/core/elementary.hpp"
 #include "quadsim/core/simd.hpp"
 
@@ -50,27 +51,35 @@ inline constexpr double taylor_term(int k) {
 template <bool kLowPart, class Double2>
 [[gnu::always_inline]] inline void sin_cos_reduced(Double2 r, Double2 r_lo, Double2& sin_r,
                                                    Double2& cos_r) {
-  constexpr auto t = taylor_term;
   // sin r = r + r^3 S(r^2), cos r = 1 - r^2/2 + r^4 C(r^2); Estrin's scheme, whose
-  // chain of dependent operations is half Horner's.
+  // chain of dependent operations is half Horner's. The coefficients, 1/2 and 1
+  // are read from memory (coefficients.hpp).
+  constexpr auto t = taylor_term;
+  static constexpr auto kTable = coefficients<Double2, 17>(
+      {t(3), t(5), t(7), t(9), t(11), t(13), t(15), t(17), t(4), t(6), t(8), t(10), t(12),
+       t(14), t(16), 0.5, 1.0});
+  const auto& c = from_memory(kTable).c;
+  const Double2 &s3 = c[0], &s5 = c[1], &s7 = c[2], &s9 = c[3], &s11 = c[4], &s13 = c[5],
+                &s15 = c[6], &s17 = c[7], &c4 = c[8], &c6 = c[9], &c8 = c[10], &c10 = c[11],
+                &c12 = c[12], &c14 = c[13], &c16 = c[14], &half = c[15], &one = c[16];
   const Double2 z = r * r;
   const Double2 z2 = z * z;
   const Double2 z4 = z2 * z2;
-  const Double2 sin_tail = ((t(3) + t(5) * z) + (t(7) + t(9) * z) * z2) +
-                           ((t(11) + t(13) * z) + (t(15) + t(17) * z) * z2) * z4;
-  const Double2 cos_tail = ((t(4) + t(6) * z) + (t(8) + t(10) * z) * z2) +
-                           ((t(12) + t(14) * z) + t(16) * z2) * z4;
+  const Double2 sin_tail = ((s3 + s5 * z) + (s7 + s9 * z) * z2) +
+                           ((s11 + s13 * z) + (s15 + s17 * z) * z2) * z4;
+  const Double2 cos_tail = ((c4 + c6 * z) + (c8 + c10 * z) * z2) +
+                           ((c12 + c14 * z) + c16 * z2) * z4;
   // cos r sums w = 1 - r^2/2 with the part of it that w rounded away. With r_lo,
   // sin(r + r_lo) = sin r + r_lo cos r and cos(r + r_lo) = cos r - r_lo sin r to
   // first order, with cos r ~ w and sin r ~ r there.
-  const Double2 half_z = z * 0.5;
-  const Double2 w = 1.0 - half_z;
+  const Double2 half_z = z * half;
+  const Double2 w = one - half_z;
   if constexpr (kLowPart) {
     sin_r = r + (r * z * sin_tail + r_lo * w);
-    cos_r = w + (((1.0 - w) - half_z) + (z2 * cos_tail - r * r_lo));
+    cos_r = w + (((one - w) - half_z) + (z2 * cos_tail - r * r_lo));
   } else {
     sin_r = r + r * z * sin_tail;
-    cos_r = w + (((1.0 - w) - half_z) + z2 * cos_tail);
+    cos_r = w + (((one - w) - half_z) + z2 * cos_tail);
   }
 }
 
