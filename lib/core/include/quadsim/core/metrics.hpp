@@ -105,57 +105,64 @@ class MetricsAccumulatorOf {
   struct Sample {
     Channels error{}, estimate_error{};  // e, d - d_hat
   };
-  /// The integrands at t of e, d - d_hat and u: the same operations at every
-  /// sample and in finish().
-  [[gnu::always_inline]] static Integrands integrands(double t, const Channels& e,
-                                                      const Channels& estimate_error,
-                                                      const Controls& u) {
+  /// One channel's integrands at t of e and d - d_hat.
+  struct ChannelIntegrands {
+    T squared_error, absolute_error, time_weighted_absolute_error, squared_estimate_error;
+  };
+  /// The same operations at every sample and in finish().
+  [[gnu::always_inline]] static ChannelIntegrands channel_integrands(double t, T e,
+                                                                     T estimate_error) {
+    const T abs_e = simd::abs_of(e);
+    return {e * e, abs_e, t * abs_e, estimate_error * estimate_error};
+  }
+  /// The integrands at t of e, d - d_hat and u (finish()'s first and last sample).
+  static Integrands integrands(double t, const Channels& e, const Channels& estimate_error,
+                               const Controls& u) {
     Integrands f;
     for (std::size_t i = 0; i < kChannels; ++i) {
-      const T abs_e = simd::abs_of(e[i]);
-      f.squared_error[i] = e[i] * e[i];
-      f.absolute_error[i] = abs_e;
-      f.time_weighted_absolute_error[i] = t * abs_e;
-      f.squared_estimate_error[i] = estimate_error[i] * estimate_error[i];
+      const ChannelIntegrands c = channel_integrands(t, e[i], estimate_error[i]);
+      f.squared_error[i] = c.squared_error;
+      f.absolute_error[i] = c.absolute_error;
+      f.time_weighted_absolute_error[i] = c.time_weighted_absolute_error;
+      f.squared_estimate_error[i] = c.squared_estimate_error;
     }
     for (std::size_t j = 0; j < kInputs; ++j) f.squared_control[j] = u[j] * u[j];
     return f;
   }
-  /// Everything but delta's sums (which add_lumped keeps, after it).
+  /// Everything but delta's sums (which add_lumped keeps, after it). Channel by
+  /// channel, each integrand added as soon as it is computed, so that no
+  /// channel's values wait in memory for the others'; each sum gets the same
+  /// additions in the same order as with the integrands computed first.
   void add_sample(double t, const Channels& e, const Channels& d, const Channels& d_hat,
                   const Controls& u) {
     using simd::abs_of;
     using simd::max_of;
-    for (std::size_t i = 0; i < kChannels; ++i) {
-      last_.error[i] = e[i];
-      last_.estimate_error[i] = d[i] - d_hat[i];
-    }
-    if (count_ == 0) {
-      first_ = last_;
+    const bool first_sample = count_ == 0;
+    if (first_sample) {
       first_time_ = t;
       first_control_ = u;
       previous_control_ = u;  // so that u_0 adds |u_0 - u_0| = 0 to TV
     }
-    const Integrands f = integrands(t, e, last_.estimate_error, u);
-    for (std::size_t i = 0; i < kChannels; ++i) {
-      sums_.squared_error[i] += f.squared_error[i];
-      sums_.absolute_error[i] += f.absolute_error[i];
-      sums_.time_weighted_absolute_error[i] += f.time_weighted_absolute_error[i];
-      sums_.squared_estimate_error[i] += f.squared_estimate_error[i];
-      max_abs_error_[i] = max_of(max_abs_error_[i], f.absolute_error[i]);
-    }
-
-    // Welford's running mean and squared deviation (SPEC §7 forbids sum d^2 - n mean^2).
     ++count_;
     const double inverse_count = 1.0 / static_cast<double>(count_);
     for (std::size_t i = 0; i < kChannels; ++i) {
+      last_.error[i] = e[i];
+      last_.estimate_error[i] = d[i] - d_hat[i];
+      const ChannelIntegrands f = channel_integrands(t, e[i], last_.estimate_error[i]);
+      sums_.squared_error[i] += f.squared_error;
+      sums_.absolute_error[i] += f.absolute_error;
+      sums_.time_weighted_absolute_error[i] += f.time_weighted_absolute_error;
+      sums_.squared_estimate_error[i] += f.squared_estimate_error;
+      max_abs_error_[i] = max_of(max_abs_error_[i], f.absolute_error);
+      // Welford's running mean and squared deviation (SPEC §7 forbids sum d^2 - n mean^2).
       const T delta = d[i] - disturbance_mean_[i];
       disturbance_mean_[i] += delta * inverse_count;
       disturbance_m2_[i] += delta * (d[i] - disturbance_mean_[i]);
     }
+    if (first_sample) first_ = last_;
 
     for (std::size_t j = 0; j < kInputs; ++j) {
-      sums_.squared_control[j] += f.squared_control[j];
+      sums_.squared_control[j] += u[j] * u[j];
       // TV sums |u_k - u_{k-1}| from k = 1; at k = 0 previous_control_ is u_0 itself.
       total_variation_[j] += abs_of(u[j] - previous_control_[j]);
       max_abs_control_[j] = max_of(max_abs_control_[j], abs_of(u[j]));
