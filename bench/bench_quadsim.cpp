@@ -127,14 +127,7 @@ struct ConvolutionInput {
       im[m] = m < length / 2 ? std::sin(0.001 * static_cast<double>(m * m)) : 0.0;
       kernel[m] = std::polar(1.0, -0.0005 * static_cast<double>(m * m));
     }
-    for (std::size_t half = 1; half < length; half *= 2) {
-      for (std::size_t j = 0; j < half; ++j) {
-        const double angle = -6.283185307179586 * static_cast<double>(j) /
-                             static_cast<double>(2 * half);
-        twiddle_re.push_back(std::cos(angle));
-        twiddle_im.push_back(std::sin(angle));
-      }
-    }
+    spectrum_kernel::fft_twiddles(length, twiddle_re, twiddle_im);
   }
   std::vector<double> re, im, twiddle_re, twiddle_im;
   std::vector<std::complex<double>> kernel;

@@ -133,6 +133,25 @@ void forward_fft_one(double* re, double* im, std::size_t length, const double* t
 void inverse_fft_one(double* re, double* im, std::size_t length, const double* twiddle_re,
                      const double* twiddle_im);
 
+/// Appends the twiddles forward_fft and inverse_fft take for `length` (a power
+/// of 2): e^{-2 pi i m / L}, m < L / 2, and from it each stage's table, the
+/// stage of pairs `half` apart taking m = j L / (2 half), j < half.
+inline void fft_twiddles(std::size_t length, std::vector<double>& re, std::vector<double>& im) {
+  std::vector<double> base_re, base_im;
+  for (std::size_t m = 0; m < length / 2; ++m) {
+    const auto w =
+        sin_cos(-6.283185307179586 * static_cast<double>(m) / static_cast<double>(length));
+    base_re.push_back(w.cos);
+    base_im.push_back(w.sin);
+  }
+  for (std::size_t half = 1; half < length; half *= 2) {
+    for (std::size_t j = 0; j < half; ++j) {
+      re.push_back(base_re[j * (length / (2 * half))]);
+      im.push_back(base_im[j * (length / (2 * half))]);
+    }
+  }
+}
+
 }  // namespace spectrum_kernel
 
 /// Adds a term's value to signal `signal` of `out` (0..5 the references, with
@@ -181,21 +200,7 @@ class SpectrumTermsOf {
     const double d = d_omega * h;
     const double theta = (omega_lo + 0.5 * d_omega) * h;
     const auto square = [](std::size_t m) { return static_cast<double>(m * m); };
-    // e^{-2 pi i m / L}, m < L / 2, and from it each stage's table: the stage of
-    // pairs `half` apart takes m = j L / (2 half), j < half.
-    std::vector<double> base_re, base_im;
-    for (std::size_t m = 0; m < length / 2; ++m) {
-      const auto w = sin_cos(-6.283185307179586 * static_cast<double>(m) /
-                             static_cast<double>(length));
-      base_re.push_back(w.cos);
-      base_im.push_back(w.sin);
-    }
-    for (std::size_t half = 1; half < length; half *= 2) {
-      for (std::size_t j = 0; j < half; ++j) {
-        term.twiddle_re.push_back(base_re[j * (length / (2 * half))]);
-        term.twiddle_im.push_back(base_im[j * (length / (2 * half))]);
-      }
-    }
+    spectrum_kernel::fft_twiddles(length, term.twiddle_re, term.twiddle_im);
     for (std::size_t k = 0; k < n; ++k) {
       const auto w = sin_cos(0.5 * d * square(k));
       term.pre_re.push_back(w.cos);
