@@ -532,23 +532,17 @@ void run_lanes(const Scenario* scenarios, std::size_t count, const RunOptions& o
         }
       }
     } else {
-      // Rather than sum |x_i|, the OR of the components' bit patterns, one
-      // instruction each, in two chains: with the sign bit cleared it is a
-      // double at least each |x_i| (non-negative doubles order as their
-      // patterns do), and NaN or infinity where a component is, so it too
-      // passes only where every component is finite and within the bound. It
-      // is below 2 max |x_i|: it passes wherever every |x_i| < 2^19.
-      using Bits = simd::BitsOf<T>;
-      Bits pattern[2] = {std::bit_cast<Bits>(x_next[0]), std::bit_cast<Bits>(x_next[1])};
+      // Two partial sums: half the chain of dependent additions.
+      T total[2] = {simd::abs_of(x_next[0]), simd::abs_of(x_next[1])};
       static_assert(Layout::size % 2 == 0);
       for (std::size_t i = 2; i < Layout::size; i += 2) {
-        for (std::size_t h = 0; h < 2; ++h) pattern[h] |= std::bit_cast<Bits>(x_next[i + h]);
+        for (std::size_t h = 0; h < 2; ++h) total[h] += simd::abs_of(x_next[i + h]);
       }
-      const T lane_magnitude = simd::abs_of(std::bit_cast<T>(pattern[0] | pattern[1]));
+      const T lane_total = total[0] + total[1];
       // One test of the lanes' masks rather than a compare and branch per lane.
-      const bool all_within = simd::all(lane_magnitude <= kDivergenceBound);
+      const bool all_within = simd::all(lane_total <= kDivergenceBound);
       for (std::size_t j = 0; !all_within && j < count; ++j) {
-        if (!running[j] || lane_magnitude[j] <= kDivergenceBound) continue;
+        if (!running[j] || lane_total[j] <= kDivergenceBound) continue;
         const auto state = lane_of<Layout, T>(x_next, j);
         std::string problem = run_support::state_problem<Layout>(state.data());
         if (!problem.empty()) {
