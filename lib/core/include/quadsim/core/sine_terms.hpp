@@ -135,10 +135,9 @@ class SineTermsOf {
     lines(t_next, next);
     for (Term& term : references_) {
       const Term one = term;  // out's stores cannot alias it
-      const T sin_mid = one.sin * one.cos_half + one.cos * one.sin_half;
-      const T cos_mid = one.cos * one.cos_half - one.sin * one.sin_half;
+      const Phasor at_mid = halved(one);
       const Phasor turned = advanced(one);
-      add_reference(one, sin_mid, cos_mid, mid);
+      add_reference(one, at_mid.sin, at_mid.cos, mid);
       add_reference(one, turned.sin, turned.cos, next);
       term.sin = turned.sin;
       term.cos = turned.cos;
@@ -146,8 +145,7 @@ class SineTermsOf {
     for (Term& term : disturbances_) {
       const Term one = term;
       const Phasor turned = advanced(one);
-      const T sin_mid = one.sin * one.cos_half + one.cos * one.sin_half;
-      mid.disturbance[one.channel] += one.amplitude * sin_mid;
+      mid.disturbance[one.channel] += one.amplitude * halved(one).sin;
       next.disturbance[one.channel] += one.amplitude * turned.sin;
       term.sin = turned.sin;
       term.cos = turned.cos;
@@ -175,6 +173,11 @@ class SineTermsOf {
     return {term.sin * term.cos_full + term.cos * term.sin_full,
             term.cos * term.cos_full - term.sin * term.sin_full};
   }
+  /// The term's phasor turned by w dt / 2, the midpoint's.
+  [[gnu::always_inline]] static Phasor halved(const Term& term) {
+    return {term.sin * term.cos_half + term.cos * term.sin_half,
+            term.cos * term.cos_half - term.sin * term.sin_half};
+  }
   /// The offsets and slopes at t.
   [[gnu::always_inline]] void lines(double t, ExogenousOf<T>& out) const {
 #pragma GCC unroll 6
@@ -200,21 +203,20 @@ class SineTermsOf {
   // sine only.
   template <bool kMidpoint>
   void evaluate(double t, ExogenousOf<T>& out) const {
-    const auto sin_of = [](const Term& term) {
+    const auto phasor = [](const Term& term) -> Phasor {
       if constexpr (kMidpoint) {
-        return term.sin * term.cos_half + term.cos * term.sin_half;
+        return halved(term);
       } else {
-        return term.sin;
+        return {term.sin, term.cos};
       }
     };
     lines(t, out);
     for (const Term& term : references_) {
-      T cos = term.cos;
-      if constexpr (kMidpoint) cos = term.cos * term.cos_half - term.sin * term.sin_half;
-      add_reference(term, sin_of(term), cos, out);
+      const Phasor at = phasor(term);
+      add_reference(term, at.sin, at.cos, out);
     }
     for (const Term& term : disturbances_) {
-      out.disturbance[term.channel] += term.amplitude * sin_of(term);
+      out.disturbance[term.channel] += term.amplitude * phasor(term).sin;
     }
   }
 
