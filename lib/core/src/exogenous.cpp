@@ -99,29 +99,26 @@ void ExogenousSource::step(Exogenous& midpoint, Exogenous& next) {
   ++step_;
   sines_.step(t_mid, time(), midpoint, next);
   if (beyond_sines_) {  // each signal's terms in at_midpoint's and at_step's order
-    spectra_.add_to(true, midpoint);
-    add_steps_and_gusts(t_mid, midpoint);
+    add_beyond_sines(true, t_mid, midpoint);
     spectra_.advance();
-    spectra_.add_to(false, next);
-    add_steps_and_gusts(time(), next);
+    add_beyond_sines(false, time(), next);
   }
 }
 
 void ExogenousSource::at_step(Exogenous& out) const {
   sines_.at(false, time(), out);
-  if (beyond_sines_) {
-    spectra_.add_to(false, out);
-    add_steps_and_gusts(time(), out);
-  }
+  if (beyond_sines_) add_beyond_sines(false, time(), out);
 }
 
 void ExogenousSource::at_midpoint(Exogenous& out) const {
   const double t = time() + 0.5 * dt_;
   sines_.at(true, t, out);
-  if (beyond_sines_) {
-    spectra_.add_to(true, out);
-    add_steps_and_gusts(t, out);
-  }
+  if (beyond_sines_) add_beyond_sines(true, t, out);
+}
+
+void ExogenousSource::add_beyond_sines(bool midpoint, double t, Exogenous& out) const {
+  spectra_.add_to(midpoint, out);
+  add_steps_and_gusts(t, out);
 }
 
 void ExogenousSource::add_steps_and_gusts(double t, Exogenous& out) const {

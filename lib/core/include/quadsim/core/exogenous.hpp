@@ -72,6 +72,10 @@ class ExogenousSource {
   void add_steps_and_gusts(double t, Exogenous& out) const;
 
  private:
+  /// The spectra (at t_k or its midpoint), then the steps and gusts at t, after
+  /// the sines: the order Signal::evaluate adds them.
+  void add_beyond_sines(bool midpoint, double t, Exogenous& out) const;
+
   template <class Item>
   struct OnSignal {
     std::size_t signal;
