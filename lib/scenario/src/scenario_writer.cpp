@@ -103,13 +103,13 @@ class Writer {
   /// Returns the number of keys written in it.
   template <class Describe>
   std::size_t section(std::string_view key, Describe&& describe) {
-    return within(key, flow_depth_ > 0 ? Kind::flow_map : Kind::block_map, describe);
+    // Inside a flow container (a signal, a list's item) a section is flow too.
+    const Kind kind = open_.back().kind == Kind::block_map ? Kind::block_map : Kind::flow_map;
+    return within(key, kind, describe);
   }
 
   void signal(std::string_view key, const Signal& source) {
-    ++flow_depth_;
     within(key, Kind::flow_map, [&] { describe_signal(*this, source); });
-    --flow_depth_;
   }
 
   /// Every channel written out by name; `all` is a reading convenience only.
@@ -124,9 +124,7 @@ class Writer {
   void list(std::string_view key, const std::vector<Item>& items, Describe&& describe_item) {
     within(key, Kind::flow_list, [&] {
       for (const Item& item : items) {
-        ++flow_depth_;
         within({}, Kind::flow_map, [&] { describe_item(item); });
-        --flow_depth_;
       }
     });
   }
@@ -224,7 +222,6 @@ class Writer {
 
   std::string out_;
   std::vector<Frame> open_{{Kind::block_map, 0}};  // innermost last; the first is the document
-  int flow_depth_ = 0;
 };
 
 }  // namespace
