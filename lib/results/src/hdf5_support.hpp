@@ -157,45 +157,43 @@ inline hid_t checked_id(hid_t id, const char* what) {
   return id;
 }
 
+/// A property list of class `list_class` that `set` configures (false where an
+/// H5Pset call failed), or throws `what` failed.
+inline hid_t property_list(hid_t list_class, const char* what, bool (*set)(hid_t)) {
+  const hid_t id = checked_id(H5Pcreate(list_class), what);
+  if (!set(id)) {
+    H5Pclose(id);
+    checked_id(-1, what);
+  }
+  return id;
+}
+
 /// File access for the writer: libver bounds [1.10, 1.10] (checksummed
 /// metadata, and files that HDF5 1.10 and later read), and closing the file
 /// closes every object still open in it.
 inline hid_t checksummed_file_access() {
-  static const hid_t access = [] {
-    const hid_t id = checked_id(H5Pcreate(H5P_FILE_ACCESS), "checksummed_file_access");
-    if (H5Pset_libver_bounds(id, H5F_LIBVER_V110, H5F_LIBVER_V110) < 0 ||
-        H5Pset_fclose_degree(id, H5F_CLOSE_STRONG) < 0) {
-      H5Pclose(id);
-      checked_id(-1, "checksummed_file_access");
-    }
-    return id;
-  }();
+  static const hid_t access =
+      property_list(H5P_FILE_ACCESS, "checksummed_file_access", [](hid_t id) {
+        return H5Pset_libver_bounds(id, H5F_LIBVER_V110, H5F_LIBVER_V110) >= 0 &&
+               H5Pset_fclose_degree(id, H5F_CLOSE_STRONG) >= 0;
+      });
   return access;
 }
 
 /// File creation: the root keeps every attribute in its object header.
 inline hid_t checksummed_file_creation() {
-  static const hid_t creation = [] {
-    const hid_t id = checked_id(H5Pcreate(H5P_FILE_CREATE), "checksummed_file_creation");
-    if (H5Pset_attr_phase_change(id, kMaxHeaderAttributes, kMaxHeaderAttributes) < 0) {
-      H5Pclose(id);
-      checked_id(-1, "checksummed_file_creation");
-    }
-    return id;
-  }();
+  static const hid_t creation =
+      property_list(H5P_FILE_CREATE, "checksummed_file_creation", [](hid_t id) {
+        return H5Pset_attr_phase_change(id, kMaxHeaderAttributes, kMaxHeaderAttributes) >= 0;
+      });
   return creation;
 }
 
 /// Dataset creation of a compact dataset.
 inline hid_t compact_dataset_creation() {
-  static const hid_t creation = [] {
-    const hid_t id = checked_id(H5Pcreate(H5P_DATASET_CREATE), "compact_dataset_creation");
-    if (H5Pset_layout(id, H5D_COMPACT) < 0) {
-      H5Pclose(id);
-      checked_id(-1, "compact_dataset_creation");
-    }
-    return id;
-  }();
+  static const hid_t creation =
+      property_list(H5P_DATASET_CREATE, "compact_dataset_creation",
+                    [](hid_t id) { return H5Pset_layout(id, H5D_COMPACT) >= 0; });
   return creation;
 }
 
@@ -223,15 +221,13 @@ inline H5::DataSet create_checksummed_dataset(H5::Group& group, const std::strin
     H5Idec_ref(id);  // the wrapper took its own reference
     return dataset;
   }
+  const std::size_t row_bytes = points / std::max<hsize_t>(dims[0], 1) * type.getSize();
+  std::vector<hsize_t> chunk = dims;
+  chunk[0] = std::clamp<hsize_t>(kChecksummedChunkBytes / std::max<std::size_t>(row_bytes, 1), 1,
+                                 std::max<hsize_t>(dims[0], 1));
   H5::DSetCreatPropList creation;
-  {
-    const std::size_t row_bytes = points / std::max<hsize_t>(dims[0], 1) * type.getSize();
-    std::vector<hsize_t> chunk = dims;
-    chunk[0] = std::clamp<hsize_t>(kChecksummedChunkBytes / std::max<std::size_t>(row_bytes, 1),
-                                   1, std::max<hsize_t>(dims[0], 1));
-    creation.setChunk(rank, chunk.data());
-    creation.setFletcher32();
-  }
+  creation.setChunk(rank, chunk.data());
+  creation.setFletcher32();
   return group.createDataSet(name, type, space, creation);
 }
 
