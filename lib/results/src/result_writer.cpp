@@ -135,7 +135,10 @@ class ChunkWorkers {
     {
       const std::scoped_lock lock(mutex_);
       tasks_.push_back(task);
-      if (idle_ == 0 && threads_.size() < limit_) {
+      // A woken thread counts as idle until it takes the lock again: in a burst
+      // of posts (a batch's lanes handing over their last chunks in one step)
+      // the queue, not idle_ alone, tells whether the waiting threads suffice.
+      if (tasks_.size() > idle_ && threads_.size() < limit_) {
         threads_.emplace_back([this] { work(); });
         return;
       }
@@ -365,7 +368,6 @@ class BackgroundChunkWriter {
     if (!writer.prepared_) {
       writer.prepared_ = true;
       const std::string failure = failure_of([&] { writer.prepare(); });
-      writer.preparation_failed_ = !failure.empty();
       std::lock_guard lock(writer.mutex_);
       writer.busy_ = false;
       writer.failure_ = failure;
@@ -382,10 +384,7 @@ class BackgroundChunkWriter {
         block = std::exchange(writer.pending_, nullptr);
         writer.busy_ = true;
       }
-      // After a failure the blocks are only taken, so that the caller never waits.
-      const std::string failure = writer.preparation_failed_
-                                      ? std::string()
-                                      : failure_of([&] { writer.write_block(*block); });
+      const std::string failure = failure_of([&] { writer.write_block(*block); });
       {
         std::lock_guard lock(writer.mutex_);
         writer.busy_ = false;
@@ -425,7 +424,6 @@ class BackgroundChunkWriter {
   hsize_t chunk_rows_;
   bool threaded_;         // false: one chunk, written by the caller in finish()
   bool prepared_ = false;  // whether prepare() ran (the first task's, or finish()'s)
-  bool preparation_failed_ = false;  // a worker's: the blocks are then only taken
   std::array<TrajectoryBlock, 2> blocks_;
   int filling_ = 0;
   bool tail_handed_ = false;  // the last planned row's partial chunk was handed over
