@@ -127,7 +127,7 @@ struct ConvolutionInput {
       im[m] = m < length / 2 ? std::sin(0.001 * static_cast<double>(m * m)) : 0.0;
       kernel[m] = std::polar(1.0, -0.0005 * static_cast<double>(m * m));
     }
-    spectrum_kernel::fft_twiddles(length, twiddle_re, twiddle_im);
+    spectrum_kernel::extend_twiddles(length, twiddle_re, twiddle_im);
   }
   std::vector<double> re, im, twiddle_re, twiddle_im;
   std::vector<std::complex<double>> kernel;

@@ -6,6 +6,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <bit>
+#include <cstdint>
 #include <cmath>
 #include <cstring>
 #include <numbers>
@@ -446,6 +448,62 @@ TEST(ExogenousSource, SpectraStayWithinTinyErrorsOfTheExactSumOverLongRunsAndWid
   std::printf("worst |fast - exact| / rms: 1000 s %.3g, widest band %.3g\n", long_run, wide);
   EXPECT_LT(long_run, 1e-11);
   EXPECT_LT(wide, 1e-11);
+}
+
+TEST(SpectrumKernel, OneTwiddleTableGivesEveryLengthTheBitsOfItsOwn) {
+  // GIVEN the stages' twiddles extended to 64, to the longest transform, then
+  // to 128 (which leaves them)
+  // WHEN their first L - 1 entries are read as a transform of length L
+  // THEN each stage's table holds the bits of e^{-2 pi i m / L}, m = j L / (2 half)
+  const std::size_t longest = spectrum_kernel::transform_length(kMaxSpectrumComponents);
+  std::vector<double> re, im;
+  for (std::size_t length : {std::size_t{64}, longest, std::size_t{128}}) {
+    spectrum_kernel::extend_twiddles(length, re, im);
+  }
+  ASSERT_EQ(re.size(), longest - 1);
+  ASSERT_EQ(im.size(), longest - 1);
+  const auto bits = [](double x) { return std::bit_cast<std::uint64_t>(x); };
+  for (std::size_t length = 2; length <= longest; length *= 2) {
+    std::size_t mismatches = 0;
+    for (std::size_t half = 1; half < length; half *= 2) {
+      for (std::size_t j = 0; j < half; ++j) {
+        const std::size_t m = j * (length / (2 * half));
+        const auto w = sin_cos(-6.283185307179586 * static_cast<double>(m) /
+                               static_cast<double>(length));
+        mismatches += bits(re[half - 1 + j]) != bits(w.cos) || bits(im[half - 1 + j]) != bits(w.sin);
+      }
+    }
+    EXPECT_EQ(mismatches, 0U) << "length " << length;
+  }
+}
+
+TEST(ExogenousSource, ATermGetsTheBitsItGetsAloneBesideLongerTransforms) {
+  // GIVEN a 20-component spectrum on disturbance z (L = 64), alone, or after a
+  // 1024-component one on x (L = 2048) whose twiddles it then shares
+  // WHEN both run 3000 steps (136 of z's 22-step blocks)
+  // THEN z's values at every step and midpoint have the same bits
+  std::array<Signal, kChannels> references, alone, beside;
+  alone[2].spectra = {flat_term({0.0, 40.0}, 20, 0.02, 1.0)};
+  beside = alone;
+  beside[0].spectra = {flat_term({0.0, 60.0}, 1024, 0.02, 1.0)};
+  ExogenousSource a(with_signals(references, alone, 1e-3));
+  ExogenousSource b(with_signals(references, beside, 1e-3));
+  const auto bits = [](double x) { return std::bit_cast<std::uint64_t>(x); };
+  Exogenous step_a, mid_a, step_b, mid_b;
+  std::size_t mismatches = 0;
+  for (int k = 0; k < 3000; ++k) {
+    a.at_step(step_a);
+    a.at_midpoint(mid_a);
+    b.at_step(step_b);
+    b.at_midpoint(mid_b);
+    mismatches += bits(step_a.disturbance[2]) != bits(step_b.disturbance[2]) ||
+                  bits(mid_a.disturbance[2]) != bits(mid_b.disturbance[2]);
+    a.advance();
+    b.advance();
+  }
+  EXPECT_EQ(mismatches, 0U);
+  EXPECT_NE(step_a.disturbance[2], 0.0);
+  EXPECT_NE(step_b.disturbance[0], 0.0);
 }
 
 TEST(ExogenousSource, StepGivesTheBitsOfMidpointAdvanceAndStep) {

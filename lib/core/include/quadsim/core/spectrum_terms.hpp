@@ -133,21 +133,22 @@ void forward_fft_one(double* re, double* im, std::size_t length, const double* t
 void inverse_fft_one(double* re, double* im, std::size_t length, const double* twiddle_re,
                      const double* twiddle_im);
 
-/// Appends the twiddles forward_fft and inverse_fft take for `length` (a power
-/// of 2): e^{-2 pi i m / L}, m < L / 2, and from it each stage's table, the
-/// stage of pairs `half` apart taking m = j L / (2 half), j < half.
-inline void fft_twiddles(std::size_t length, std::vector<double>& re, std::vector<double>& im) {
-  std::vector<double> base_re, base_im;
-  for (std::size_t m = 0; m < length / 2; ++m) {
-    const auto w =
-        sin_cos(-6.283185307179586 * static_cast<double>(m) / static_cast<double>(length));
-    base_re.push_back(w.cos);
-    base_im.push_back(w.sin);
-  }
-  for (std::size_t half = 1; half < length; half *= 2) {
+/// Extends `re`, `im` to the twiddles forward_fft and inverse_fft take for
+/// `length` (a power of 2): the stage of pairs `half` apart takes
+/// e^{-2 pi i j / (2 half)}, j < half, at [half - 1, 2 half - 1). A stage's
+/// table does not depend on the length, so one table, the longest transform's,
+/// serves every shorter one as its first L - 1 entries. -2 pi j / (2 half)
+/// rounds to the bits of -2 pi m / L at m = j L / (2 half) (the two differ by
+/// a power of 2), so each length's twiddles are those of its own table
+/// (tests/test_signal.cpp).
+inline void extend_twiddles(std::size_t length, std::vector<double>& re,
+                            std::vector<double>& im) {
+  for (std::size_t half = re.size() + 1; half < length; half *= 2) {
     for (std::size_t j = 0; j < half; ++j) {
-      re.push_back(base_re[j * (length / (2 * half))]);
-      im.push_back(base_im[j * (length / (2 * half))]);
+      const auto w = sin_cos(-6.283185307179586 * static_cast<double>(j) /
+                             static_cast<double>(2 * half));
+      re.push_back(w.cos);
+      im.push_back(w.sin);
     }
   }
 }
@@ -200,7 +201,7 @@ class SpectrumTermsOf {
     const double d = d_omega * h;
     const double theta = (omega_lo + 0.5 * d_omega) * h;
     const auto square = [](std::size_t m) { return static_cast<double>(m * m); };
-    spectrum_kernel::fft_twiddles(length, term.twiddle_re, term.twiddle_im);
+    spectrum_kernel::extend_twiddles(length, twiddle_re_, twiddle_im_);
     for (std::size_t k = 0; k < n; ++k) {
       const auto w = sin_cos(0.5 * d * square(k));
       term.pre_re.push_back(w.cos);
@@ -223,7 +224,7 @@ class SpectrumTermsOf {
     for (std::size_t m = 0; m < outputs; ++m) set_kernel(m, m);
     for (std::size_t m = 1; m < n; ++m) set_kernel(length - m, m);
     spectrum_kernel::forward_fft(term.kernel_re.data(), term.kernel_im.data(), length,
-                                 term.twiddle_re.data(), term.twiddle_im.data());
+                                 twiddle_re_.data(), twiddle_im_.data());
     term.cache.resize(outputs);
     terms_.push_back(std::move(term));
     size_work();
@@ -252,6 +253,8 @@ class SpectrumTermsOf {
       }
       return all;
     };
+    out.twiddle_re_ = first.twiddle_re_;  // the lengths' alone
+    out.twiddle_im_ = first.twiddle_im_;
     out.omega_ = lanes([](const auto& one) -> const auto& { return one.omega_; });
     out.amplitude_ = lanes([](const auto& one) -> const auto& { return one.amplitude_; });
     out.phase_ = lanes([](const auto& one) -> const auto& { return one.phase_; });
@@ -262,8 +265,6 @@ class SpectrumTermsOf {
       term.begin = one.begin;
       term.end = one.end;
       term.block = one.block;
-      term.twiddle_re = one.twiddle_re;  // the length's alone
-      term.twiddle_im = one.twiddle_im;
       const auto table = [&](auto member) {
         return lanes([&](const auto& lane) -> const auto& { return member(lane.terms_[g]); });
       };
@@ -319,11 +320,10 @@ class SpectrumTermsOf {
     std::size_t signal = 0, begin = 0, end = 0;
     long long block = 0;  // steps a block
     long long first = 0;
-    std::vector<double> twiddle_re, twiddle_im;  // [L - 1]: each stage's (forward_fft)
-    std::vector<T> pre_re, pre_im;               // [n]
-    std::vector<T> post_re, post_im;             // [2 block]
-    std::vector<T> kernel_re, kernel_im;         // [L], transformed (bit-reversed order)
-    std::vector<Value> cache;                    // [2 block]: step, midpoint, step, ...
+    std::vector<T> pre_re, pre_im;        // [n]
+    std::vector<T> post_re, post_im;      // [2 block]
+    std::vector<T> kernel_re, kernel_im;  // [L], transformed (bit-reversed order)
+    std::vector<Value> cache;             // [2 block]: step, midpoint, step, ...
   };
 
   /// The work arrays, for the longest transform (two more for a reference's rate
@@ -381,8 +381,8 @@ class SpectrumTermsOf {
       im[k] = c * term.pre_im[k] + s * term.pre_re[k];
     }
     for (std::size_t k = n; k < length; ++k) re[k] = im[k] = T{};
-    const double* const twiddle_re = term.twiddle_re.data();
-    const double* const twiddle_im = term.twiddle_im.data();
+    const double* const twiddle_re = twiddle_re_.data();
+    const double* const twiddle_im = twiddle_im_.data();
     if constexpr (simd::kScalar<T>) {
       spectrum_kernel::forward_fft_one(re, im, length, twiddle_re, twiddle_im);
     } else {
@@ -422,6 +422,9 @@ class SpectrumTermsOf {
   std::vector<T> omega_, phase_, amplitude_;  // per component
   std::vector<T> sin_, cos_;                  // C_k at the block's first step
   std::vector<Term> terms_;
+  // Each stage's twiddles for the longest transform (extend_twiddles): a
+  // term's transform of length L reads the first L - 1.
+  std::vector<double> twiddle_re_, twiddle_im_;
   std::vector<T> work_re_[3], work_im_[3];
 };
 
