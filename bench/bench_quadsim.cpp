@@ -121,15 +121,18 @@ BENCHMARK(BM_SpectrumSignalsStep);
 /// (unsupported/Eigen/FFT, its default kissfft back end) on the same numbers:
 /// what writing the FFT here, once over the lane type, is measured against.
 struct ConvolutionInput {
-  explicit ConvolutionInput(std::size_t length) : re(length), im(length), kernel(length) {
+  explicit ConvolutionInput(std::size_t length)
+      : re(length), im(length), kernel_re(length), kernel_im(length), kernel(length) {
     for (std::size_t m = 0; m < length; ++m) {
       re[m] = m < length / 2 ? std::cos(0.001 * static_cast<double>(m * m)) : 0.0;
       im[m] = m < length / 2 ? std::sin(0.001 * static_cast<double>(m * m)) : 0.0;
       kernel[m] = std::polar(1.0, -0.0005 * static_cast<double>(m * m));
+      kernel_re[m] = kernel[m].real();
+      kernel_im[m] = kernel[m].imag();
     }
     spectrum_kernel::extend_twiddles(length, twiddle_re, twiddle_im);
   }
-  std::vector<double> re, im, twiddle_re, twiddle_im;
+  std::vector<double> re, im, kernel_re, kernel_im, twiddle_re, twiddle_im;
   std::vector<std::complex<double>> kernel;
 };
 
@@ -140,15 +143,9 @@ void BM_ConvolutionProjectFft(benchmark::State& state) {
   for (auto _ : state) {
     re = input.re;
     im = input.im;
-    spectrum_kernel::forward_fft_one(re.data(), im.data(), length, input.twiddle_re.data(),
-                                     input.twiddle_im.data());
-    for (std::size_t m = 0; m < length; ++m) {
-      const double r = re[m] * input.kernel[m].real() - im[m] * input.kernel[m].imag();
-      im[m] = re[m] * input.kernel[m].imag() + im[m] * input.kernel[m].real();
-      re[m] = r;
-    }
-    spectrum_kernel::inverse_fft_one(re.data(), im.data(), length, input.twiddle_re.data(),
-                                     input.twiddle_im.data());
+    spectrum_kernel::convolve_one(re.data(), im.data(), length, input.kernel_re.data(),
+                                  input.kernel_im.data(), input.twiddle_re.data(),
+                                  input.twiddle_im.data());
     benchmark::DoNotOptimize(re.data());
   }
 }

@@ -6,8 +6,8 @@
 
 namespace quadsim {
 
-// A single run's FFTs (spectrum_terms.hpp) are compiled for AVX2 and for
-// baseline x86-64 (the Debian target), the better one chosen at load time.
+// A single run's convolutions (spectrum_terms.hpp) are compiled for AVX2 and
+// for baseline x86-64 (the Debian target), the better one chosen at load time.
 // Neither may contract a b + c into an FMA (AVX2 has none; an AVX-512F clone
 // would): so every machine computes the same bits, and the golden table of a
 // spectrum scenario holds bit for bit everywhere.
@@ -21,15 +21,9 @@ namespace spectrum_kernel {
 
 // Four pairs of a stage to a vector (one AVX2 register, two SSE2 ones).
 QUADSIM_SIMD_CLONES
-void forward_fft_one(double* re, double* im, std::size_t length, const double* twiddle_re,
-                     const double* twiddle_im) {
-  forward_fft<4>(re, im, length, twiddle_re, twiddle_im);
-}
-
-QUADSIM_SIMD_CLONES
-void inverse_fft_one(double* re, double* im, std::size_t length, const double* twiddle_re,
-                     const double* twiddle_im) {
-  inverse_fft<4>(re, im, length, twiddle_re, twiddle_im);
+void convolve_one(double* re, double* im, std::size_t length, const double* kernel_re,
+                  const double* kernel_im, const double* twiddle_re, const double* twiddle_im) {
+  convolve<4>(re, im, length, kernel_re, kernel_im, twiddle_re, twiddle_im);
 }
 
 }  // namespace spectrum_kernel

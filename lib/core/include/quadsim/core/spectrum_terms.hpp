@@ -126,12 +126,26 @@ template <std::size_t kWidth = 1, class T>
   }
 }
 
-/// forward_fft and inverse_fft over doubles (a single run), built for AVX2 and
-/// baseline x86-64, the better one chosen at load time (exogenous.cpp).
-void forward_fft_one(double* re, double* im, std::size_t length, const double* twiddle_re,
-                     const double* twiddle_im);
-void inverse_fft_one(double* re, double* im, std::size_t length, const double* twiddle_re,
-                     const double* twiddle_im);
+/// A block's convolution (SpectrumTermsOf::convolve): forward_fft, the
+/// product with the transformed kernel `kernel_*`, inverse_fft, in place.
+template <std::size_t kWidth = 1, class T>
+[[gnu::always_inline]] inline void convolve(T* __restrict re, T* __restrict im,
+                                            std::size_t length, const T* __restrict kernel_re,
+                                            const T* __restrict kernel_im,
+                                            const double* twiddle_re, const double* twiddle_im) {
+  forward_fft<kWidth>(re, im, length, twiddle_re, twiddle_im);
+  for (std::size_t m = 0; m < length; ++m) {
+    const T r = re[m] * kernel_re[m] - im[m] * kernel_im[m];
+    im[m] = re[m] * kernel_im[m] + im[m] * kernel_re[m];
+    re[m] = r;
+  }
+  inverse_fft<kWidth>(re, im, length, twiddle_re, twiddle_im);
+}
+
+/// convolve over doubles (a single run), built for AVX2 and baseline x86-64,
+/// the better one chosen at load time (exogenous.cpp).
+void convolve_one(double* re, double* im, std::size_t length, const double* kernel_re,
+                  const double* kernel_im, const double* twiddle_re, const double* twiddle_im);
 
 /// Extends `re`, `im` to the twiddles forward_fft and inverse_fft take for
 /// `length` (a power of 2): the stage of pairs `half` apart takes
@@ -381,22 +395,14 @@ class SpectrumTermsOf {
       im[k] = c * term.pre_im[k] + s * term.pre_re[k];
     }
     for (std::size_t k = n; k < length; ++k) re[k] = im[k] = T{};
+    const T* const kernel_re = term.kernel_re.data();
+    const T* const kernel_im = term.kernel_im.data();
     const double* const twiddle_re = twiddle_re_.data();
     const double* const twiddle_im = twiddle_im_.data();
     if constexpr (simd::kScalar<T>) {
-      spectrum_kernel::forward_fft_one(re, im, length, twiddle_re, twiddle_im);
+      spectrum_kernel::convolve_one(re, im, length, kernel_re, kernel_im, twiddle_re, twiddle_im);
     } else {
-      spectrum_kernel::forward_fft(re, im, length, twiddle_re, twiddle_im);
-    }
-    for (std::size_t m = 0; m < length; ++m) {
-      const T r = re[m] * term.kernel_re[m] - im[m] * term.kernel_im[m];
-      im[m] = re[m] * term.kernel_im[m] + im[m] * term.kernel_re[m];
-      re[m] = r;
-    }
-    if constexpr (simd::kScalar<T>) {
-      spectrum_kernel::inverse_fft_one(re, im, length, twiddle_re, twiddle_im);
-    } else {
-      spectrum_kernel::inverse_fft(re, im, length, twiddle_re, twiddle_im);
+      spectrum_kernel::convolve(re, im, length, kernel_re, kernel_im, twiddle_re, twiddle_im);
     }
   }
 
