@@ -120,6 +120,9 @@ BENCHMARK(BM_SpectrumSignalsStep);
 /// project's radix-2 FFT as a single run calls it, and by Eigen's FFT module
 /// (unsupported/Eigen/FFT, its default kissfft back end) on the same numbers:
 /// what writing the FFT here, once over the lane type, is measured against.
+/// The kernel has modulus 1, divided by L for the project's (a single run's
+/// kernel is too; Eigen's inverse divides by L itself): so the convolution is
+/// unitary, and its output has its input's size.
 struct ConvolutionInput {
   explicit ConvolutionInput(std::size_t length)
       : re(length), im(length), kernel_re(length), kernel_im(length), kernel(length) {
@@ -127,8 +130,8 @@ struct ConvolutionInput {
       re[m] = m < length / 2 ? std::cos(0.001 * static_cast<double>(m * m)) : 0.0;
       im[m] = m < length / 2 ? std::sin(0.001 * static_cast<double>(m * m)) : 0.0;
       kernel[m] = std::polar(1.0, -0.0005 * static_cast<double>(m * m));
-      kernel_re[m] = kernel[m].real();
-      kernel_im[m] = kernel[m].imag();
+      kernel_re[m] = kernel[m].real() / static_cast<double>(length);
+      kernel_im[m] = kernel[m].imag() / static_cast<double>(length);
     }
     spectrum_kernel::extend_twiddles(length, twiddle_re, twiddle_im);
   }
@@ -139,14 +142,18 @@ struct ConvolutionInput {
 void BM_ConvolutionProjectFft(benchmark::State& state) {
   const auto length = static_cast<std::size_t>(state.range(0));
   const ConvolutionInput input(length);
-  std::vector<double> re(length), im(length);
+  // In place, as a single run convolves: each iteration convolves the previous
+  // one's output. The convolution being unitary, the values keep the input's
+  // size (no overflow, no subnormals: a million iterations kept its 2-norm
+  // within 5e-12 of the input's), so the loop times the convolution alone,
+  // with neither a copy of the input nor PauseTiming's own cost.
+  std::vector<double> re = input.re, im = input.im;
   for (auto _ : state) {
-    re = input.re;
-    im = input.im;
     spectrum_kernel::convolve_one(re.data(), im.data(), length, input.kernel_re.data(),
                                   input.kernel_im.data(), input.twiddle_re.data(),
                                   input.twiddle_im.data());
     benchmark::DoNotOptimize(re.data());
+    benchmark::DoNotOptimize(im.data());
   }
 }
 BENCHMARK(BM_ConvolutionProjectFft)->Arg(2048);
