@@ -147,13 +147,7 @@ class ChunkWorkers {
   }
 
  private:
-  ChunkWorkers() {
-    cpu_set_t set;
-    CPU_ZERO(&set);
-    if (::sched_getaffinity(0, sizeof set, &set) == 0 && CPU_COUNT(&set) > 0) {
-      limit_ = static_cast<std::size_t>(CPU_COUNT(&set));
-    }
-  }
+  ChunkWorkers() : limit_(available_cpus()) {}
   /// At exit: every writer has ended, so the threads only wait.
   ~ChunkWorkers() {
     {
@@ -182,7 +176,7 @@ class ChunkWorkers {
     }
   }
 
-  std::size_t limit_ = 1;
+  std::size_t limit_;
   std::mutex mutex_;
   std::condition_variable ready_;
   std::deque<Task> tasks_;
@@ -598,6 +592,15 @@ void ResultWriter::finish(const RunResult& result) {
                                       error.message()));
   }
   impl.temporary.clear();
+}
+
+unsigned available_cpus() {
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  if (::sched_getaffinity(0, sizeof set, &set) == 0 && CPU_COUNT(&set) > 0) {
+    return static_cast<unsigned>(CPU_COUNT(&set));
+  }
+  return std::max(1u, std::thread::hardware_concurrency());
 }
 
 void replace_file(const fs::path& from, const fs::path& to, std::error_code& error) {

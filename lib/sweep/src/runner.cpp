@@ -3,7 +3,6 @@
 
 #include <fmt/format.h>
 #include <hdf5.h>
-#include <sched.h>
 
 #include <algorithm>
 #include <atomic>
@@ -233,17 +232,16 @@ RunRecord error_record(const std::exception& error) {
 }
 
 /// A run's result on its way to its file: a metrics-only run's, whose file is
-/// written whole, or a batch lane's, whose `writer` holds its trajectory.
+/// written whole, or that of a run with a trajectory, which its `writer` holds.
 struct WriteJob {
   std::size_t position = 0;  // in the shard's run list
-  fs::path file;
-  Scenario scenario;
+  Scenario scenario;         // output.file: where the result goes
   RunResult result;
   std::unique_ptr<io::ResultWriter> writer;  // null: metrics only
 };
 
-/// Writes the result files of metrics-only runs, and ends the files of batch
-/// lanes that keep trajectories, on a thread of its own, so that the compute
+/// Writes the result files of metrics-only runs, and ends the files of runs
+/// that keep trajectories (batch lanes and runs alone), on a thread of its own, so that the compute
 /// threads never wait for the file system: creating, closing and renaming a file
 /// takes milliseconds on a cluster file system, and HDF5 makes its callers wait
 /// for each other anyway (one global lock). A batch's lanes are ended here while
@@ -299,7 +297,8 @@ class ResultFileThread {
       if (job.writer) {
         job.writer->finish(job.result);
       } else {
-        io::ResultWriter writer(job.file, job.scenario, io::to_yaml(job.scenario), false);
+        io::ResultWriter writer(job.scenario.output.file, job.scenario, io::to_yaml(job.scenario),
+                                false);
         writer.finish(job.result);
       }
       return finished_record(job.result);
@@ -353,26 +352,24 @@ struct SweepJobs {
   }
 };
 
-/// Runs the run at `position` through simulate(). A run with a trajectory
-/// streams into its file as it goes and ends here; a metrics-only run hands its
-/// result to the file thread, which ends it once the file is written.
+/// Runs the run at `position` through simulate() and hands its result to the
+/// file thread, which ends the run once the file is written: a run with a
+/// trajectory streams into its file as it goes, and the file thread ends it as
+/// it ends a batch lane's (ResultFileThread); a metrics-only run's file is
+/// written there whole.
 void run_alone(const SweepJobs& jobs, std::size_t position) {
   try {
     Scenario scenario = jobs.scenario(position);
     const RunOptions run_options = options_for(scenario, jobs.options.should_stop);
-    if (!scenario.output.trajectory) {
-      RunResult result = simulate(scenario, run_options, nullptr);
-      if (result.status == RunStatus::interrupted) return jobs.finish(position, RunRecord{});
-      jobs.results.push(
-          {position, scenario.output.file, std::move(scenario), std::move(result), nullptr});
-      return;
+    std::unique_ptr<io::ResultWriter> writer;
+    if (scenario.output.trajectory) {
+      writer = std::make_unique<io::ResultWriter>(scenario.output.file, scenario,
+                                                  io::to_yaml(scenario), true);
     }
-    io::ResultWriter writer(scenario.output.file, scenario, io::to_yaml(scenario), true);
-    const RunResult result = simulate(scenario, run_options, &writer);
+    RunResult result = simulate(scenario, run_options, writer.get());
     // Interrupted: the writer's destructor removes its temporary file.
     if (result.status == RunStatus::interrupted) return jobs.finish(position, RunRecord{});
-    writer.finish(result);
-    jobs.finish(position, finished_record(result));
+    jobs.results.push({position, std::move(scenario), std::move(result), std::move(writer)});
   } catch (const std::exception& error) {
     jobs.finish(position, error_record(error));
   }
@@ -419,11 +416,9 @@ void run_batch(const SweepJobs& jobs, std::span<const std::size_t> positions) {
       jobs.finish(lanes[k], RunRecord{});
       continue;
     }
-    fs::path file = scenarios[k].output.file;
     std::unique_ptr<io::ResultWriter> writer =
         writers.empty() ? nullptr : std::move(writers[k]);
-    jobs.results.push({lanes[k], std::move(file), std::move(scenarios[k]), std::move(result),
-                       std::move(writer)});
+    jobs.results.push({lanes[k], std::move(scenarios[k]), std::move(result), std::move(writer)});
   }
 }
 
@@ -458,15 +453,6 @@ void create_folder(const fs::path& dir) {
 }
 
 }  // namespace
-
-unsigned available_cpus() {
-  cpu_set_t set;
-  CPU_ZERO(&set);
-  if (sched_getaffinity(0, sizeof set, &set) == 0 && CPU_COUNT(&set) > 0) {
-    return static_cast<unsigned>(CPU_COUNT(&set));
-  }
-  return std::max(1u, std::thread::hardware_concurrency());
-}
 
 std::string lane_counts_here() {
   std::vector<std::string> counts;

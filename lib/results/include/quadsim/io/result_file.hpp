@@ -43,6 +43,11 @@ class ResultFileError : public std::runtime_error {
 void replace_file(const std::filesystem::path& from, const std::filesystem::path& to,
                   std::error_code& error);
 
+/// CPUs this process may run on (its affinity mask, as Slurm and taskset set
+/// it; the hardware's count where the mask cannot be read): the most threads
+/// that compress trajectories, and a sweep's default -j (sweep::available_cpus).
+unsigned available_cpus();
+
 /// Streams decimated samples into /trajectory in chunks (memory does not grow with
 /// the run), then writes /metrics and the root attributes. Everything goes to a
 /// temporary file in the destination folder, renamed over `path` by finish();

@@ -1,8 +1,9 @@
 // Running a sweep: every run of a shard, on a pool of threads, each
 // into its own result file DIR/runs/<run>-<hash>.h5 (written atomically by
-// io::ResultWriter), then DIR/summary.csv and DIR/summary.h5. Metrics-only runs
-// hand their results to one more thread that writes the files, so that the
-// compute threads never wait for the file system.
+// io::ResultWriter), then DIR/summary.csv and DIR/summary.h5. Runs hand their
+// results to one more thread that writes (metrics only) or ends (with a
+// trajectory) their files, so that the compute threads never wait for the file
+// system.
 //
 // Order of work: (1) every run of the shard is resolved, its overrides on the
 // base scenario parsed once (io::ScenarioSource), so a bad value stops the sweep
@@ -29,6 +30,7 @@
 #include "quadsim/core/batch.hpp"
 #include "quadsim/core/scenario.hpp"
 #include "quadsim/core/simulation.hpp"
+#include "quadsim/io/result_file.hpp"
 #include "quadsim/sweep/plan.hpp"
 
 namespace quadsim::sweep {
@@ -124,8 +126,8 @@ inline constexpr std::size_t kRunsAlone = static_cast<std::size_t>(-1);
 std::vector<std::vector<std::size_t>> batch_runs(std::span<const std::size_t> kinds,
                                                  std::size_t lanes);
 
-/// CPUs this process may run on (its affinity mask, as Slurm and taskset set it).
-unsigned available_cpus();
+/// CPUs this process may run on (io::available_cpus).
+using io::available_cpus;
 
 /// The result file of a run inside the sweep folder: runs/<run>-<hash>.h5, the
 /// run zero-padded to the width of the sweep's largest run number (at least 6).
