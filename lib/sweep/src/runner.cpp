@@ -563,7 +563,11 @@ SweepOutcome run_sweep(const SweepOptions& options, const ProgressCallback& on_p
 
   outcome.path = lane_path_for(options.lanes);
   const bool batched = lanes_of(outcome.path) > 1;
-  ResolvedRuns resolved = resolve_runs(resolver, runs, outcome.jobs, batched, options);
+  // The work before the runs (resolving them; --resume reading their files) takes
+  // as many threads as the runs keep busy: the jobs and the file thread, within
+  // the CPUs there are.
+  const unsigned preparing = std::clamp<unsigned>(available_cpus(), outcome.jobs, outcome.jobs + 1);
+  ResolvedRuns resolved = resolve_runs(resolver, runs, preparing, batched, options);
   const std::vector<std::uint64_t>& hashes = resolved.hashes;
   if (stop_requested(options)) {
     outcome.interrupted = true;
@@ -630,7 +634,7 @@ SweepOutcome run_sweep(const SweepOptions& options, const ProgressCallback& on_p
       if (options.resume) {
         std::vector<char> kept(runs.size(), 0);
         parallel_for(
-            runs.size(), outcome.jobs,
+            runs.size(), preparing,
             [&](std::size_t i) {
               if (std::optional<RunRecord> record = reusable(jobs.file(i), refused[i])) {
                 kept[i] = 1;
