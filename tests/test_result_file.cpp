@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -744,6 +745,29 @@ TEST_F(ResultFile, ResultsOfTheEarlierUncheckedLayoutStillRead) {
   const StoredDataset state = read_trajectory_dataset(fixtures / "case3_unchecked_layout.h5", "state");
   EXPECT_EQ(state.rows, 11U);
   EXPECT_FALSE(state.fletcher32);
+}
+
+TEST(CsvNumber, IsPrintfsSeventeenSignificantDigits) {
+  // csv_number is printf's "%.17g" (nan spelled "nan"): checked against the C
+  // library's printf on random bit patterns, decimal values and the edges.
+  std::mt19937_64 random(20261224);
+  std::vector<double> values = {0.0,    -0.0, 1.0,   0.5,   1e16,   1e17,  9.999999999999999e16,
+                                1e-4,   1e-5, 0.05,  1e300, 5e-324, std::numeric_limits<double>::max(),
+                                std::numeric_limits<double>::infinity(),
+                                -std::numeric_limits<double>::infinity()};
+  for (int i = 0; i < 200000; ++i) {
+    const std::uint64_t bits = random();
+    double value = 0.0;
+    std::memcpy(&value, &bits, sizeof value);
+    if (!std::isnan(value)) values.push_back(value);
+    values.push_back(static_cast<double>(i % 2000) / 1000.0);
+  }
+  for (const double value : values) {
+    std::array<char, 64> expected{};
+    std::snprintf(expected.data(), expected.size(), "%.17g", value);
+    ASSERT_EQ(csv_number(value), expected.data()) << "bits " << std::bit_cast<std::uint64_t>(value);
+  }
+  EXPECT_EQ(csv_number(std::numeric_limits<double>::quiet_NaN()), "nan");
 }
 
 }  // namespace

@@ -5,6 +5,8 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <array>
+#include <charconv>
 #include <cmath>
 #include <functional>
 
@@ -29,9 +31,21 @@ std::string table_number(double value) {
   return fmt::format("{:.6g}", value);
 }
 
+/// printf's "%.17g" (17 significant digits, read back to the same double),
+/// through std::to_chars, which follows printf's rules: the same text as
+/// fmt's "{:.17g}" (compared on 45 M doubles, random bit patterns and decimal
+/// values), in about half the time. A sweep's summary.csv holds one a metric
+/// and run: 64 rows of case 3 took 10.0 M instructions through fmt.
+std::string g17(double value) {
+  std::array<char, 32> text;  // "-1.2345678901234567e-308" at most
+  const auto end = std::to_chars(text.data(), text.data() + text.size(), value,
+                                 std::chars_format::general, 17).ptr;
+  return {text.data(), end};
+}
+
 std::string json_number(double value) {
   if (!std::isfinite(value)) return "null";
-  return fmt::format("{:.17g}", value);
+  return g17(value);
 }
 
 constexpr std::string_view kTableTitles[] = {
@@ -51,7 +65,7 @@ std::optional<TableFormat> parse_table_format(std::string_view name) {
 
 std::string csv_number(double value) {
   if (std::isnan(value)) return "nan";
-  return fmt::format("{:.17g}", value);
+  return g17(value);
 }
 
 std::vector<MetricRow> metric_rows(const MetricTables& tables) {
