@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
+#include <yaml-cpp/yaml.h>
 
 #include <algorithm>
 #include <cmath>
@@ -25,6 +26,7 @@
 #include "quadsim/io/result_file.hpp"
 #include "quadsim/io/scenario_yaml.hpp"
 #include "quadsim/sweep/collect.hpp"
+#include "quadsim/sweep/manifest.hpp"
 #include "quadsim/sweep/plan.hpp"
 #include "quadsim/sweep/runner.hpp"
 #include "quadsim/sweep/statistics.hpp"
@@ -881,6 +883,97 @@ TEST(SweepFuzzRegressions, KeepTheSweepReadersProperties) {
     ++inputs;
   }
   EXPECT_GE(inputs, 2U);
+}
+
+/// The manifest with its runs as yaml-cpp's emitter writes them in the
+/// manifest's top-level map: the text manifest_yaml must give. The keys before
+/// `runs` are manifest_yaml's own (through the emitter either way).
+std::string emitted_manifest(const Manifest& manifest) {
+  Manifest without_runs = manifest;
+  without_runs.runs.clear();
+  std::string text = manifest_yaml(without_runs);
+  const std::string no_runs = "runs:\n  []\n";
+  EXPECT_TRUE(text.ends_with(no_runs));
+  text.resize(text.size() - no_runs.size());
+  YAML::Emitter out;
+  out << YAML::BeginMap;
+  out << YAML::Key << "runs" << YAML::Value << YAML::BeginSeq;
+  for (const ManifestRun& run : manifest.runs) {
+    out << YAML::Flow << YAML::BeginMap;
+    out << YAML::Key << "run" << YAML::Value << run.run;
+    out << YAML::Key << "hash" << YAML::Value << run.hash;
+    out << YAML::Key << "file" << YAML::Value << run.file;
+    out << YAML::Key << "values" << YAML::Value << YAML::Flow << YAML::BeginMap;
+    for (std::size_t i = 0; i < run.values.size(); ++i) {
+      out << YAML::Key << manifest.parameters.at(i) << YAML::Value;
+      const std::string& value = run.values[i];
+      if (io::is_plain_number(value)) {
+        out << value;
+        continue;
+      }
+      YAML::Node node;
+      try {
+        node = YAML::Load(value);
+      } catch (const YAML::Exception&) {
+        out << value;
+        continue;
+      }
+      if (node.IsScalar()) {
+        out << node.Scalar();
+      } else {
+        out << YAML::Flow << node;
+      }
+    }
+    out << YAML::EndMap;
+    if (run.sample) {
+      out << YAML::Key << "sample" << YAML::Value << *run.sample;
+      out << YAML::Key << "seed" << YAML::Value << run.seed;
+    }
+    out << YAML::EndMap;
+  }
+  out << YAML::EndSeq << YAML::EndMap;
+  return text + out.c_str() + "\n";
+}
+
+TEST(ManifestYaml, IsTheTextTheEmitterWritesForEveryKindOfValue) {
+  Manifest manifest;
+  manifest.quadsim_version = "0.1.0";
+  manifest.sweep_file = "configs/sweeps/a b.yaml";
+  manifest.sweep_file_hash = "77d8c896e161";
+  manifest.base = "../case3.yaml";
+  manifest.plan = "5a99e67b7edf";
+  manifest.shard = Shard{1, 3};
+  manifest.metrics_only = true;
+  EXPECT_EQ(manifest_yaml(manifest), emitted_manifest(manifest));  // no runs
+  manifest.parameters = {"controller.k1", "disturbance.all.sines.0.amplitude", "name", "weird key: x",
+                         "null", "sensors.noise"};
+  // Values as sweep files give them: numbers, negative numbers, words the
+  // emitter quotes or leaves, text that needs quotes, lists and maps.
+  const std::vector<std::string> values = {
+      "0.5",  "-1.25", "1e-3", "4",    "true", "null", "~",       "yes",  "a: b",
+      "[1, 2]", "{a: 1}", "x, y", "#c",  "'q'",  "",     "é",       "0x1f", "-",
+      "runs/1", ".5",   "- a", "it's", "\"d\"", "a #b", "tab\tx", "long" + std::string(300, 'x')};
+  for (std::size_t r = 0; r < values.size(); ++r) {
+    ManifestRun run;
+    run.run = r;
+    run.hash = r % 5 == 4 ? "null" : fmt::format("{:012x}", 0x29ef83a2f9bcULL * (r + 1) % (1ULL << 48));
+    run.file = fmt::format("runs/{:06}-{}.h5", r, run.hash);
+    for (std::size_t i = 0; i < manifest.parameters.size(); ++i) {
+      run.values.push_back(values[(r + i) % values.size()]);
+    }
+    if (r % 3 == 0) {
+      run.sample = r / 3;
+      run.seed = 1000 + r;
+    }
+    manifest.runs.push_back(run);
+  }
+  manifest.runs_total = manifest.runs.size();
+  manifest.random_samples = 9;
+  manifest.random_seed = 7;
+  EXPECT_EQ(manifest_yaml(manifest), emitted_manifest(manifest));
+  manifest.parameters.clear();  // a Monte Carlo without a grid: "values: {}"
+  for (ManifestRun& run : manifest.runs) run.values.clear();
+  EXPECT_EQ(manifest_yaml(manifest), emitted_manifest(manifest));
 }
 
 }  // namespace

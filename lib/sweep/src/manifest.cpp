@@ -4,6 +4,10 @@
 #include <fmt/format.h>
 #include <yaml-cpp/yaml.h>
 
+#include <map>
+#include <string_view>
+#include <utility>
+
 #include "quadsim/io/result_file.hpp"
 #include "quadsim/io/scenario_yaml.hpp"
 
@@ -32,6 +36,38 @@ void emit_value(YAML::Emitter& out, const std::string& text) {
   }
 }
 
+/// Whether the emitter writes `text` as it is, a plain scalar of a flow map:
+/// letters, digits and "._/-" after a letter or digit, and no null word
+/// ("null" is quoted; "true" or "0x1f" are left as they are); a longer text
+/// than any key or file name of a manifest goes through the emitter.
+bool plain_as_is(std::string_view text) {
+  constexpr std::size_t kLongest = 256;
+  constexpr std::string_view kPlain =
+      "0123456789abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ._/-";
+  constexpr std::string_view kFirst = kPlain.substr(0, 62);  // letters and digits
+  return !text.empty() && text.size() <= kLongest && kFirst.find(text.front()) != text.npos &&
+         text.find_first_not_of(kPlain) == text.npos && text != "null" && text != "Null" &&
+         text != "NULL";
+}
+
+/// "key: value" as the emitter writes the pair inside a flow map, `emit`
+/// writing the value.
+template <class Emit>
+std::string flow_pair(const std::string& key, Emit&& emit) {
+  YAML::Emitter out;
+  out << YAML::Flow << YAML::BeginMap << YAML::Key << key << YAML::Value;
+  emit(out);
+  out << YAML::EndMap;
+  const std::string_view text = out.c_str();  // "{key: value}"
+  return std::string(text.substr(1, text.size() - 2));
+}
+
+/// flow_pair of a string value, without the emitter when both are plain_as_is.
+std::string string_pair(const std::string& key, const std::string& value) {
+  if (plain_as_is(key) && plain_as_is(value)) return key + ": " + value;
+  return flow_pair(key, [&](YAML::Emitter& out) { out << value; });
+}
+
 }  // namespace
 
 std::string manifest_yaml(const Manifest& manifest) {
@@ -51,26 +87,35 @@ std::string manifest_yaml(const Manifest& manifest) {
   out << YAML::Key << "random" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key
       << "samples" << YAML::Value << manifest.random_samples << YAML::Key << "seed" << YAML::Value
       << manifest.random_seed << YAML::EndMap;
-  out << YAML::Key << "runs" << YAML::Value << YAML::BeginSeq;
+  out << YAML::EndMap;
+  std::string text = std::string(out.c_str()) + "\n";
+  if (manifest.runs.empty()) return text + "runs:\n  []\n";
+  // A line a run, as the emitter writes a block list of flow maps: 0.30 M
+  // instructions a run when the emitter wrote them, most of them its checks of
+  // each string against the rules of plain scalars, which string_pair skips
+  // for the plain strings a manifest mostly holds.
+  text += "runs:\n";
+  std::map<std::pair<std::size_t, std::string>, std::string> value_pairs;  // a grid repeats them
   for (const ManifestRun& run : manifest.runs) {
-    out << YAML::Flow << YAML::BeginMap;
-    out << YAML::Key << "run" << YAML::Value << run.run;
-    out << YAML::Key << "hash" << YAML::Value << run.hash;
-    out << YAML::Key << "file" << YAML::Value << run.file;
-    out << YAML::Key << "values" << YAML::Value << YAML::Flow << YAML::BeginMap;
+    text += fmt::format("  - {{run: {}, ", run.run);
+    text += string_pair("hash", run.hash) + ", " + string_pair("file", run.file) + ", values: {";
     for (std::size_t i = 0; i < run.values.size(); ++i) {
-      out << YAML::Key << manifest.parameters.at(i) << YAML::Value;
-      emit_value(out, run.values[i]);
+      if (i > 0) text += ", ";
+      const std::string& key = manifest.parameters.at(i);
+      const std::string& value = run.values[i];
+      if (io::is_plain_number(value)) {  // emit_value writes it as it is
+        text += string_pair(key, value);
+        continue;
+      }
+      const auto [entry, added] = value_pairs.try_emplace({i, value});
+      if (added) entry->second = flow_pair(key, [&](YAML::Emitter& pair) { emit_value(pair, value); });
+      text += entry->second;
     }
-    out << YAML::EndMap;
-    if (run.sample) {
-      out << YAML::Key << "sample" << YAML::Value << *run.sample;
-      out << YAML::Key << "seed" << YAML::Value << run.seed;
-    }
-    out << YAML::EndMap;
+    text += '}';
+    if (run.sample) text += fmt::format(", sample: {}, seed: {}", *run.sample, run.seed);
+    text += "}\n";
   }
-  out << YAML::EndSeq << YAML::EndMap;
-  return std::string(out.c_str()) + "\n";
+  return text;
 }
 
 Manifest read_manifest(const std::filesystem::path& path) {
