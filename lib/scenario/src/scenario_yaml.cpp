@@ -263,14 +263,27 @@ std::optional<std::size_t> parse_index(std::string_view segment) {
 /// ConfigError paths point back into the file or at a --set. Only kept when a
 /// message needs it: a scenario is read without it (its ~300 locations took a
 /// fifth of a resolution's instructions) and read again with it after a failure.
+/// Whether it is kept is asked here only: the reader hands over how to locate,
+/// and only a kept index calls that.
 class LocationIndex {
  public:
   explicit LocationIndex(bool kept) : kept_(kept) {}
 
-  [[nodiscard]] bool kept() const { return kept_; }
+  /// Keeps locate()'s location under `canonical_path`.
+  template <class Locate>
+  void record(const std::string& canonical_path, Locate&& locate) {
+    if (kept_) locations_[canonical_path] = locate();
+  }
 
-  void record(const std::string& canonical_path, std::string location) {
-    if (kept_) locations_[canonical_path] = std::move(location);
+  /// Keeps locate()'s location under each channel of `canonical_path` (a
+  /// per-channel value given once for all six).
+  template <class Locate>
+  void record_channels(const std::string& canonical_path, Locate&& locate) {
+    if (!kept_) return;
+    const std::string location = locate();
+    for (std::string_view channel : kChannelNames) {
+      locations_[join_path(canonical_path, channel)] = location;
+    }
   }
 
   /// Registers every location under `from` again under `to` (a disturbance
@@ -382,11 +395,7 @@ class Reader {
     record(path, node);
     if (is_plain_scalar(node)) {
       values = filled(read<double>(node, path));
-      if (locations_.kept()) {
-        for (std::string_view channel : kChannelNames) {
-          record(path.child(channel).canonical, path, node);
-        }
-      }
+      locations_.record_channels(path.canonical, [&] { return locate(path, node); });
     } else if (node.IsSequence()) {
       if (node.size() != kChannels) {
         fail_at(path, node, fmt::format("expected 6 values (phi, theta, psi, x, y, z), got {}",
@@ -397,19 +406,17 @@ class Reader {
       }
     } else if (node.IsMap()) {
       within_map(node, path, [&] {
-        std::optional<double> fallback;
-        std::string fallback_location;
-        if (const Member* given = find_member("default", Presence::optional)) {
-          fallback = read<double>(given->value, path.child("default"));
-          if (locations_.kept()) fallback_location = locate(path.child("default"), given->value);
-        }
+        const Member* fallback = find_member("default", Presence::optional);
+        const double fallback_value =
+            fallback ? read<double>(fallback->value, path.child("default")) : 0.0;
         for (std::size_t i = 0; i < kChannels; ++i) {
           const std::string_view channel = kChannelNames[i];
           if (const Member* given = find_member(channel, Presence::optional)) {
             values[i] = read<double>(given->value, path.child(channel));
           } else if (fallback) {
-            values[i] = *fallback;
-            locations_.record(path.child(channel).canonical, fallback_location);
+            values[i] = fallback_value;
+            locations_.record(path.child(channel).canonical,
+                              [&] { return locate(path.child("default"), fallback->value); });
           }
         }
       });
@@ -590,7 +597,8 @@ class Reader {
     } else {
       const KeyPath hz_path = path.child(frequency_key);
       omega = 2.0 * std::numbers::pi * read<double>(in_hz->value, hz_path);
-      record(path.child(omega_key).canonical, hz_path, in_hz->value);
+      locations_.record(path.child(omega_key).canonical,
+                        [&] { return locate(hz_path, in_hz->value); });
     }
   }
 
@@ -612,11 +620,10 @@ class Reader {
 
   [[nodiscard]] const KeyPath& current_path() const { return scopes_.back().path; }
 
-  /// Records that `canonical` was read from `node` at `path`, when the index is kept.
-  void record(const std::string& canonical, const KeyPath& path, const YAML::Node& node) {
-    if (locations_.kept()) locations_.record(canonical, locate(path, node));
+  /// Records that `path` was read from `node` (LocationIndex: when the index is kept).
+  void record(const KeyPath& path, const YAML::Node& node) {
+    locations_.record(path.canonical, [&] { return locate(path, node); });
   }
-  void record(const KeyPath& path, const YAML::Node& node) { record(path.canonical, path, node); }
 
   [[nodiscard]] std::string locate(const KeyPath& path, const YAML::Node& node) const {
     return locator_.locate(path.yaml, node.Mark());
