@@ -584,6 +584,31 @@ TEST(ScenarioYamlRoundTrip, RichScenario) {
   EXPECT_NE(yaml.find("k2: [0.0001, 0.065, 0.1, 0.2, 0.3, 100000]"), std::string::npos);
 }
 
+TEST(ScenarioYamlRoundTrip, StringsAreDoubleQuotedAsTheEmitterQuotesThem) {
+  // Every printable ASCII character (those to_yaml only encloses, and '"' and
+  // '\\' it escapes through the emitter), at either end and inside, then
+  // controls and UTF-8.
+  std::vector<std::string> texts = {"", " ", "  lead and trail  ", "\t", "a\nb", "\x01",
+                                    "\x7f", "caf\xc3\xa9", "\xef\xbb\xbf", "\xc2\xa0"};
+  for (char c = 0x20; c <= 0x7e; ++c) {
+    texts.push_back(std::string(1, c));
+    texts.push_back(fmt::format("a{}b {}", c, c));
+  }
+  for (const std::string& text : texts) {
+    SCOPED_TRACE(text);
+    Scenario s;
+    s.name = text;
+    s.output.file = text + ".h5";
+    YAML::Emitter name;
+    name << YAML::DoubleQuoted << s.name;
+    YAML::Emitter file;
+    file << YAML::DoubleQuoted << s.output.file;
+    const std::string yaml = fmt::format("\n{}", to_yaml(s));  // every key after a line break
+    EXPECT_NE(yaml.find(fmt::format("\nname: {}\n", name.c_str())), std::string::npos) << yaml;
+    EXPECT_NE(yaml.find(fmt::format("\n  file: {}\n", file.c_str())), std::string::npos) << yaml;
+  }
+}
+
 TEST(ScenarioYamlRoundTrip, LoadedFilesSurviveTheTrip) {
   std::vector<std::string> paths = {fixture("rich.yaml")};
   for (int i = 1; i <= 4; ++i) {

@@ -31,7 +31,15 @@ void append_number(std::string& out, double value) {
   fmt::format_to(std::back_inserter(out), "{}", value);
 }
 
+/// `text` double-quoted as the emitter writes it: printable ASCII other than
+/// '"' and '\\' stands for itself, so such a text (a scenario's name and file
+/// name, as a rule) is only enclosed, without an emitter (three a scenario took
+/// about a fifth of to_yaml's instructions); any other text goes through one.
 std::string quoted(const std::string& text) {
+  const bool as_is = std::all_of(text.begin(), text.end(), [](char c) {
+    return c >= 0x20 && c <= 0x7e && c != '"' && c != '\\';
+  });
+  if (as_is) return '"' + text + '"';
   YAML::Emitter emitter;
   emitter << YAML::DoubleQuoted << text;
   return emitter.c_str();
