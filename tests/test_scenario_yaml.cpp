@@ -666,6 +666,50 @@ TEST(ScenarioSource, GivesWhatTheLoaderGivesForEveryOverride) {
   }
 }
 
+TEST(ScenarioSource, ACopyReusedRunAfterRunGivesWhatAFreshOneGives) {
+  // A thread keeps its copy of a source's tree and copies again what the last
+  // overrides touched: sections the base lacks, whole sections, list items, a
+  // failing run, another source between two calls, and more runs than a copy serves.
+  const std::string path = fmt::format("{}/configs/case3.yaml", QUADSIM_SOURCE_DIR);
+  const std::string text = read_file(path);
+  const std::string other_path = fmt::format("{}/configs/case1.yaml", QUADSIM_SOURCE_DIR);
+  const std::string other_text = read_file(other_path);
+  const ScenarioSource source(text, path);
+  const ScenarioSource other(other_text, other_path);
+  const std::vector<std::vector<Override>> runs = {
+      {{"sensors.noise", "0.01"}, {"controller.k1", "0.8"}},
+      {{"controller.k2", "0.9"}},  // sensors back to none, k1 back to the base's
+      {{"controller", "{k1: 2, k2: 3, lambda: 4}"}},
+      {{"disturbance.phi.sines.0.amplitude", "0.25"}},
+      {{"controller.k1", "-1"}},  // refused: the copy is made again
+      {{"seed", "7"}, {"output.every", "3"}},
+      {},
+  };
+  // The source's scenario (its text, or its error) against the loader's.
+  const auto expect_loaders = [](const ScenarioSource& from, const std::string& yaml,
+                                 const std::string& name, const std::vector<Override>& overrides) {
+    std::string refused;
+    std::string expected;
+    try {
+      expected = to_yaml(load_scenario_string(yaml, name, overrides));
+    } catch (const ScenarioError& error) {
+      refused = error.what();
+    }
+    if (!refused.empty()) {
+      EXPECT_EQ(source_error(from, overrides), refused);
+    } else {
+      EXPECT_EQ(to_yaml(from.scenario(overrides)), expected);
+    }
+  };
+  for (int round = 0; round < 12; ++round) {  // 84 calls: past the runs a copy serves
+    for (const std::vector<Override>& overrides : runs) {
+      SCOPED_TRACE(fmt::format("round {}, {} overrides", round, overrides.size()));
+      expect_loaders(source, text, path, overrides);
+      if (round % 3 == 0) expect_loaders(other, other_text, other_path, overrides);
+    }
+  }
+}
+
 TEST(ScenarioSource, ThrowsTheLoadersErrorsWithLinesAndColumns) {
   const std::vector<std::pair<std::string, std::vector<Override>>> cases = {
       {"name: t\ncontroller:\n  k11: 1\n", {}},

@@ -14,8 +14,10 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <cctype>
 #include <charconv>
+#include <cstdint>
 #include <deque>
 #include <fstream>
 #include <map>
@@ -940,15 +942,40 @@ Scenario load_scenario_string(std::string_view yaml, std::string_view source_nam
   return load(yaml, std::string(source_name), overrides);
 }
 
-/// The base text's tree, parsed once. Cloned under the mutex: reading a yaml-cpp
+/// The base text's tree, parsed once. Copied under the mutex: reading a yaml-cpp
 /// map may update its bookkeeping, so two threads must not walk it at once.
 struct ScenarioSource::Tree {
   YAML::Node root;
   std::mutex mutex;
 };
 
+namespace {
+
+std::atomic<std::uint64_t> next_source_id{1};
+
+/// A thread's copy of one ScenarioSource's tree, which the next scenario() on
+/// that thread takes again: the top-level entries the last run's overrides
+/// touched are copied afresh from the source's tree (removed where it has none),
+/// and the rest stays as it is, since reading a tree leaves it as it was. A
+/// run's overrides mostly touch one section (a gains grid: `controller`), so a
+/// resolution copies that section rather than the whole tree (YAML::Clone of
+/// case 3's: 0.47 M instructions of a resolution's 1.2 M). yaml-cpp frees a
+/// tree's nodes only with the tree, so a copy serves kRunsPerCopy runs.
+struct ThreadTree {
+  static constexpr std::size_t kRunsPerCopy = 64;
+  std::uint64_t source = 0;  // the ScenarioSource's id; 0: no copy
+  /// Emplaced anew for each copy: assigning a YAML::Node makes the old tree
+  /// take in the new one's nodes rather than free its own.
+  std::optional<YAML::Node> root;
+  std::vector<std::string> touched;  // top-level keys of the last run's overrides
+  std::size_t runs = 0;
+};
+thread_local ThreadTree thread_tree;
+
+}  // namespace
+
 ScenarioSource::ScenarioSource(std::string text, std::string source_name)
-    : text_(std::move(text)), source_name_(std::move(source_name)) {
+    : text_(std::move(text)), source_name_(std::move(source_name)), id_(next_source_id++) {
   if (text_.size() > kMaxScenarioBytes) return;
   try {
     auto tree = std::make_unique<Tree>();
@@ -963,16 +990,40 @@ ScenarioSource::~ScenarioSource() = default;
 
 Scenario ScenarioSource::scenario(std::span<const Override> overrides) const {
   if (!tree_) return load(text_, source_name_, overrides);
-  YAML::Node root;
+  ThreadTree& copy = thread_tree;
   {
     const std::scoped_lock lock(tree_->mutex);
-    root = YAML::Clone(tree_->root);
+    const YAML::Node& original = tree_->root;
+    if (copy.source != id_ || copy.runs == ThreadTree::kRunsPerCopy) {
+      copy.root.reset();
+      copy.root.emplace(YAML::Clone(original));
+      copy.source = id_;
+      copy.runs = 0;
+    } else {
+      for (const std::string& key : copy.touched) {
+        const YAML::Node entry = original[key];
+        if (entry.IsDefined()) {
+          (*copy.root)[key] = YAML::Clone(entry);  // the entry's node takes the copy's data
+        } else {
+          copy.root->remove(key);
+        }
+      }
+    }
   }
+  copy.touched.clear();
+  for (const Override& override_arg : overrides) {
+    copy.touched.push_back(override_arg.key.substr(0, override_arg.key.find('.')));
+  }
+  ++copy.runs;
   try {
-    return read_root(root, Locator(source_name_, overrides), overrides);
+    return read_root(*copy.root, Locator(source_name_, overrides), overrides);
   } catch (const ScenarioError&) {
-    // A clone has no marks: the text again gives the message its line and column.
+    copy.source = 0;  // what a failed resolution left in the copy is not known
+    // A copy has no marks: the text again gives the message its line and column.
     return load(text_, source_name_, overrides);
+  } catch (...) {
+    copy.source = 0;
+    throw;
   }
 }
 

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 #include <filesystem>
 #include <memory>
 #include <span>
@@ -64,7 +65,9 @@ Scenario load_scenario_string(std::string_view yaml, std::string_view source_nam
 
 /// One scenario text for many runs that each override it (sweeps, tuning): the
 /// text is parsed once, and each scenario() starts from a copy of that tree,
-/// about five times cheaper than parsing the text again. It returns what
+/// about five times cheaper than parsing the text again (each thread keeps its
+/// copy, and copies again only the top-level entries that the overrides of
+/// its last call touched). It returns what
 /// load_scenario_string(text, source_name, overrides) returns, and throws its
 /// errors word for word (a failing run is read again from the text, whose tree
 /// knows lines and columns). Safe to call from several threads.
@@ -83,6 +86,7 @@ class ScenarioSource {
   struct Tree;
   std::string text_;
   std::string source_name_;
+  std::uint64_t id_;  // which source a thread's copy of a tree is of (scenario_yaml.cpp)
   std::unique_ptr<Tree> tree_;  // null when the text is refused: scenario() then reports why
 };
 
