@@ -14,8 +14,10 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <cctype>
 #include <charconv>
+#include <cstdint>
 #include <deque>
 #include <fstream>
 #include <map>
@@ -263,14 +265,27 @@ std::optional<std::size_t> parse_index(std::string_view segment) {
 /// ConfigError paths point back into the file or at a --set. Only kept when a
 /// message needs it: a scenario is read without it (its ~300 locations took a
 /// fifth of a resolution's instructions) and read again with it after a failure.
+/// Whether it is kept is asked here only: the reader hands over how to locate,
+/// and only a kept index calls that.
 class LocationIndex {
  public:
   explicit LocationIndex(bool kept) : kept_(kept) {}
 
-  [[nodiscard]] bool kept() const { return kept_; }
+  /// Keeps locate()'s location under `canonical_path`.
+  template <class Locate>
+  void record(const std::string& canonical_path, Locate&& locate) {
+    if (kept_) locations_[canonical_path] = locate();
+  }
 
-  void record(const std::string& canonical_path, std::string location) {
-    if (kept_) locations_[canonical_path] = std::move(location);
+  /// Keeps locate()'s location under each channel of `canonical_path` (a
+  /// per-channel value given once for all six).
+  template <class Locate>
+  void record_channels(const std::string& canonical_path, Locate&& locate) {
+    if (!kept_) return;
+    const std::string location = locate();
+    for (std::string_view channel : kChannelNames) {
+      locations_[join_path(canonical_path, channel)] = location;
+    }
   }
 
   /// Registers every location under `from` again under `to` (a disturbance
@@ -382,11 +397,7 @@ class Reader {
     record(path, node);
     if (is_plain_scalar(node)) {
       values = filled(read<double>(node, path));
-      if (locations_.kept()) {
-        for (std::string_view channel : kChannelNames) {
-          record(path.child(channel).canonical, path, node);
-        }
-      }
+      locations_.record_channels(path.canonical, [&] { return locate(path, node); });
     } else if (node.IsSequence()) {
       if (node.size() != kChannels) {
         fail_at(path, node, fmt::format("expected 6 values (phi, theta, psi, x, y, z), got {}",
@@ -397,19 +408,17 @@ class Reader {
       }
     } else if (node.IsMap()) {
       within_map(node, path, [&] {
-        std::optional<double> fallback;
-        std::string fallback_location;
-        if (const Member* given = find_member("default", Presence::optional)) {
-          fallback = read<double>(given->value, path.child("default"));
-          if (locations_.kept()) fallback_location = locate(path.child("default"), given->value);
-        }
+        const Member* fallback = find_member("default", Presence::optional);
+        const double fallback_value =
+            fallback ? read<double>(fallback->value, path.child("default")) : 0.0;
         for (std::size_t i = 0; i < kChannels; ++i) {
           const std::string_view channel = kChannelNames[i];
           if (const Member* given = find_member(channel, Presence::optional)) {
             values[i] = read<double>(given->value, path.child(channel));
           } else if (fallback) {
-            values[i] = *fallback;
-            locations_.record(path.child(channel).canonical, fallback_location);
+            values[i] = fallback_value;
+            locations_.record(path.child(channel).canonical,
+                              [&] { return locate(path.child("default"), fallback->value); });
           }
         }
       });
@@ -590,7 +599,8 @@ class Reader {
     } else {
       const KeyPath hz_path = path.child(frequency_key);
       omega = 2.0 * std::numbers::pi * read<double>(in_hz->value, hz_path);
-      record(path.child(omega_key).canonical, hz_path, in_hz->value);
+      locations_.record(path.child(omega_key).canonical,
+                        [&] { return locate(hz_path, in_hz->value); });
     }
   }
 
@@ -612,11 +622,10 @@ class Reader {
 
   [[nodiscard]] const KeyPath& current_path() const { return scopes_.back().path; }
 
-  /// Records that `canonical` was read from `node` at `path`, when the index is kept.
-  void record(const std::string& canonical, const KeyPath& path, const YAML::Node& node) {
-    if (locations_.kept()) locations_.record(canonical, locate(path, node));
+  /// Records that `path` was read from `node` (LocationIndex: when the index is kept).
+  void record(const KeyPath& path, const YAML::Node& node) {
+    locations_.record(path.canonical, [&] { return locate(path, node); });
   }
-  void record(const KeyPath& path, const YAML::Node& node) { record(path.canonical, path, node); }
 
   [[nodiscard]] std::string locate(const KeyPath& path, const YAML::Node& node) const {
     return locator_.locate(path.yaml, node.Mark());
@@ -933,15 +942,40 @@ Scenario load_scenario_string(std::string_view yaml, std::string_view source_nam
   return load(yaml, std::string(source_name), overrides);
 }
 
-/// The base text's tree, parsed once. Cloned under the mutex: reading a yaml-cpp
+/// The base text's tree, parsed once. Copied under the mutex: reading a yaml-cpp
 /// map may update its bookkeeping, so two threads must not walk it at once.
 struct ScenarioSource::Tree {
   YAML::Node root;
   std::mutex mutex;
 };
 
+namespace {
+
+std::atomic<std::uint64_t> next_source_id{1};
+
+/// A thread's copy of one ScenarioSource's tree, which the next scenario() on
+/// that thread takes again: the top-level entries the last run's overrides
+/// touched are copied afresh from the source's tree (removed where it has none),
+/// and the rest stays as it is, since reading a tree leaves it as it was. A
+/// run's overrides mostly touch one section (a gains grid: `controller`), so a
+/// resolution copies that section rather than the whole tree (YAML::Clone of
+/// case 3's: 0.47 M instructions of a resolution's 1.2 M). yaml-cpp frees a
+/// tree's nodes only with the tree, so a copy serves kRunsPerCopy runs.
+struct ThreadTree {
+  static constexpr std::size_t kRunsPerCopy = 64;
+  std::uint64_t source = 0;  // the ScenarioSource's id; 0: no copy
+  /// Emplaced anew for each copy: assigning a YAML::Node makes the old tree
+  /// take in the new one's nodes rather than free its own.
+  std::optional<YAML::Node> root;
+  std::vector<std::string> touched;  // top-level keys of the last run's overrides
+  std::size_t runs = 0;
+};
+thread_local ThreadTree thread_tree;
+
+}  // namespace
+
 ScenarioSource::ScenarioSource(std::string text, std::string source_name)
-    : text_(std::move(text)), source_name_(std::move(source_name)) {
+    : text_(std::move(text)), source_name_(std::move(source_name)), id_(next_source_id++) {
   if (text_.size() > kMaxScenarioBytes) return;
   try {
     auto tree = std::make_unique<Tree>();
@@ -956,16 +990,40 @@ ScenarioSource::~ScenarioSource() = default;
 
 Scenario ScenarioSource::scenario(std::span<const Override> overrides) const {
   if (!tree_) return load(text_, source_name_, overrides);
-  YAML::Node root;
+  ThreadTree& copy = thread_tree;
   {
     const std::scoped_lock lock(tree_->mutex);
-    root = YAML::Clone(tree_->root);
+    const YAML::Node& original = tree_->root;
+    if (copy.source != id_ || copy.runs == ThreadTree::kRunsPerCopy) {
+      copy.root.reset();
+      copy.root.emplace(YAML::Clone(original));
+      copy.source = id_;
+      copy.runs = 0;
+    } else {
+      for (const std::string& key : copy.touched) {
+        const YAML::Node entry = original[key];
+        if (entry.IsDefined()) {
+          (*copy.root)[key] = YAML::Clone(entry);  // the entry's node takes the copy's data
+        } else {
+          copy.root->remove(key);
+        }
+      }
+    }
   }
+  copy.touched.clear();
+  for (const Override& override_arg : overrides) {
+    copy.touched.push_back(override_arg.key.substr(0, override_arg.key.find('.')));
+  }
+  ++copy.runs;
   try {
-    return read_root(root, Locator(source_name_, overrides), overrides);
+    return read_root(*copy.root, Locator(source_name_, overrides), overrides);
   } catch (const ScenarioError&) {
-    // A clone has no marks: the text again gives the message its line and column.
+    copy.source = 0;  // what a failed resolution left in the copy is not known
+    // A copy has no marks: the text again gives the message its line and column.
     return load(text_, source_name_, overrides);
+  } catch (...) {
+    copy.source = 0;
+    throw;
   }
 }
 
