@@ -54,8 +54,15 @@ class SineTermsOf {
     term.sin_full = turn.sin[1];
     term.omega = omega;
     term.phase = phase;
-    term.channel = signal % kChannels;
-    (signal < kChannels ? references_ : disturbances_).push_back(term);
+    const std::size_t channel = signal % kChannels;
+    term.channel = channel;
+    // After the channel's earlier terms: each channel's terms lie together.
+    const bool reference = signal < kChannels;
+    std::vector<Term>& terms = reference ? references_ : disturbances_;
+    std::array<std::size_t, kChannels + 1>& begin =
+        reference ? reference_begin_ : disturbance_begin_;
+    terms.insert(terms.begin() + static_cast<std::ptrdiff_t>(begin[channel + 1]), term);
+    for (std::size_t i = channel + 1; i <= kChannels; ++i) ++begin[i];
   }
 
   /// The lanes of the terms of(0), of(1), ... (single-run ones, the same terms).
@@ -93,11 +100,13 @@ class SineTermsOf {
     gather_kind([](const auto& one) -> const auto& { return one.references_; }, out.references_);
     gather_kind([](const auto& one) -> const auto& { return one.disturbances_; },
                 out.disturbances_);
+    out.reference_begin_ = of(0).reference_begin_;
+    out.disturbance_begin_ = of(0).disturbance_begin_;
     return out;
   }
 
-  /// The terms as stored, the references' then the disturbances' (each in the
-  /// order added): the signal of term j, for every j.
+  /// The terms as stored, the references' then the disturbances' (each channel's
+  /// together, in the order added): the signal of term j, for every j.
   [[nodiscard]] std::size_t size() const { return references_.size() + disturbances_.size(); }
   [[nodiscard]] std::size_t signal_of(std::size_t j) const {
     if (j < references_.size()) return references_[j].channel;
@@ -129,26 +138,36 @@ class SineTermsOf {
   /// at(true, t_mid, mid), advance() and at(false, t_next, next) in one pass over
   /// the terms: each phasor is read once and turned by w dt / 2 and by w dt in
   /// registers, each value computed with the operations of those three, in
-  /// their order.
+  /// their order. A batch goes channel by channel, each signal's sums in
+  /// registers and stored once, not added into `mid` and `next` in memory term
+  /// by term: case 3's 8-lane step about 8 ns (2 %) faster; a single run keeps
+  /// the one loop over the terms, whose twelve loops a channel cost it 111
+  /// instructions a step (callgrind).
   void step(double t_mid, double t_next, ExogenousOf<T>& mid, ExogenousOf<T>& next) {
-    lines(t_mid, mid);
-    lines(t_next, next);
-    for (Term& term : references_) {
-      const Term one = term;  // out's stores cannot alias it
-      const Phasor at_mid = halved(one);
-      const Phasor turned = advanced(one);
-      add_reference(one, at_mid.sin, at_mid.cos, mid);
-      add_reference(one, turned.sin, turned.cos, next);
-      term.sin = turned.sin;
-      term.cos = turned.cos;
-    }
-    for (Term& term : disturbances_) {
-      const Term one = term;
-      const Phasor turned = advanced(one);
-      mid.disturbance[one.channel] += one.amplitude * halved(one).sin;
-      next.disturbance[one.channel] += one.amplitude * turned.sin;
-      term.sin = turned.sin;
-      term.cos = turned.cos;
+    if constexpr (simd::kScalar<T>) {
+      lines(t_mid, mid);
+      lines(t_next, next);
+      for (Term& term : references_) turn_reference(term, mid, next);
+      for (Term& term : disturbances_) {
+        turn_disturbance(term, mid.disturbance[term.channel], next.disturbance[term.channel]);
+      }
+    } else {
+#pragma GCC unroll 6
+      for (std::size_t i = 0; i < kChannels; ++i) {
+        Reference at_mid = line(i, t_mid), at_next = line(i, t_next);
+        for (std::size_t j = reference_begin_[i]; j < reference_begin_[i + 1]; ++j) {
+          turn_reference(references_[j], at_mid, at_next);
+        }
+        store(i, at_mid, mid);
+        store(i, at_next, next);
+        T disturbance_mid = disturbance_line(i, t_mid);
+        T disturbance_next = disturbance_line(i, t_next);
+        for (std::size_t j = disturbance_begin_[i]; j < disturbance_begin_[i + 1]; ++j) {
+          turn_disturbance(disturbances_[j], disturbance_mid, disturbance_next);
+        }
+        mid.disturbance[i] = disturbance_mid;
+        next.disturbance[i] = disturbance_next;
+      }
     }
   }
 
@@ -178,22 +197,68 @@ class SineTermsOf {
     return {term.sin * term.cos_half + term.cos * term.sin_half,
             term.cos * term.cos_half - term.sin * term.sin_half};
   }
+  /// A reference's value, rate and acceleration, summed in registers.
+  struct Reference {
+    T value, rate, acceleration;
+  };
+  /// Reference i's offset and slope at t.
+  [[gnu::always_inline]] Reference line(std::size_t i, double t) const {
+    return {offset_[i] + slope_[i] * t, slope_[i], T{}};
+  }
+  /// Disturbance i's offset and slope at t.
+  [[gnu::always_inline]] T disturbance_line(std::size_t i, double t) const {
+    return offset_[kChannels + i] + slope_[kChannels + i] * t;
+  }
+  [[gnu::always_inline]] static void store(std::size_t i, const Reference& reference,
+                                           ExogenousOf<T>& out) {
+    out.reference[i] = reference.value;
+    out.reference_rate[i] = reference.rate;
+    out.reference_acceleration[i] = reference.acceleration;
+  }
+  /// step()'s turn of a reference term: its values at the midpoint into `mid`
+  /// and at t_{k+1} into `next` (a Reference or the signals), its phasor turned.
+  template <class Out>
+  [[gnu::always_inline]] static void turn_reference(Term& term, Out& mid, Out& next) {
+    const Term one = term;  // out's stores cannot alias it
+    const Phasor halfway = halved(one);
+    const Phasor turned = advanced(one);
+    add_reference(one, halfway.sin, halfway.cos, mid);
+    add_reference(one, turned.sin, turned.cos, next);
+    term.sin = turned.sin;
+    term.cos = turned.cos;
+  }
+  /// The same for a disturbance term, its sine only.
+  [[gnu::always_inline]] static void turn_disturbance(Term& term, T& mid, T& next) {
+    const Term one = term;
+    const Phasor turned = advanced(one);
+    mid += one.amplitude * halved(one).sin;
+    next += one.amplitude * turned.sin;
+    term.sin = turned.sin;
+    term.cos = turned.cos;
+  }
   /// The offsets and slopes at t.
   [[gnu::always_inline]] void lines(double t, ExogenousOf<T>& out) const {
 #pragma GCC unroll 6
     for (std::size_t i = 0; i < kChannels; ++i) {
-      out.reference[i] = offset_[i] + slope_[i] * t;
-      out.reference_rate[i] = slope_[i];
-      out.reference_acceleration[i] = T{};
-      out.disturbance[i] = offset_[kChannels + i] + slope_[kChannels + i] * t;
+      store(i, line(i, t), out);
+      out.disturbance[i] = disturbance_line(i, t);
     }
   }
   /// A reference term's value, rate and acceleration from its phasor (sin, cos).
+  [[gnu::always_inline]] static void add_reference(const Term& term, T sin, T cos, T& value,
+                                                   T& rate, T& acceleration) {
+    value += term.amplitude * sin;
+    rate += term.amplitude_omega * cos;
+    acceleration -= term.amplitude_omega_sq * sin;
+  }
+  [[gnu::always_inline]] static void add_reference(const Term& term, T sin, T cos,
+                                                   Reference& out) {
+    add_reference(term, sin, cos, out.value, out.rate, out.acceleration);
+  }
   [[gnu::always_inline]] static void add_reference(const Term& term, T sin, T cos,
                                                    ExogenousOf<T>& out) {
-    out.reference[term.channel] += term.amplitude * sin;
-    out.reference_rate[term.channel] += term.amplitude_omega * cos;
-    out.reference_acceleration[term.channel] -= term.amplitude_omega_sq * sin;
+    add_reference(term, sin, cos, out.reference[term.channel], out.reference_rate[term.channel],
+                  out.reference_acceleration[term.channel]);
   }
 
   // s = offset + slope t + sum a sin; ds = slope + sum a w cos; dds = -sum a w^2 sin,
@@ -222,8 +287,9 @@ class SineTermsOf {
 
   std::array<T, kSignals> offset_{};
   std::array<T, kSignals> slope_{};
-  std::vector<Term> references_;
-  std::vector<Term> disturbances_;
+  std::vector<Term> references_;    // channel i's: [reference_begin_[i], reference_begin_[i + 1])
+  std::vector<Term> disturbances_;  // the same with disturbance_begin_
+  std::array<std::size_t, kChannels + 1> reference_begin_{}, disturbance_begin_{};
 };
 
 }  // namespace quadsim
