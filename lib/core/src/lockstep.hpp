@@ -296,7 +296,6 @@ void run_lanes(const Scenario* scenarios, std::size_t count, const RunOptions& o
   Exo exo_a, exo_b, exo_mid;
   Exo* exo_start = &exo_a;  // signals at t_k
   Exo* exo_end = &exo_b;    // signals at t_{k+1}
-  PerChannelOf<T> tracking_error{}, d_hat{};
   PlantViewOf<T> view{};  // applied inputs, rotor speeds and delta at t_k, with mismatch or rotors
   long long last_recorded = -1;
   long long steps_to_record = 0;  // counts down to the next k that is a multiple of every
@@ -405,6 +404,7 @@ void run_lanes(const Scenario* scenarios, std::size_t count, const RunOptions& o
     if constexpr (!Layout::paper_pieces) held_at_last_good = &held;
 
     // Record: metrics at full rate, trajectory every Nth sample and the last.
+    PerChannelOf<T> tracking_error, d_hat;  // this step's, in registers
     for (std::size_t i = 0; i < kChannels; ++i) {
       tracking_error[i] = exo_start->reference[i] - x[Layout::plant + position_index(i)];
       d_hat[i] = sampled ? held.estimates.disturbance[i] : x[Layout::disturbance_estimate + i];
