@@ -11,8 +11,7 @@ MetricTables MetricsAccumulatorOf<T>::finish() const
 {
   MetricTables tables;
   const double span = last_time_;  // samples start at t = 0
-  const Integrands first =
-      integrands(first_time_, first_.error, first_.estimate_error, first_control_);
+  const Integrands first = integrands(0.0, first_.error, first_.estimate_error, first_control_);
   const Integrands last =
       integrands(last_time_, last_.error, last_.estimate_error, previous_control_);
   const auto trapezoid = [&](const auto& sums, const auto& from, const auto& to, std::size_t i) {

@@ -139,7 +139,6 @@ class MetricsAccumulatorOf {
     using simd::max_of;
     const bool first_sample = count_ == 0;
     if (first_sample) {
-      first_time_ = t;
       first_control_ = u;
       previous_control_ = u;  // so that u_0 adds |u_0 - u_0| = 0 to TV
     }
@@ -190,8 +189,8 @@ class MetricsAccumulatorOf {
   long long count_ = 0;
   double last_time_ = 0.0;
   Integrands sums_{};
-  Sample first_{}, last_{};  // the last's u is previous_control_, its t last_time_
-  double first_time_ = 0.0;
+  // The first sample is at t = 0; the last's u is previous_control_, its t last_time_.
+  Sample first_{}, last_{};
   Controls first_control_{};
   // (delta - d_hat)^2: its sum, first and last sample (kept apart from Integrands,
   // whose copy a sample costs, as most runs have delta = d).
@@ -226,7 +225,6 @@ MetricsAccumulatorOf<double> MetricsAccumulatorOf<T>::lane(std::size_t k) const 
   };
   copy_sample(one.first_, first_);
   copy_sample(one.last_, last_);
-  one.first_time_ = first_time_;
   copy(one.first_control_, first_control_);
   copy(one.lumped_error_sum_, lumped_error_sum_);
   copy(one.lumped_error_first_, lumped_error_first_);
