@@ -9,6 +9,7 @@
 
 #include <bit>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <random>
 
@@ -117,6 +118,35 @@ TEST(SinCos, AllLanesMeansEveryLane) {
     EXPECT_FALSE(simd::all(eight <= 0.5)) << off;
     EXPECT_FALSE(simd::all(four <= 0.5)) << off;
   }
+}
+
+// The range tests of sin_cos, exponential and arcsine (simd::outside_range):
+// all_at_most is all(x <= bound), and the fallback runs in exactly the lanes
+// that fail x <= bound, NaN among them, at every lane count.
+template <class V>
+void expect_outside_range_visits_the_failing_lanes() {
+  constexpr std::size_t n = simd::kLaneCount<V>;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const double values[] = {0.25, 0.5, 0.75, nan, -3.0, std::numeric_limits<double>::infinity()};
+  for (std::size_t pattern = 0; pattern < 64; ++pattern) {
+    V x = simd::broadcast<V>(0.1);
+    for (std::size_t k = 0; k < n; ++k) x[k] = values[(pattern + 5 * k * pattern) % 6];
+    std::size_t visited = 0;
+    simd::outside_range(x, 0.5, [&](std::size_t k) { visited |= std::size_t{1} << k; });
+    std::size_t failing = 0;
+    for (std::size_t k = 0; k < n; ++k) {
+      if (!(x[k] <= 0.5)) failing |= std::size_t{1} << k;
+    }
+    EXPECT_EQ(visited, failing) << n << " lanes, pattern " << pattern;
+    EXPECT_EQ(simd::all_at_most(x, 0.5), failing == 0) << n << " lanes, pattern " << pattern;
+    EXPECT_EQ(simd::all_at_most(x, 0.5), simd::all(x <= 0.5)) << n << " lanes";
+  }
+}
+
+TEST(SinCos, OutsideRangeVisitsTheFailingLanes) {
+  expect_outside_range_visits_the_failing_lanes<simd::Double2>();
+  expect_outside_range_visits_the_failing_lanes<simd::Lanes<4>>();
+  expect_outside_range_visits_the_failing_lanes<simd::Lanes<8>>();
 }
 
 TEST(SinCos, ExactWhereTheValueIsExact) {

@@ -45,13 +45,10 @@ template <class V>
                     ((c[4] + c[5] * z) + (c[6] + c[7] * z) * z2) * z4 +
                     (((c[8] + c[9] * z) + (c[10] + c[11] * z) * z2) + c[12] * z4) * z8;
   Double2 out = x + x * z * p;
-  // z <= 1/4 is false for |x| > 1/2 (up to x_sq's rounding) and for NaN; tested on
-  // all lanes at once (simd::all), as sin_cos does.
-  const auto in_range = z <= 0.25;
-  if (simd::all(in_range)) return out;
-  for (std::size_t lane = 0; lane < simd::kLaneCount<V>; ++lane) {
-    if (!simd::is_set(in_range, lane)) out[lane] = elementary::asin(x[lane]);
-  }
+  // z <= 1/4 is false for |x| > 1/2 (up to x_sq's rounding) and for NaN.
+  simd::outside_range(z, 0.25, [&](std::size_t lane) __attribute__((always_inline)) {
+    out[lane] = elementary::asin(x[lane]);
+  });
   return out;
 }
 

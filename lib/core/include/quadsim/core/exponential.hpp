@@ -47,13 +47,11 @@ template <class Double2>
   const Bits2 exponent =
       std::bit_cast<Bits2>(shifted) - std::bit_cast<Bits2>(Double2{} + kRoundingShift);
   Double2 out = (1.0 + (r + r2 * q)) * std::bit_cast<Double2>((exponent + 1023) << 52);
-  // The range tested on all lanes at once (simd::all), as sin_cos does: a compare
-  // and branch per lane cost an 8-lane tanh law more than the polynomial.
-  const auto reducible = simd::abs_of(x) <= kReducible;  // not NaN either
-  if (simd::all(reducible)) return out;
-  for (std::size_t lane = 0; lane < simd::kLaneCount<Double2>; ++lane) {
-    if (!simd::is_set(reducible, lane)) out[lane] = elementary::exp(x[lane]);
-  }
+  // |x| <= 708 is false for NaN too.
+  simd::outside_range(simd::abs_of(x), kReducible,
+                      [&](std::size_t lane) __attribute__((always_inline)) {
+                        out[lane] = elementary::exp(x[lane]);
+                      });
   return out;
 }
 

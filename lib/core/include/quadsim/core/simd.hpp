@@ -150,6 +150,33 @@ template <class M>
   }
 }
 
+/// all(x <= bound), NaN lanes false. On AVX-512 the comparison goes straight into
+/// a mask register: all() of the vector `x <= bound` costs two instructions more
+/// (GCC 12 builds the vector from the mask, then tests it).
+template <class V>
+[[gnu::always_inline]] inline bool all_at_most(V x, double bound) {
+#if defined(__AVX512F__)
+  if constexpr (kLaneCount<V> == 8) {
+    return _mm512_cmp_pd_mask(std::bit_cast<__m512d>(x), _mm512_set1_pd(bound), _CMP_LE_OS) ==
+           0xFF;
+  }
+#endif
+  return all(x <= bound);
+}
+
+/// fallback(k) for every lane k where !(x[k] <= bound) (NaN included): the
+/// elementary functions' way to the library's value outside their polynomial's
+/// range (sincos.hpp, exponential.hpp, arcsine.hpp). The common case, every lane
+/// in range, is one test: a compare and branch per lane cost a batch's right-hand
+/// side more than the polynomial.
+template <class V, class Fallback>
+[[gnu::always_inline]] inline void outside_range(V x, double bound, Fallback&& fallback) {
+  if (all_at_most(x, bound)) [[likely]] return;
+  for (std::size_t k = 0; k < kLaneCount<V>; ++k) {
+    if (!(lane(x, k) <= bound)) fallback(k);
+  }
+}
+
 /// |x|: the sign bit cleared, as std::abs does (NaN too).
 template <class T>
 [[gnu::always_inline]] inline T abs_of(T x) {

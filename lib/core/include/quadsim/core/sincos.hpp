@@ -128,27 +128,24 @@ using SinCos2 = SinCosOf<simd::Double2>;
 
 template <class V>
 [[gnu::always_inline]] inline SinCosOf<V> sin_cos(V x) {
-  constexpr std::size_t kLanes = simd::kLaneCount<V>;
   constexpr double kPiOver4 = 0x1.921fb54442d18p-1;  // pi/4 rounded down
-  constexpr double kReducible = 0x1p20 * 1.5707963267948966;
-  // Both ranges tested on all lanes at once (simd::all): a compare and branch per
-  // lane cost a batch's right-hand side more than the polynomial.
+  // |x| < 2^20 pi/2 as |x| <= the double below it.
+  constexpr double kLargestReducible = 0x1.921fb54442d17p20;
+  static_assert(0x1p20 * 1.5707963267948966 - kLargestReducible == 0x1p-32);
+  // Both ranges tested on all lanes at once (simd.hpp).
   const V magnitude = simd::abs_of(x);
   SinCosOf<V> out;
-  if (simd::all(magnitude <= kPiOver4)) {
+  if (simd::all_at_most(magnitude, kPiOver4)) {
     detail::sin_cos_reduced<false>(x, V{}, out.sin, out.cos);
     return out;
   }
   detail::sin_cos_reducing(x, out.sin, out.cos);
-  const auto reducible = magnitude < kReducible;  // not NaN either
-  if (simd::all(reducible)) return out;
-  for (std::size_t lane = 0; lane < kLanes; ++lane) {
-    if (!simd::is_set(reducible, lane)) {
-      const elementary::SinCos library = elementary::sin_cos(x[lane]);
-      out.sin[lane] = library.sin;
-      out.cos[lane] = library.cos;
-    }
-  }
+  simd::outside_range(magnitude, kLargestReducible,
+                      [&](std::size_t lane) __attribute__((always_inline)) {
+                        const elementary::SinCos library = elementary::sin_cos(x[lane]);
+                        out.sin[lane] = library.sin;
+                        out.cos[lane] = library.cos;
+                      });
   return out;
 }
 
