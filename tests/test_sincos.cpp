@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <bit>
 #include <cmath>
 #include <cstdint>
@@ -147,6 +148,37 @@ TEST(SinCos, OutsideRangeVisitsTheFailingLanes) {
   expect_outside_range_visits_the_failing_lanes<simd::Double2>();
   expect_outside_range_visits_the_failing_lanes<simd::Lanes<4>>();
   expect_outside_range_visits_the_failing_lanes<simd::Lanes<8>>();
+}
+
+// clamp_lanes as a min and a max (the tilt's limits, simd.hpp) gives std::clamp's
+// bits, NaN and signed zeros included, wherever lo <= hi.
+TEST(SinCos, ClampAsMinAndMaxIsStdClamp) {
+  const double inf = std::numeric_limits<double>::infinity();
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const double xs[] = {-inf, -2.0, -1.0, -0.6, -0.0, 0.0, 1e-300, 0.6, 1.0, 2.0, inf, nan};
+  const double bounds[][2] = {{-1.0, 1.0}, {-0.6, 0.6}, {-0.0, 0.0}, {0.0, 0.0}, {-0.0, -0.0},
+                              {0.5, 0.5}, {-inf, inf}, {0.0, 1.0}, {-1.0, -0.0}};
+  const auto bits = [](double v) { return std::bit_cast<std::uint64_t>(v); };
+  for (const auto& [lo, hi] : bounds) {
+    for (std::size_t start = 0; start < std::size(xs); ++start) {
+      simd::Lanes<8> x{}, lo_lanes{}, hi_lanes{};  // lanes set one by one: -0 stays -0
+      for (std::size_t k = 0; k < 8; ++k) {
+        x[k] = xs[(start + k) % std::size(xs)];
+        lo_lanes[k] = lo;
+        hi_lanes[k] = hi;
+      }
+      const simd::Lanes<8> got = simd::clamp_lanes(x, lo_lanes, hi_lanes);
+      for (std::size_t k = 0; k < 8; ++k) {
+        EXPECT_EQ(bits(got[k]), bits(std::clamp(x[k], lo, hi)))
+            << x[k] << " in " << lo << ", " << hi;
+      }
+      // clamp_of broadcasts its bounds as 0 + b, which makes -0 a +0.
+      if ((lo == 0.0 && std::signbit(lo)) || (hi == 0.0 && std::signbit(hi))) continue;
+      const simd::Double2 pair = simd::clamp_of(simd::Double2{x[0], x[1]}, lo, hi);
+      EXPECT_EQ(bits(pair[0]), bits(std::clamp(x[0], lo, hi)));
+      EXPECT_EQ(bits(pair[1]), bits(std::clamp(x[1], lo, hi)));
+    }
+  }
 }
 
 TEST(SinCos, ExactWhereTheValueIsExact) {

@@ -4,7 +4,6 @@
 // (r, dr, ddr) for the attitude law.
 #pragma once
 
-#include <algorithm>
 #include <cmath>
 
 #include "quadsim/core/arcsine.hpp"
@@ -28,16 +27,6 @@ struct YawRotationOf {
   T sin{};
 };
 using YawRotation = YawRotationOf<double>;
-
-/// std::clamp(x, lo, hi) lane by lane, with bounds of each lane's own.
-template <class T>
-[[gnu::always_inline]] inline T clamp_to(T x, T lo, T hi) {
-  if constexpr (simd::kScalar<T>) {
-    return std::clamp(x, lo, hi);
-  } else {
-    return simd::select<T>(x < lo, lo, simd::select<T>(hi < x, hi, x));
-  }
-}
 
 /// phi_c = asin(clamp(ux s_psi - uy c_psi)), theta_c = asin(clamp((ux c_psi + uy s_psi) /
 /// cos phi_c)) with psi_d the yaw reference; theta_c divides by the cosine of phi_c
@@ -65,7 +54,9 @@ template <class T>
     phi = arcsine(sin_phi, sin_phi * sin_phi);
     theta = arcsine(sin_theta, w * w / cos_phi_sq);
   }
-  return {clamp_to<T>(phi, -max_tilt, max_tilt), clamp_to<T>(theta, -max_tilt, max_tilt)};
+  // max_tilt > 0 (SPEC §13.1).
+  return {simd::clamp_lanes<T>(phi, -max_tilt, max_tilt),
+          simd::clamp_lanes<T>(theta, -max_tilt, max_tilt)};
 }
 
 /// One angle's filter state a_f, da_f.

@@ -239,10 +239,24 @@ template <class T>
 [[gnu::always_inline]] inline T min_of(T a, T b) {
   return select<T>(b < a, b, a);
 }
-/// std::clamp(x, lo, hi) lane by lane: x < lo ? lo : (hi < x ? hi : x).
+/// std::clamp(x, lo, hi) lane by lane: x < lo ? lo : (hi < x ? hi : x), with bounds
+/// of each lane's own, lo <= hi.
+template <class T>
+[[gnu::always_inline]] inline T clamp_lanes(T x, T lo, T hi) {
+  if constexpr (kScalar<T>) {
+    return select<T>(x < lo, lo, select<T>(hi < x, hi, x));
+  } else {
+    // The same lanes as the selects above: where x < lo, hi < x is false (lo <= hi),
+    // and elsewhere the bound hi is not below lo. As a minpd and a maxpd, which
+    // GCC 12 makes of min_of and max_of, where it made two compares and two blends
+    // of the selects, on the chain from the position law to the tilt.
+    return max_of<T>(min_of<T>(x, hi), lo);
+  }
+}
+/// std::clamp(x, lo, hi) lane by lane, lo <= hi.
 template <class T>
 [[gnu::always_inline]] inline T clamp_of(T x, double lo, double hi) {
-  return select<T>(x < lo, broadcast<T>(lo), select<T>(hi < x, broadcast<T>(hi), x));
+  return clamp_lanes<T>(x, broadcast<T>(lo), broadcast<T>(hi));
 }
 
 }  // namespace quadsim::simd
