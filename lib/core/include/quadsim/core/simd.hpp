@@ -171,7 +171,14 @@ template <class V>
 /// side more than the polynomial.
 template <class V, class Fallback>
 [[gnu::always_inline]] inline void outside_range(V x, double bound, Fallback&& fallback) {
-  if (all_at_most(x, bound)) [[likely]] return;
+  // A batch's fallback (4 or 8 lanes) marked unlikely: the 8-lane attitude grid
+  // 1162 -> 1056 ms CPU time (6 alternating runs). Not in a single run's pairs:
+  // there the hint cost case 3 1.1 % more instructions (callgrind).
+  if constexpr (kLaneCount<V> > 2) {
+    if (all_at_most(x, bound)) [[likely]] return;
+  } else {
+    if (all_at_most(x, bound)) return;
+  }
   for (std::size_t k = 0; k < kLaneCount<V>; ++k) {
     if (!(lane(x, k) <= bound)) fallback(k);
   }
