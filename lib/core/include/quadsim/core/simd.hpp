@@ -150,6 +150,40 @@ template <class M>
   }
 }
 
+/// all(x <= bound), NaN lanes false. On AVX-512 the comparison goes straight into
+/// a mask register: all() of the vector `x <= bound` costs two instructions more
+/// (GCC 12 builds the vector from the mask, then tests it).
+template <class V>
+[[gnu::always_inline]] inline bool all_at_most(V x, double bound) {
+#if defined(__AVX512F__)
+  if constexpr (kLaneCount<V> == 8) {
+    return _mm512_cmp_pd_mask(std::bit_cast<__m512d>(x), _mm512_set1_pd(bound), _CMP_LE_OS) ==
+           0xFF;
+  }
+#endif
+  return all(x <= bound);
+}
+
+/// fallback(k) for every lane k where !(x[k] <= bound) (NaN included): the
+/// elementary functions' way to the library's value outside their polynomial's
+/// range (sincos.hpp, exponential.hpp, arcsine.hpp). The common case, every lane
+/// in range, is one test: a compare and branch per lane cost a batch's right-hand
+/// side more than the polynomial.
+template <class V, class Fallback>
+[[gnu::always_inline]] inline void outside_range(V x, double bound, Fallback&& fallback) {
+  // A batch's fallback (4 or 8 lanes) marked unlikely: the 8-lane attitude grid
+  // 1162 -> 1056 ms CPU time (6 alternating runs). Not in a single run's pairs:
+  // there the hint cost case 3 1.1 % more instructions (callgrind).
+  if constexpr (kLaneCount<V> > 2) {
+    if (all_at_most(x, bound)) [[likely]] return;
+  } else {
+    if (all_at_most(x, bound)) return;
+  }
+  for (std::size_t k = 0; k < kLaneCount<V>; ++k) {
+    if (!(lane(x, k) <= bound)) fallback(k);
+  }
+}
+
 /// |x|: the sign bit cleared, as std::abs does (NaN too).
 template <class T>
 [[gnu::always_inline]] inline T abs_of(T x) {
@@ -212,10 +246,24 @@ template <class T>
 [[gnu::always_inline]] inline T min_of(T a, T b) {
   return select<T>(b < a, b, a);
 }
-/// std::clamp(x, lo, hi) lane by lane: x < lo ? lo : (hi < x ? hi : x).
+/// std::clamp(x, lo, hi) lane by lane: x < lo ? lo : (hi < x ? hi : x), with bounds
+/// of each lane's own, lo <= hi.
+template <class T>
+[[gnu::always_inline]] inline T clamp_lanes(T x, T lo, T hi) {
+  if constexpr (kScalar<T>) {
+    return select<T>(x < lo, lo, select<T>(hi < x, hi, x));
+  } else {
+    // The same lanes as the selects above: where x < lo, hi < x is false (lo <= hi),
+    // and elsewhere the bound hi is not below lo. As a minpd and a maxpd, which
+    // GCC 12 makes of min_of and max_of, where it made two compares and two blends
+    // of the selects, on the chain from the position law to the tilt.
+    return max_of<T>(min_of<T>(x, hi), lo);
+  }
+}
+/// std::clamp(x, lo, hi) lane by lane, lo <= hi.
 template <class T>
 [[gnu::always_inline]] inline T clamp_of(T x, double lo, double hi) {
-  return select<T>(x < lo, broadcast<T>(lo), select<T>(hi < x, broadcast<T>(hi), x));
+  return clamp_lanes<T>(x, broadcast<T>(lo), broadcast<T>(hi));
 }
 
 }  // namespace quadsim::simd
