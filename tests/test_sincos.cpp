@@ -172,13 +172,31 @@ TEST(SinCos, ClampAsMinAndMaxIsStdClamp) {
         EXPECT_EQ(bits(got[k]), bits(std::clamp(x[k], lo, hi)))
             << x[k] << " in " << lo << ", " << hi;
       }
-      // clamp_of broadcasts its bounds as 0 + b, which makes -0 a +0.
-      if ((lo == 0.0 && std::signbit(lo)) || (hi == 0.0 && std::signbit(hi))) continue;
       const simd::Double2 pair = simd::clamp_of(simd::Double2{x[0], x[1]}, lo, hi);
       EXPECT_EQ(bits(pair[0]), bits(std::clamp(x[0], lo, hi)));
       EXPECT_EQ(bits(pair[1]), bits(std::clamp(x[1], lo, hi)));
     }
   }
+}
+
+// broadcast gives every lane the value's own bits, -0 and NaN included: a
+// batch's constant must be the single run's.
+template <class V>
+void expect_broadcast_keeps_the_bits() {
+  const auto bits = [](double v) { return std::bit_cast<std::uint64_t>(v); };
+  for (const double value : {-0.0, 0.0, -1e-310, 1.5, -std::numeric_limits<double>::infinity(),
+                             std::numeric_limits<double>::quiet_NaN()}) {
+    const V lanes = simd::broadcast<V>(value);
+    for (std::size_t k = 0; k < simd::kLaneCount<V>; ++k) {
+      EXPECT_EQ(bits(lanes[k]), bits(value)) << value << " in lane " << k;
+    }
+  }
+}
+
+TEST(SinCos, BroadcastKeepsTheBits) {
+  expect_broadcast_keeps_the_bits<simd::Double2>();
+  expect_broadcast_keeps_the_bits<simd::Lanes<4>>();
+  expect_broadcast_keeps_the_bits<simd::Lanes<8>>();
 }
 
 TEST(SinCos, ExactWhereTheValueIsExact) {

@@ -66,7 +66,8 @@ template <class T>
   if constexpr (kScalar<T>) {
     return value;
   } else {
-    return T{} + value;
+    // value - 0 is value in every lane, -0 included (0 + value would make it +0).
+    return value - T{};
   }
 }
 
