@@ -257,7 +257,7 @@ template <class T>
     // rotors 86.2 ms against 88.8 ms with the selects (hyperfine, alternating).
     return std::clamp(x, lo, hi);
   } else {
-    // The same lanes as the selects above: where x < lo, hi < x is false (lo <= hi),
+    // The same lanes as std::clamp: where x < lo, hi < x is false (lo <= hi),
     // and elsewhere the bound hi is not below lo. As a minpd and a maxpd, which
     // GCC 12 makes of min_of and max_of, where it made two compares and two blends
     // of the selects, on the chain from the position law to the tilt.
