@@ -6,6 +6,7 @@
 #include <stdexcept>
 #include <string_view>
 
+#include "quadsim/io/metrics_format.hpp"
 #include "quadsim/io/scenario_yaml.hpp"
 
 namespace quadsim::cli {
@@ -20,16 +21,6 @@ double relative_change(double at_dt, double at_half_dt) {
 /// SPEC §13.6: ISE, IAE and FIT are judged (FIT_lumped of §13.7 is a FIT too).
 bool is_judged(std::string_view metric) {
   return metric == "ISE" || metric == "IAE" || metric.starts_with("FIT");
-}
-
-std::string json_number(double value) {
-  if (!std::isfinite(value)) return "null";
-  return fmt::format("{:.17g}", value);
-}
-
-std::string table_number(double value) {
-  if (std::isnan(value)) return "n/a";
-  return fmt::format("{:.6g}", value);
 }
 
 std::string percent(double fraction) {
@@ -63,8 +54,8 @@ std::string format_table(const StepCheck& check) {
     const bool beyond = check.comparable() && change.judged &&
                         std::abs(change.relative_change) > kStepCheckTolerance;
     out += fmt::format("{:<12} {:<8} {:<16} {:>15} {:>15} {:>11}{}\n", change.at_dt.table,
-                       change.at_dt.name, change.at_dt.metric, table_number(change.at_dt.value),
-                       table_number(change.at_half_dt), percent(change.relative_change),
+                       change.at_dt.name, change.at_dt.metric, io::table_number(change.at_dt.value),
+                       io::table_number(change.at_half_dt), percent(change.relative_change),
                        beyond ? " *" : "");
   }
   return out;
@@ -86,8 +77,8 @@ std::string format_json_member(const StepCheck& check) {
   std::string out = fmt::format(
       "  \"verify_step\": {{\n    \"dt\": {}, \"half_dt\": {}, \"status_half_dt\": \"{}\", "
       "\"tolerance\": {}",
-      json_number(check.dt), json_number(check.half_dt), status_name(check.at_half_dt.status),
-      json_number(kStepCheckTolerance));
+      io::json_number(check.dt), io::json_number(check.half_dt), status_name(check.at_half_dt.status),
+      io::json_number(kStepCheckTolerance));
   std::string_view table, name;
   for (const StepChange& change : check.changes) {
     const io::MetricRow& row = change.at_dt;
@@ -103,7 +94,7 @@ std::string format_json_member(const StepCheck& check) {
       out += ", ";
     }
     out += fmt::format("\"{}\": {{\"value_half_dt\": {}, \"relative_change\": {}}}", row.metric,
-                       json_number(change.at_half_dt), json_number(change.relative_change));
+                       io::json_number(change.at_half_dt), io::json_number(change.relative_change));
   }
   if (!table.empty()) out += "}\n    }";
   out += "\n  }";

@@ -26,13 +26,20 @@ void for_each_table(Tables& tables, Visit&& visit) {
   }
 }
 
+constexpr std::string_view kTableTitles[] = {
+    "Tracking error e = r - q (ISE, IAE, ITAE, RMSE over [0, T])",
+    "Disturbance reconstruction (FIT in %)",
+    "Control effort (total variation = chattering index)",
+    "Rotors (saturated time in s, speeds in rad/s)"};
+
+}  // namespace
+
 std::string table_number(double value) {
   if (std::isnan(value)) return "n/a";
   return fmt::format("{:.6g}", value);
 }
 
-/// printf's "%.17g" (17 significant digits, read back to the same double),
-/// through std::to_chars, which follows printf's rules: the same text as
+/// Through std::to_chars, which follows printf's rules: the same text as
 /// fmt's "{:.17g}" (compared on 45 M doubles, random bit patterns and decimal
 /// values), in about half the time. A sweep's summary.csv holds one a metric
 /// and run: 64 rows of case 3 took 10.0 M instructions through fmt.
@@ -47,14 +54,6 @@ std::string json_number(double value) {
   if (!std::isfinite(value)) return "null";
   return g17(value);
 }
-
-constexpr std::string_view kTableTitles[] = {
-    "Tracking error e = r - q (ISE, IAE, ITAE, RMSE over [0, T])",
-    "Disturbance reconstruction (FIT in %)",
-    "Control effort (total variation = chattering index)",
-    "Rotors (saturated time in s, speeds in rad/s)"};
-
-}  // namespace
 
 std::optional<TableFormat> parse_table_format(std::string_view name) {
   if (name == "table") return TableFormat::table;

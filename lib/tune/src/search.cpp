@@ -47,10 +47,6 @@ std::string read_text(const fs::path& path) {
   return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
 }
 
-/// A parameter value as its --set text: 17 significant digits, so that the
-/// scenario it gives, best.yaml and the table's cell are the same double.
-std::string value_text(double value) { return fmt::format("{:.17g}", value); }
-
 /// The aggregate of one metric over a candidate's seeds, as the sweep's
 /// statistics compute it (so a sweep of best.yaml over the seeds agrees bit for bit).
 double aggregated(const TuneSpec& spec, const std::vector<double>& sample) {
@@ -112,7 +108,7 @@ class Evaluator {
     for (const double u : {0.0, 1.0}) {
       std::vector<std::string> values;
       for (const Parameter& parameter : spec_.parameters) {
-        values.push_back(value_text(parameter.value(u)));
+        values.push_back(io::g17(parameter.value(u)));
       }
       static_cast<void>(scenario(values, spec_.seeds > 0 ? std::optional<std::size_t>(1)
                                                          : std::nullopt));
@@ -136,8 +132,10 @@ class Evaluator {
       Evaluation& evaluation = batch[c];
       evaluation.generation = generation_;
       evaluation.index = index_ + c;
+      // Each value as its --set text, 17 significant digits: the scenario it
+      // gives, best.yaml and the table's cell are the same double.
       for (std::size_t p = 0; p < spec_.parameters.size(); ++p) {
-        evaluation.values.push_back(value_text(spec_.parameters[p].value(units[c][p])));
+        evaluation.values.push_back(io::g17(spec_.parameters[p].value(units[c][p])));
       }
       if (first + c < replay_.size()) {
         replay_into(evaluation, replay_[first + c], first + c);

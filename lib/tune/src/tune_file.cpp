@@ -331,8 +331,6 @@ class TuneReader {
   sweep::StrictReader reader_;
 };
 
-std::string emit_number(double value) { return fmt::format("{:.17g}", value); }
-
 }  // namespace
 
 double Parameter::value(double u) const {
@@ -378,7 +376,7 @@ std::string resolved_yaml(const TuneSpec& spec) {
   for (const Parameter& parameter : spec.parameters) {
     out << YAML::Key << parameter.key << YAML::Value << YAML::Flow << YAML::BeginMap;
     out << YAML::Key << "bounds" << YAML::Value << YAML::Flow << YAML::BeginSeq
-        << emit_number(parameter.low) << emit_number(parameter.high) << YAML::EndSeq;
+        << io::g17(parameter.low) << io::g17(parameter.high) << YAML::EndSeq;
     out << YAML::Key << "scale" << YAML::Value
         << (parameter.scale == Scale::log ? "log" : "linear") << YAML::EndMap;
   }
@@ -397,7 +395,7 @@ std::string resolved_yaml(const TuneSpec& spec) {
   for (const Constraint& constraint : spec.constraints) {
     out << YAML::DoubleQuoted
         << fmt::format("{} {} {}", constraint.metric, constraint.at_most ? "<=" : ">=",
-                       emit_number(constraint.bound));
+                       io::g17(constraint.bound));
   }
   out << YAML::EndSeq;
   const Algorithm& algorithm = spec.algorithm;

@@ -34,4 +34,13 @@ std::string format_metrics(const MetricTables& tables, TableFormat format);
 /// CSV value with 17 significant digits (round-trips a double); NaN as "nan".
 std::string csv_number(double value);
 
+/// 17 significant digits, printf's "%.17g": the text reads back to the same double.
+std::string g17(double value);
+
+/// g17, or null where JSON has no number (NaN, infinity).
+std::string json_number(double value);
+
+/// The tables' 6 significant digits; NaN as "n/a".
+std::string table_number(double value);
+
 }  // namespace quadsim::io
