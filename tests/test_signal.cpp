@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <bit>
 #include <cstdint>
 #include <cmath>
@@ -13,10 +14,14 @@
 #include <numbers>
 #include <numeric>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "quadsim/core/exogenous.hpp"
 #include "quadsim/core/random.hpp"
 #include "quadsim/core/signal.hpp"
+#include "quadsim/core/simd.hpp"
+#include "quadsim/core/sine_terms.hpp"
 #include "quadsim/core/simulation.hpp"
 #include "quadsim/io/scenario_yaml.hpp"
 
@@ -535,6 +540,63 @@ TEST(ExogenousSource, StepGivesTheBitsOfMidpointAdvanceAndStep) {
     ASSERT_TRUE(same_bits(next, next_apart)) << "step " << k + 1;
   }
   EXPECT_EQ(fused.time(), apart.time());
+}
+
+TEST(SineTerms, LanesStepGivesEachLaneTheBitsOfItsOwnStep) {
+  // A batch's sines (one structure, each lane its own numbers) step channel by
+  // channel, each channel's terms after the channel's before: channels with no,
+  // one and two terms, the first and the last without any, give every lane the
+  // bits of its single run's step, phasors included.
+  using L = simd::Lanes<2>;
+  constexpr double kDt = 1e-3;
+  std::vector<ExogenousSource> sources;
+  for (double scale : {1.0, 0.7}) {
+    std::array<Signal, kChannels> references, disturbances;
+    references[1].sines = {{0.4 * scale, 2.0, 0.3}, {-0.1, 5.0 * scale, 0.0}};
+    references[2].offset = 0.2 * scale;
+    references[3].sines = {{1.0, 1.0 * scale, 1.5}};
+    references[4].slope = 0.5 * scale;
+    disturbances[0].sines = {{1.3 * scale, 0.6, 0.0}};
+    disturbances[2].sines = {{0.2, 3.0, scale}, {0.5, 0.9 * scale, 0.0}};
+    disturbances[4].offset = -0.1 * scale;
+    disturbances[4].sines = {{0.3, 4.0 * scale, 0.2}};
+    sources.emplace_back(with_signals(references, disturbances, kDt));
+  }
+  std::vector<SineTermsOf<double>> singles;
+  for (const ExogenousSource& source : sources) singles.push_back(source.sines());
+  SineTermsOf<L> lanes = SineTermsOf<L>::gather(
+      [&](std::size_t k) -> const SineTermsOf<double>& { return singles[k]; });
+  ExogenousOf<L> mid, next;
+  Exogenous one_mid, one_next;
+  for (long long k = 0; k < 50; ++k) {
+    const double t_mid = static_cast<double>(k) * kDt + 0.5 * kDt;
+    const double t_next = static_cast<double>(k + 1) * kDt;
+    lanes.step(t_mid, t_next, mid, next);
+    for (std::size_t lane = 0; lane < singles.size(); ++lane) {
+      singles[lane].step(t_mid, t_next, one_mid, one_next);
+      for (std::size_t i = 0; i < kChannels; ++i) {
+        for (const auto& [batch, one] :
+             {std::pair{&mid, &one_mid}, std::pair{&next, &one_next}}) {
+          const std::string at = fmt::format("step {} lane {} channel {}", k, lane, i);
+          ASSERT_EQ(std::bit_cast<std::uint64_t>(batch->reference[i][lane]),
+                    std::bit_cast<std::uint64_t>(one->reference[i])) << at;
+          ASSERT_EQ(std::bit_cast<std::uint64_t>(batch->reference_rate[i][lane]),
+                    std::bit_cast<std::uint64_t>(one->reference_rate[i])) << at;
+          ASSERT_EQ(std::bit_cast<std::uint64_t>(batch->reference_acceleration[i][lane]),
+                    std::bit_cast<std::uint64_t>(one->reference_acceleration[i])) << at;
+          ASSERT_EQ(std::bit_cast<std::uint64_t>(batch->disturbance[i][lane]),
+                    std::bit_cast<std::uint64_t>(one->disturbance[i])) << at;
+        }
+      }
+    }
+  }
+  // Every term's value reached its channel: the sines moved the signals.
+  EXPECT_NE(one_next.reference[1], 0.0);
+  EXPECT_NE(one_next.reference[3], 0.0);
+  EXPECT_NE(one_next.disturbance[0], 0.0);
+  EXPECT_NE(one_next.disturbance[2], 0.0);
+  EXPECT_EQ(one_next.reference[0], 0.0);
+  EXPECT_EQ(one_next.disturbance[5], 0.0);
 }
 
 TEST(ExogenousSource, RefusesUnrealisedSpectra) {

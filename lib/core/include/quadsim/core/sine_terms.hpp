@@ -142,7 +142,11 @@ class SineTermsOf {
   /// registers and stored once, not added into `mid` and `next` in memory term
   /// by term: case 3's 8-lane step about 8 ns (2 %) faster; a single run keeps
   /// the one loop over the terms, whose twelve loops a channel cost it 111
-  /// instructions a step (callgrind).
+  /// instructions a step (callgrind). A channel's terms start at the end of
+  /// the channel's before: one address a channel to compute, not two (case 3's
+  /// 4-lane step 40 instructions fewer, callgrind). That end, not the loop's
+  /// pointer after the loop, which GCC computed anew with a multiplication (64
+  /// instructions more).
   void step(double t_mid, double t_next, ExogenousOf<T>& mid, ExogenousOf<T>& next) {
     if constexpr (simd::kScalar<T>) {
       lines(t_mid, mid);
@@ -152,19 +156,25 @@ class SineTermsOf {
         turn_disturbance(term, mid.disturbance[term.channel], next.disturbance[term.channel]);
       }
     } else {
+      Term* reference = references_.data();
+      Term* disturbance = disturbances_.data();
 #pragma GCC unroll 6
       for (std::size_t i = 0; i < kChannels; ++i) {
         Reference at_mid = line(i, t_mid), at_next = line(i, t_next);
-        for (std::size_t j = reference_begin_[i]; j < reference_begin_[i + 1]; ++j) {
-          turn_reference(references_[j], at_mid, at_next);
+        Term* const references_end = references_.data() + reference_begin_[i + 1];
+        for (Term* term = reference; term != references_end; ++term) {
+          turn_reference(*term, at_mid, at_next);
         }
+        reference = references_end;
         store(i, at_mid, mid);
         store(i, at_next, next);
         T disturbance_mid = disturbance_line(i, t_mid);
         T disturbance_next = disturbance_line(i, t_next);
-        for (std::size_t j = disturbance_begin_[i]; j < disturbance_begin_[i + 1]; ++j) {
-          turn_disturbance(disturbances_[j], disturbance_mid, disturbance_next);
+        Term* const disturbances_end = disturbances_.data() + disturbance_begin_[i + 1];
+        for (Term* term = disturbance; term != disturbances_end; ++term) {
+          turn_disturbance(*term, disturbance_mid, disturbance_next);
         }
+        disturbance = disturbances_end;
         mid.disturbance[i] = disturbance_mid;
         next.disturbance[i] = disturbance_next;
       }
