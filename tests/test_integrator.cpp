@@ -86,6 +86,42 @@ TEST(Integrator, Rk4StopsAndLeavesStateWhenRhsFails) {
   EXPECT_EQ(x[0], 1.0);
 }
 
+// The final combination is the caller's when given (a batch's, which also sums
+// |x_{k+1}|): called once with dt / 6 and the four stages, not after a failure.
+TEST(Integrator, Rk4HandsItsStagesToTheGivenCombination) {
+  const auto rhs = [](StagePoint, const State2& state, State2& dx) {
+    dx = oscillator(0.0, state);
+    return true;
+  };
+  const State2 x(1.0, 0.5);
+  const State2 k1 = oscillator(0.0, x);
+  Rk4Workspace<State2> workspace;
+  State2 plain, given;
+  ASSERT_TRUE(rk4_step(rhs, x, k1, 0.1, workspace, plain));
+  int calls = 0;
+  double h6 = 0.0;
+  const auto combine = [&](State2& out, const State2& from, double h, const State2& d1,
+                           const State2& d2, const State2& d3, const State2& d4) {
+    ++calls;
+    h6 = h;
+    EXPECT_EQ(&from, &x);
+    EXPECT_EQ(&d1, &k1);
+    add_rk4_increment(out, from, h, d1, d2, d3, d4);
+  };
+  ASSERT_TRUE(rk4_step(rhs, x, k1, 0.1, workspace, given, combine));
+  EXPECT_EQ(calls, 1);
+  EXPECT_EQ(h6, 0.1 / 6.0);
+  EXPECT_EQ(std::memcmp(plain.data(), given.data(), sizeof plain), 0);
+  EXPECT_NE(given[0], x[0]);
+
+  const auto failing = [](StagePoint point, const State2&, State2& dx) {
+    dx = State2(1.0, 1.0);
+    return point != StagePoint::end;
+  };
+  EXPECT_FALSE(rk4_step(failing, x, k1, 0.1, workspace, given, combine));
+  EXPECT_EQ(calls, 1);
+}
+
 // A right-hand side that takes the stage's state unevaluated (a batch's paper
 // loop) gets the bits of one that takes it stored: the same x + h k per component.
 TEST(Integrator, Rk4StageStateUnevaluatedGivesTheStoredStagesBits) {

@@ -352,6 +352,32 @@ void run_lanes(const Scenario* scenarios, std::size_t count, const RunOptions& o
     finish(k, RunStatus::diverged, std::move(detail));
   };
 
+  // The state check's sum |x_i| of a batch's new state (SPEC §5.3) as two
+  // partial sums, of the even and the odd i: half the chain of dependent
+  // additions.
+  std::array<T, 2> abs_sum{};
+  bool summed = false;  // abs_sum is the new state's
+  const auto add_to_abs_sum = [](std::array<T, 2>& sum, std::size_t i, T component)
+                                  __attribute__((always_inline)) {
+    sum[i % 2] = i < 2 ? simd::abs_of(component) : sum[i % 2] + simd::abs_of(component);
+  };
+  // A batch's RK4 combination, LaneState's operations, summing each new
+  // component while it is in registers rather than loading x_{k+1} back: case
+  // 3's 4-lane step 30 instructions fewer (callgrind).
+  const auto rk4_increment_summed = [&](State& out, const State& from, double h6,
+                                        const State& d1, const State& d2, const State& d3,
+                                        const State& d4) __attribute__((always_inline)) {
+    std::array<T, 2> sum;  // in registers: out's stores could alias abs_sum
+#pragma GCC unroll 64
+    for (std::size_t i = 0; i < Layout::size; ++i) {
+      const T component = from[i] + h6 * (d1[i] + 2.0 * d2[i] + 2.0 * d3[i] + d4[i]);
+      out[i] = component;
+      add_to_abs_sum(sum, i, component);
+    }
+    abs_sum = sum;
+    summed = true;
+  };
+
   // The first failure of each lane within an RK4 step, and what its stage computed.
   bool stage_failed = false;
   std::array<ControlFailure, kLanes> stage_failure{};
@@ -501,7 +527,7 @@ void run_lanes(const Scenario* scenarios, std::size_t count, const RunOptions& o
         // single run keeps the call.
         const auto flat_rhs = [&](StagePoint point, const StageState& state, State& dx)
                                   __attribute__((flatten)) { return rhs(point, state, dx); };
-        completed = rk4_step(flat_rhs, x, k1, dt, workspace, x_next);
+        completed = rk4_step(flat_rhs, x, k1, dt, workspace, x_next, rk4_increment_summed);
       }
       if constexpr (simd::kScalar<T>) {
         if (!completed) {
@@ -536,15 +562,15 @@ void run_lanes(const Scenario* scenarios, std::size_t count, const RunOptions& o
         }
       }
     } else {
-      // Two partial sums: half the chain of dependent additions.
-      T total[2] = {simd::abs_of(x_next[0]), simd::abs_of(x_next[1])};
       static_assert(Layout::size % 2 == 0);
-      for (std::size_t i = 2; i < Layout::size; i += 2) {
-        for (std::size_t h = 0; h < 2; ++h) total[h] += simd::abs_of(x_next[i + h]);
+      if (!summed) {  // Euler, or a sampled controller's RK4
+#pragma GCC unroll 64
+        for (std::size_t i = 0; i < Layout::size; ++i) add_to_abs_sum(abs_sum, i, x_next[i]);
       }
-      const T lane_total = total[0] + total[1];
+      summed = false;
+      const T lane_total = abs_sum[0] + abs_sum[1];
       // One test of the lanes' masks rather than a compare and branch per lane.
-      const bool all_within = simd::all(lane_total <= kDivergenceBound);
+      const bool all_within = simd::all_at_most(lane_total, kDivergenceBound);
       for (std::size_t j = 0; !all_within && j < count; ++j) {
         if (!running[j] || lane_total[j] <= kDivergenceBound) continue;
         const auto state = lane_of<Layout, T>(x_next, j);

@@ -67,17 +67,30 @@ struct StageStateOf {
   [[gnu::always_inline]] auto operator[](std::size_t i) const { return x[i] + h * k[i]; }
 };
 
+/// The final combination rk4_step does unless it is given another (one that
+/// also reads the new state while it is in registers).
+struct Rk4Increment {
+  template <class State>
+  [[gnu::always_inline]] void operator()(State& out, const State& x, double h6, const State& k1,
+                                         const State& k2, const State& k3,
+                                         const State& k4) const {
+    add_rk4_increment(out, x, h6, k1, k2, k3, k4);
+  }
+};
+
 /// out = x + dt/6 (k1 + 2 k2 + 2 k3 + k4); out may be x. `k1` = f(start, x) is
 /// passed in because the simulation loop evaluates it anyway to record the sample
 /// at t_k. `f(StagePoint, const State&, State&)` returns false on failure, which
 /// stops the step (out unwritten) and is returned; an f that takes a
 /// `const StageStateOf<State>&` instead gets each stage's state unevaluated. With
 /// out apart from x, the loop keeps x_k without copying it (the state of the
-/// last good sample on divergence). Out of line: inlined into the single run's
-/// loop, case 3 took 5.7 M more instructions (callgrind).
-template <class State, class Rhs>
-[[gnu::noinline]] bool rk4_step(Rhs&& f, const State& x, const State& k1, double dt, Rk4Workspace<State>& w,
-              State& out) {
+/// last good sample on divergence). combine(out, x, dt/6, k1, k2, k3, k4) sets
+/// out, as add_rk4_increment does (Rk4Increment, unless given another). Out of
+/// line: inlined into the single run's loop, case 3 took 5.7 M more
+/// instructions (callgrind).
+template <class State, class Rhs, class Combine = Rk4Increment>
+[[gnu::noinline]] bool rk4_step(Rhs&& f, const State& x, const State& k1, double dt,
+                                Rk4Workspace<State>& w, State& out, Combine&& combine = {}) {
   const auto stage = [&](double h, const State& k) -> decltype(auto) {
     if constexpr (std::is_invocable_v<Rhs, StagePoint, const StageStateOf<State>&, State&>) {
       return StageStateOf<State>{x, h, k};
@@ -90,7 +103,7 @@ template <class State, class Rhs>
   if (!f(StagePoint::mid, stage(half_dt, k1), w.k2)) return false;
   if (!f(StagePoint::mid, stage(half_dt, w.k2), w.k3)) return false;
   if (!f(StagePoint::end, stage(dt, w.k3), w.k4)) return false;
-  add_rk4_increment(out, x, dt / 6.0, k1, w.k2, w.k3, w.k4);
+  combine(out, x, dt / 6.0, k1, w.k2, w.k3, w.k4);
   return true;
 }
 /// x <- x + dt/6 (k1 + 2 k2 + 2 k3 + k4), x unchanged on failure.
