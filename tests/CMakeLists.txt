@@ -26,6 +26,8 @@ target_compile_options(quadsim_test_elementary_avx512 PRIVATE -mavx512f)
 target_compile_definitions(quadsim_test_elementary_avx512 PRIVATE QUADSIM_TEST_AVX512)
 foreach(isa avx avx512)
   target_include_directories(quadsim_test_elementary_${isa} PRIVATE ${QUADSIM_SLEEF_INCLUDE_DIR})
+  # The loop's headers and their flags (-ffp-contract=off) for its own forms.
+  target_link_libraries(quadsim_test_elementary_${isa} PRIVATE quadsim::core)
 endforeach()
 quadsim_unit_test(test_elementary test_elementary.cpp
   $<TARGET_OBJECTS:quadsim_test_elementary_avx> $<TARGET_OBJECTS:quadsim_test_elementary_avx512>)

@@ -218,6 +218,98 @@ TEST(Exponential, ALaneDoesNotDependOnTheOtherAndTheLibraryTakesTheRest) {
   EXPECT_EQ(exponential(-746.0), 0.0);
 }
 
+TEST(Exponential, EveryWidthGivesTheBitsOfOneValue) {
+  // 8 lanes round k by vrndscalepd and scale by vscalefpd where 1, 2 and 4 lanes
+  // use the shift and the exponent bits (exponential.hpp): the same bits. Besides
+  // the arguments of SleefLanes: both sides of every tie k + 1/2 = x log2(e) the
+  // range meets, the ends of the range and the subnormals.
+  std::vector<double> x = arguments(Elementary::exp);
+  constexpr double kLog2e = 0x1.71547652b82fep0;
+  for (int k = -1022; k <= 1022; ++k) {
+    const double tie = (k + 0.5) / kLog2e;
+    for (const double near : {std::nextafter(tie, -kInf), tie, std::nextafter(tie, kInf)}) {
+      x.push_back(near);
+    }
+  }
+  for (const double end : {708.0, -708.0, 4.9e-324, -4.9e-324, 2.2e-308, -2.2e-308}) {
+    x.insert(x.end(), {std::nextafter(end, -kInf), end, std::nextafter(end, kInf)});
+  }
+  x.resize(x.size() / 8 * 8);
+  std::vector<double> reference(x.size()), got(x.size());
+  for (std::size_t k = 0; k < x.size(); ++k) reference[k] = exponential(x[k]);
+  for (std::size_t k = 0; k < x.size(); k += 2) {
+    const Double2 pair = exponential(Double2{x[k], x[k + 1]});
+    got[k] = pair[0];
+    got[k + 1] = pair[1];
+  }
+  expect_same_bits(x, reference, got, "2 lanes");
+  if (__builtin_cpu_supports("avx")) {
+    test::exponential_avx(x.data(), got.data(), x.size());
+    expect_same_bits(x, reference, got, "4 lanes, AVX");
+  } else {
+    GTEST_LOG_(INFO) << "no AVX on this CPU: 4 lanes are not checked";
+  }
+  if (__builtin_cpu_supports("avx512f")) {
+    test::exponential_avx512(x.data(), got.data(), x.size());
+    expect_same_bits(x, reference, got, "8 lanes, AVX-512F");
+  } else {
+    GTEST_LOG_(INFO) << "no AVX-512F on this CPU: 8 lanes are not checked";
+  }
+}
+
+TEST(Elementary, MaxAndMinOfLanesAreTheSelectsAtEveryWidth) {
+  // simd::max_of (a < b) ? b : a and min_of (b < a) ? b : a: at 8 lanes a maxpd and
+  // a minpd (simd.hpp), which must keep the selects' lane for NaN and signed zeros.
+  const double special[] = {0.0, -0.0, 1.0, -1.0, kInf, -kInf, kNaN, -kNaN, 1e-310, 2.5};
+  std::vector<double> a, b;
+  for (const double p : special) {
+    for (const double q : special) {
+      a.push_back(p);
+      b.push_back(q);
+    }
+  }
+  std::mt19937_64 generator(7);
+  std::uniform_real_distribution<double> value(-2.0, 2.0);
+  while (a.size() % 8 != 0 || a.size() < 4096) {
+    a.push_back(value(generator));
+    b.push_back(a.size() % 3 == 0 ? a.back() : value(generator));
+  }
+  std::vector<double> larger(a.size()), smaller(a.size());
+  const auto check = [&](const char* variant) {
+    for (std::size_t k = 0; k < a.size(); ++k) {
+      // The selects' bits exactly: which operand, NaN's sign and payload included.
+      ASSERT_EQ(bits(larger[k]), bits(a[k] < b[k] ? b[k] : a[k])) << variant << " " << a[k]
+                                                                 << ", " << b[k];
+      ASSERT_EQ(bits(smaller[k]), bits(b[k] < a[k] ? b[k] : a[k])) << variant << " " << a[k]
+                                                                  << ", " << b[k];
+    }
+  };
+  for (std::size_t k = 0; k < a.size(); ++k) {
+    larger[k] = simd::max_of(a[k], b[k]);
+    smaller[k] = simd::min_of(a[k], b[k]);
+  }
+  check("1 lane");
+  for (std::size_t k = 0; k < a.size(); k += 2) {
+    const Double2 x{a[k], a[k + 1]}, y{b[k], b[k + 1]};
+    const Double2 high = simd::max_of(x, y), low = simd::min_of(x, y);
+    larger[k] = high[0];
+    larger[k + 1] = high[1];
+    smaller[k] = low[0];
+    smaller[k + 1] = low[1];
+  }
+  check("2 lanes");
+  if (__builtin_cpu_supports("avx")) {
+    test::extremes_avx(a.data(), b.data(), larger.data(), smaller.data(), a.size());
+    check("4 lanes, AVX");
+  }
+  if (__builtin_cpu_supports("avx512f")) {
+    test::extremes_avx512(a.data(), b.data(), larger.data(), smaller.data(), a.size());
+    check("8 lanes, AVX-512F");
+  } else {
+    GTEST_LOG_(INFO) << "no AVX-512F on this CPU: 8 lanes are not checked";
+  }
+}
+
 TEST(Elementary, FastTanhIsTanhToAFew1e16AndSaturates) {
   std::mt19937_64 generator(7);
   std::uniform_real_distribution<double> argument(-25.0, 25.0);

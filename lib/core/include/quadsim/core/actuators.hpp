@@ -75,8 +75,9 @@ class RotorSetOf {
       const RotorValuesOf<T> thrust = multiply(inverse_mixer_, commanded);
       for (std::size_t i = 0; i < kRotors; ++i) {
         const T speed_sq = thrust[i] * inverse_thrust_coefficient_;
-        const T raised = simd::select<T>(speed_sq < min_speed_sq_, min_speed_sq_, speed_sq);
-        const T clamped = simd::select<T>(raised > max_speed_sq_, max_speed_sq_, raised);
+        // std::clamp's max, then min: raised > max ? max : raised is min_of's.
+        const T raised = simd::max_of<T>(speed_sq, min_speed_sq_);
+        const T clamped = simd::min_of<T>(raised, max_speed_sq_);
         out.demanded_sq[i] = speed_sq;
         out.speed[i] = simd::sqrt_of(clamped);
       }

@@ -241,11 +241,28 @@ template <class T>
 /// std::max(a, b) lane by lane: (a < b) ? b : a, so a NaN in b gives a.
 template <class T>
 [[gnu::always_inline]] inline T max_of(T a, T b) {
+#if defined(__AVX512F__)
+  // maxpd(b, a) is b > a ? b : a, the same lanes (NaN and -0 included), in one
+  // instruction: GCC 12 makes of the select a compare into a mask and a masked
+  // move, on the chain from the position law to the tilt and the rotor speeds.
+  // (The masked form with every lane set: GCC 12's unmasked one warns of its own
+  // undefined operand, see sqrt_of.)
+  if constexpr (kLaneCount<T> == 8) {
+    const __m512d first = std::bit_cast<__m512d>(b);
+    return std::bit_cast<T>(_mm512_mask_max_pd(first, 0xFF, first, std::bit_cast<__m512d>(a)));
+  }
+#endif
   return select<T>(a < b, b, a);
 }
 /// std::min(a, b) lane by lane: (b < a) ? b : a.
 template <class T>
 [[gnu::always_inline]] inline T min_of(T a, T b) {
+#if defined(__AVX512F__)
+  if constexpr (kLaneCount<T> == 8) {  // minpd(b, a) is b < a ? b : a (max_of)
+    const __m512d first = std::bit_cast<__m512d>(b);
+    return std::bit_cast<T>(_mm512_mask_min_pd(first, 0xFF, first, std::bit_cast<__m512d>(a)));
+  }
+#endif
   return select<T>(b < a, b, a);
 }
 /// std::clamp(x, lo, hi) lane by lane: x < lo ? lo : (hi < x ? hi : x), with bounds
