@@ -45,6 +45,16 @@ template <class T>
   }
 }
 
+/// `value` in every lane of a mask.
+template <class T>
+[[gnu::always_inline]] inline simd::MaskOf<T> mask_of(bool value) {
+  if constexpr (simd::kScalar<T>) {
+    return value;
+  } else {
+    return simd::MaskOf<T>{} - std::int64_t{value};  // all ones where set
+  }
+}
+
 }  // namespace loop_detail
 
 template <class T>
@@ -72,7 +82,24 @@ ClosedLoopOf<T>::ClosedLoopOf(const Scenario& scenario)
 }
 
 template <class T>
-template <class Layout, class State>
+template <class Kind, class Tilt>
+inline FailureOf<T> ClosedLoopOf<T>::compute_law(const PerChannelOf<T>& y,
+                                                 const PerChannelOf<T>& v_bar,
+                                                 const PerChannelOf<T>& d_hat, const Exo& exo,
+                                                 Outputs& outputs, Tilt&& tilt) const {
+  if constexpr (std::is_same_v<Kind, SwitchingAtRunTime>) {
+    return controller_.compute(y, v_bar, d_hat, exo, outputs.attitude.cos_phi_cos_theta,
+                               outputs.control, outputs.sliding_surface, tilt);
+  } else {
+    return controller_.template compute_with<Kind::value>(y, v_bar, d_hat, exo,
+                                                          outputs.attitude.cos_phi_cos_theta,
+                                                          outputs.control,
+                                                          outputs.sliding_surface, tilt);
+  }
+}
+
+template <class T>
+template <class Layout, class Kind, class State>
 inline FailureOf<T> ClosedLoopOf<T>::evaluate_law(const Exo& exo, const Sensor& sensor,
                                                   const ChannelBlocksOf<T>& blocks, const State& x,
                                                   Outputs& outputs) const {
@@ -96,7 +123,20 @@ inline FailureOf<T> ClosedLoopOf<T>::evaluate_law(const Exo& exo, const Sensor& 
   } else {  // the direction is not used: one store, not three, on the paper's path
     outputs.attitude.cos_phi_cos_theta = attitude_terms<false>(y).cos_phi_cos_theta;
   }
-  const PerChannelOf<T>& v_bar = feedback_observer_ ? blocks.v_hat : blocks.v;
+  // A batch's paper loop selects v_bar value by value: a reference to one of
+  // the blocks takes their address and keeps all 30 in memory
+  // (docs/performance.md). Elsewhere the reference costs fewer instructions
+  // (callgrind: the single run, attitude mode's batch).
+  constexpr bool kByValue = !simd::kScalar<T> && Layout::paper_pieces;
+  PerChannelOf<T> selected;
+  if constexpr (kByValue) {
+    const simd::MaskOf<T> observed = mask_of<T>(feedback_observer_);
+    for (std::size_t i = 0; i < kChannels; ++i) {
+      selected[i] = simd::select<T>(observed, blocks.v_hat[i], blocks.v[i]);
+    }
+  }
+  const PerChannelOf<T>& v_bar =
+      kByValue ? selected : (feedback_observer_ ? blocks.v_hat : blocks.v);
 
   FailureOf<T> failure{};
   if constexpr (Layout::has_command_filter) {
@@ -112,13 +152,9 @@ inline FailureOf<T> ClosedLoopOf<T>::evaluate_law(const Exo& exo, const Sensor& 
                           command_filter_.acceleration(theta, outputs.tilt_command.theta)};
       outputs.tilt = references;
     };
-    failure = controller_.compute(y, v_bar, blocks.d_hat, exo,
-                                  outputs.attitude.cos_phi_cos_theta, outputs.control,
-                                  outputs.sliding_surface, tilt);
+    failure = compute_law<Kind>(y, v_bar, blocks.d_hat, exo, outputs, tilt);
   } else {
-    failure = controller_.compute(y, v_bar, blocks.d_hat, exo,
-                                  outputs.attitude.cos_phi_cos_theta, outputs.control,
-                                  outputs.sliding_surface);
+    failure = compute_law<Kind>(y, v_bar, blocks.d_hat, exo, outputs, SignalTiltReferences{});
   }
   return failure;
 }
@@ -199,13 +235,13 @@ StateOf<Layout, T> ClosedLoopOf<T>::initial_state(const Exo& exo, const Sensor& 
   LoopOutputs outputs;
   if constexpr (Layout::has_command_filter) {
     // a_f(0) = a_c(0), da_f(0) = 0 (SPEC §13.1); a_c does not depend on the filter.
-    evaluate_law<Layout>(exo, sensor, read_channels<Layout, T>(x), x, outputs);
+    evaluate_law<Layout, SwitchingAtRunTime>(exo, sensor, read_channels<Layout, T>(x), x, outputs);
     x[Layout::command_filter] = outputs.tilt_command.phi;
     x[Layout::command_filter + 2] = outputs.tilt_command.theta;
   }
   if constexpr (Layout::has_rotor_lag) {
     // omega(0) = omega_c(0) (SPEC §13.2).
-    evaluate_law<Layout>(exo, sensor, read_channels<Layout, T>(x), x, outputs);
+    evaluate_law<Layout, SwitchingAtRunTime>(exo, sensor, read_channels<Layout, T>(x), x, outputs);
     command_rotors<Layout>(outputs);
     for (std::size_t i = 0; i < kRotors; ++i) {
       x[Layout::rotor_speed + i] = outputs.rotor_command.speed[i];
@@ -218,10 +254,36 @@ template <class T>
 template <class Layout, class State>
 FailureOf<T> ClosedLoopOf<T>::derivative(const Exo& exo, const Sensor& sensor, const State& x,
                                          StateOf<Layout, T>& dx, Outputs& outputs) const {
+  // A batch's paper loop is specialised whole on the switching law: with the
+  // law's own switch the three laws shared one read of the blocks, which the
+  // tanh and sat laws' loop over channel pairs indexes at run time, and so
+  // kept in memory for the sign law too (docs/performance.md). The rest keep
+  // the law's switch (specialised whole, case 3's single run took 1.2 M
+  // instructions more, attitude mode's 4-lane stage 3 % more: callgrind).
+  if constexpr (simd::kScalar<T> || !Layout::paper_pieces) {
+    return derivative_as<Layout, SwitchingAtRunTime>(exo, sensor, x, dx, outputs);
+  } else {
+    switch (controller_.switching()) {
+      case Switching::sign:
+        return derivative_as<Layout, SwitchingOf<Switching::sign>>(exo, sensor, x, dx, outputs);
+      case Switching::tanh:
+        return derivative_as<Layout, SwitchingOf<Switching::tanh>>(exo, sensor, x, dx, outputs);
+      case Switching::sat:
+        break;
+    }
+    return derivative_as<Layout, SwitchingOf<Switching::sat>>(exo, sensor, x, dx, outputs);
+  }
+}
+
+template <class T>
+template <class Layout, class Kind, class State>
+inline FailureOf<T> ClosedLoopOf<T>::derivative_as(const Exo& exo, const Sensor& sensor,
+                                                   const State& x, StateOf<Layout, T>& dx,
+                                                   Outputs& outputs) const {
   using namespace loop_detail;
   using L = Layout;
   const ChannelBlocksOf<T> c = read_channels<Layout, T>(x);
-  const FailureOf<T> failure = evaluate_law<Layout>(exo, sensor, c, x, outputs);
+  const FailureOf<T> failure = evaluate_law<Layout, Kind>(exo, sensor, c, x, outputs);
   // A single run stops at a failure; a batch's failed lanes compute on, unused.
   if constexpr (simd::kScalar<T>) {
     if (failure != ControlFailure::none) return failure;
@@ -299,7 +361,7 @@ FailureOf<T> ClosedLoopOf<T>::sample(const Exo& exo, const Sensor& sensor, State
   using L = Layout;
   const ChannelBlocksOf<T> c = read_channels<Layout, T>(x);
   Outputs& law = held.outputs;
-  const FailureOf<T> failure = evaluate_law<Layout>(exo, sensor, c, x, law);
+  const FailureOf<T> failure = evaluate_law<Layout, SwitchingAtRunTime>(exo, sensor, c, x, law);
   // A single run stops at a failure; a batch's failed lanes compute on, unused.
   if constexpr (simd::kScalar<T>) {
     if (failure != ControlFailure::none) return failure;

@@ -200,10 +200,25 @@ class ClosedLoopOf {
  private:
   // The helpers of the right-hand side are forced inline: as calls they cost the
   // paper's loop a third of its speed (callgrind, case 3).
-  template <class Layout, class State>
+  /// A right-hand side's switching law: fixed at compile time (SwitchingOf, a
+  /// batch's paper loop, whose blocks then stay out of memory), or the
+  /// controller's, chosen inside the law (SwitchingAtRunTime).
+  struct SwitchingAtRunTime {};
+  template <Switching kKind>
+  using SwitchingOf = std::integral_constant<Switching, kKind>;
+  template <class Layout, class Kind, class State>
+  [[gnu::always_inline]] FailureOf<T> derivative_as(const Exo& exo, const Sensor& sensor,
+                                                    const State& x, StateOf<Layout, T>& dx,
+                                                    Outputs& outputs) const;
+  template <class Layout, class Kind, class State>
   [[gnu::always_inline]] FailureOf<T> evaluate_law(const Exo& exo, const Sensor& sensor,
                                                    const ChannelBlocksOf<T>& blocks,
                                                    const State& x, Outputs& outputs) const;
+  template <class Kind, class Tilt>
+  [[gnu::always_inline]] FailureOf<T> compute_law(const PerChannelOf<T>& y,
+                                                  const PerChannelOf<T>& v_bar,
+                                                  const PerChannelOf<T>& d_hat, const Exo& exo,
+                                                  Outputs& outputs, Tilt&& tilt) const;
   /// omega_c from the law's U1..U4, with rotors (SPEC §13.2).
   template <class Layout>
   [[gnu::always_inline]] void command_rotors(Outputs& outputs) const;

@@ -141,6 +141,8 @@ class SlidingModeControllerOf {
     return out;
   }
 
+  [[nodiscard]] Switching switching() const { return config_.switching; }
+
   /// Inputs from measured q, fed-back velocity v_bar, disturbance estimate d_hat
   /// and the references; `cos_phi_cos_theta` of the measured attitude. Writes the
   /// sliding variables s_i. `tilt(ux, uy, references)` may replace the phi and
@@ -219,6 +221,9 @@ class SlidingModeControllerOf {
     }
   }
 
+ public:
+  /// compute() for the switching law kKind, which must be switching(): a caller
+  /// that chose it once specialises its whole evaluation on it.
   template <Switching kKind, class Tilt>
   [[gnu::always_inline]] FailureOf<T> compute_with(const PerChannelOf<T>& q,
                                                    const PerChannelOf<T>& v_bar,
@@ -272,6 +277,7 @@ class SlidingModeControllerOf {
     return failure;
   }
 
+ private:
   ControllerConfig config_;  // the switching law; attitude mode's settings
   PerChannelOf<T> lambda_{}, k1_{}, k2_{};
   VehicleModelOf<T> model_;
