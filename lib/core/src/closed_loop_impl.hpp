@@ -123,11 +123,11 @@ inline FailureOf<T> ClosedLoopOf<T>::evaluate_law(const Exo& exo, const Sensor& 
   } else {  // the direction is not used: one store, not three, on the paper's path
     outputs.attitude.cos_phi_cos_theta = attitude_terms<false>(y).cos_phi_cos_theta;
   }
-  // A batch's paper loop selects v_bar value by value: a reference to one of
+  // The sign law's batch selects v_bar value by value: a reference to one of
   // the blocks takes their address and keeps all 30 in memory
   // (docs/performance.md). Elsewhere the reference costs fewer instructions
   // (callgrind: the single run, attitude mode's batch).
-  constexpr bool kByValue = !simd::kScalar<T> && Layout::paper_pieces;
+  constexpr bool kByValue = !std::is_same_v<Kind, SwitchingAtRunTime>;
   PerChannelOf<T> selected;
   if constexpr (kByValue) {
     const simd::MaskOf<T> observed = mask_of<T>(feedback_observer_);
@@ -254,25 +254,19 @@ template <class T>
 template <class Layout, class State>
 FailureOf<T> ClosedLoopOf<T>::derivative(const Exo& exo, const Sensor& sensor, const State& x,
                                          StateOf<Layout, T>& dx, Outputs& outputs) const {
-  // A batch's paper loop is specialised whole on the switching law: with the
-  // law's own switch the three laws shared one read of the blocks, which the
-  // tanh and sat laws' loop over channel pairs indexes at run time, and so
-  // kept in memory for the sign law too (docs/performance.md). The rest keep
-  // the law's switch (specialised whole, case 3's single run took 1.2 M
-  // instructions more, attitude mode's 4-lane stage 3 % more: callgrind).
-  if constexpr (simd::kScalar<T> || !Layout::paper_pieces) {
-    return derivative_as<Layout, SwitchingAtRunTime>(exo, sensor, x, dx, outputs);
-  } else {
-    switch (controller_.switching()) {
-      case Switching::sign:
-        return derivative_as<Layout, SwitchingOf<Switching::sign>>(exo, sensor, x, dx, outputs);
-      case Switching::tanh:
-        return derivative_as<Layout, SwitchingOf<Switching::tanh>>(exo, sensor, x, dx, outputs);
-      case Switching::sat:
-        break;
+  // A batch's paper loop with the sign law has a right-hand side of its own:
+  // with the law's switch the three laws shared one read of the blocks, which
+  // the tanh and sat laws' loop over channel pairs indexes at run time, and
+  // so kept in memory for the sign law too (docs/performance.md). The rest
+  // keep the law's switch (specialised, case 3's single run took 1.2 M
+  // instructions more, attitude mode's 4-lane stage 3 % more: callgrind; the
+  // tanh law's 8-lane step 6 % more).
+  if constexpr (!simd::kScalar<T> && Layout::paper_pieces) {
+    if (controller_.switching() == Switching::sign) {
+      return derivative_as<Layout, SwitchingOf<Switching::sign>>(exo, sensor, x, dx, outputs);
     }
-    return derivative_as<Layout, SwitchingOf<Switching::sat>>(exo, sensor, x, dx, outputs);
   }
+  return derivative_as<Layout, SwitchingAtRunTime>(exo, sensor, x, dx, outputs);
 }
 
 template <class T>

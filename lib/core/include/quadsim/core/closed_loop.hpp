@@ -201,8 +201,8 @@ class ClosedLoopOf {
   // The helpers of the right-hand side are forced inline: as calls they cost the
   // paper's loop a third of its speed (callgrind, case 3).
   /// A right-hand side's switching law: fixed at compile time (SwitchingOf, a
-  /// batch's paper loop, whose blocks then stay out of memory), or the
-  /// controller's, chosen inside the law (SwitchingAtRunTime).
+  /// batch's paper loop with the sign law, whose blocks then stay out of
+  /// memory), or the controller's, chosen inside the law (SwitchingAtRunTime).
   struct SwitchingAtRunTime {};
   template <Switching kKind>
   using SwitchingOf = std::integral_constant<Switching, kKind>;
