@@ -71,7 +71,7 @@ class MetricsAccumulatorOf {
   using Channels = PerChannelOf<T>;
   using Controls = InputsOf<T>;
   /// Samples a lane type's accumulator keeps before it folds them.
-  static constexpr std::size_t kBlock = simd::kScalar<T> ? 1 : 4;
+  static constexpr std::size_t kBlock = simd::kScalar<T> ? 1 : 8;
 
   /// `lumped_is_disturbance`: delta = d at every sample (no mismatch, ideal
   /// actuators, SPEC §13.7), so its FIT and RMSE are d's and need no sums of their own.
@@ -160,14 +160,6 @@ class MetricsAccumulatorOf {
     return f;
   }
 
-  /// Welford's update of a running mean and squared deviation by sample x, the
-  /// run's k-th (inverse_count = 1 / k).
-  [[gnu::always_inline]] static void welford(T& mean, T& m2, T x, double inverse_count) {
-    const T delta = x - mean;
-    mean += delta * inverse_count;
-    m2 += delta * (x - mean);
-  }
-
   [[gnu::noinline]] void fold_block()
     requires(kBlock > 1)
   {
@@ -243,7 +235,10 @@ class MetricsAccumulatorOf {
         for (std::size_t i = 0; i < kChannels; ++i) {
           const T estimate_error = block.estimate_error[s][i];
           squared[i] += estimate_error * estimate_error;
-          welford(mean[i], m2[i], block.disturbance[s][i], inverse_count[s]);
+          const T d = block.disturbance[s][i];
+          const T delta = d - mean[i];
+          mean[i] += delta * inverse_count[s];
+          m2[i] += delta * (d - mean[i]);
         }
       }
       sums_.squared_estimate_error = squared;
@@ -290,7 +285,10 @@ class MetricsAccumulatorOf {
 #pragma GCC unroll 6
       for (std::size_t i = 0; i < kChannels; ++i) {
         squared[i] += squared_at(s, i);
-        welford(mean[i], m2[i], block.lumped[s][i], inverse_count[s]);
+        const T lumped = block.lumped[s][i];
+        const T delta = lumped - mean[i];
+        mean[i] += delta * inverse_count[s];
+        m2[i] += delta * (lumped - mean[i]);
       }
     }
     lumped_error_sum_ = squared;
