@@ -160,11 +160,14 @@ class MetricsAccumulatorOf {
     return f;
   }
 
-  [[gnu::noinline]] void fold_block()
-    requires(kBlock > 1)
-  {
-    fold(block_, kBlock);
-    buffered_ = 0;
+  /// A lane type's full block (a single run has none: an explicit instantiation
+  /// for double compiles this body all the same under clang, whatever a
+  /// requires-clause says).
+  [[gnu::noinline]] void fold_block() {
+    if constexpr (kBlock > 1) {
+      fold(block_, kBlock);
+      buffered_ = 0;
+    }
   }
 
   template <std::size_t N>
@@ -435,11 +438,12 @@ class ActuatorMetricsAccumulatorOf {
     std::array<Clamped, N> clamped;
     std::array<Rotors, N> speed;
   };
-  [[gnu::noinline]] void fold_block()
-    requires(kBlock > 1)
-  {
-    fold(block_, kBlock);
-    buffered_ = 0;
+  /// As MetricsAccumulatorOf::fold_block.
+  [[gnu::noinline]] void fold_block() {
+    if constexpr (kBlock > 1) {
+      fold(block_, kBlock);
+      buffered_ = 0;
+    }
   }
   /// Folds block[0..n) (n >= 1) into the sums, rotor by rotor.
   template <std::size_t N>
