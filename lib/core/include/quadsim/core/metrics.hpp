@@ -227,27 +227,9 @@ class MetricsAccumulatorOf {
       max_abs_error_[i] = max_abs;
     }
 
-    // d - d_hat's integral and Welford's running mean and squared deviation of d
-    // (SPEC §7 forbids sum d^2 - n mean^2): every channel in one pass, as each
-    // sample's update waits on the one before.
-    {
-      Channels squared = sums_.squared_estimate_error;
-      Channels mean = disturbance_mean_, m2 = disturbance_m2_;
-      for (std::size_t s = 0; s < n; ++s) {
-#pragma GCC unroll 6
-        for (std::size_t i = 0; i < kChannels; ++i) {
-          const T estimate_error = block.estimate_error[s][i];
-          squared[i] += estimate_error * estimate_error;
-          const T d = block.disturbance[s][i];
-          const T delta = d - mean[i];
-          mean[i] += delta * inverse_count[s];
-          m2[i] += delta * (d - mean[i]);
-        }
-      }
-      sums_.squared_estimate_error = squared;
-      disturbance_mean_ = mean;
-      disturbance_m2_ = m2;
-    }
+    // d - d_hat's integral and Welford's running mean and squared deviation of d.
+    fold_estimate(block.estimate_error, block.disturbance, n, inverse_count,
+                  sums_.squared_estimate_error, disturbance_mean_, disturbance_m2_);
 
     // u: its integral, TV (from k = 1: at k = 0 previous_control_ is u_0 itself) and max |u|.
     {
@@ -276,6 +258,33 @@ class MetricsAccumulatorOf {
     last_time_ = block.time[n - 1];
   }
 
+  /// Over block[0..n): the sum of error^2 and Welford's running mean and
+  /// squared deviation of `value` (SPEC §7 forbids sum v^2 - n mean^2), in
+  /// locals (registers), every channel in one pass, as each sample's update
+  /// waits on the one before. d's (with d - d_hat) and delta's (with delta - d_hat).
+  template <std::size_t N>
+  [[gnu::always_inline]] static void fold_estimate(const std::array<Channels, N>& error,
+                                                   const std::array<Channels, N>& value,
+                                                   std::size_t n,
+                                                   const std::array<double, N>& inverse_count,
+                                                   Channels& squared_sum, Channels& mean_of,
+                                                   Channels& m2_of) {
+    Channels squared = squared_sum, mean = mean_of, m2 = m2_of;
+    for (std::size_t s = 0; s < n; ++s) {
+#pragma GCC unroll 6
+      for (std::size_t i = 0; i < kChannels; ++i) {
+        squared[i] += error[s][i] * error[s][i];
+        const T v = value[s][i];
+        const T delta = v - mean[i];
+        mean[i] += delta * inverse_count[s];
+        m2[i] += delta * (v - mean[i]);
+      }
+    }
+    squared_sum = squared;
+    mean_of = mean;
+    m2_of = m2;
+  }
+
   /// delta's sums as d's: (delta - d_hat)^2 and Welford's.
   template <std::size_t N>
   [[gnu::always_inline]] void fold_lumped(const BlockOf<N>& block, std::size_t n,
@@ -283,20 +292,8 @@ class MetricsAccumulatorOf {
     const auto squared_at = [&](std::size_t s, std::size_t i) {
       return block.lumped_estimate_error[s][i] * block.lumped_estimate_error[s][i];
     };
-    Channels squared = lumped_error_sum_, mean = lumped_mean_, m2 = lumped_m2_;
-    for (std::size_t s = 0; s < n; ++s) {
-#pragma GCC unroll 6
-      for (std::size_t i = 0; i < kChannels; ++i) {
-        squared[i] += squared_at(s, i);
-        const T lumped = block.lumped[s][i];
-        const T delta = lumped - mean[i];
-        mean[i] += delta * inverse_count[s];
-        m2[i] += delta * (lumped - mean[i]);
-      }
-    }
-    lumped_error_sum_ = squared;
-    lumped_mean_ = mean;
-    lumped_m2_ = m2;
+    fold_estimate(block.lumped_estimate_error, block.lumped, n, inverse_count,
+                  lumped_error_sum_, lumped_mean_, lumped_m2_);
     for (std::size_t i = 0; i < kChannels; ++i) {
       if (count_ == 0) lumped_error_first_[i] = squared_at(0, i);
       lumped_error_last_[i] = squared_at(n - 1, i);
