@@ -498,6 +498,45 @@ TEST_P(Lanes, BeyondConfigsEqualTheirSingleRuns) {
   }
 }
 
+TEST_P(Lanes, LanesThatShareTheirSinesEqualTheirSingleRuns) {
+  // GIVEN the four cases and every configs/beyond/ file, each lane with its own
+  // numbers and seed but the same signals (a grid over gains: the batch packs
+  // the sines, and the stages of the paper's loop read them once for all lanes),
+  // under RK4 and Euler
+  std::vector<fs::path> files;
+  for (int n = 1; n <= 4; ++n) {
+    files.push_back(fs::path(QUADSIM_SOURCE_DIR) / "configs" / fmt::format("case{}.yaml", n));
+  }
+  for (const auto& entry :
+       fs::directory_iterator(fs::path(QUADSIM_SOURCE_DIR) / "configs/beyond")) {
+    if (entry.path().extension() == ".yaml") files.push_back(entry.path());
+  }
+  std::sort(files.begin() + 4, files.end());
+  std::uint64_t seed = 250;
+  for (const fs::path& file : files) {
+    for (const char* integrator : {"rk4", "euler"}) {
+      SCOPED_TRACE(file.filename().string() + " " + integrator);
+      const std::string integrator_override = std::string("simulation.integrator=") + integrator;
+      const double shipped_duration = io::load_scenario_file(file).simulation.duration;
+      Scenario shipped = load(file, {integrator_override});
+      fit_events_into_run(shipped, shipped_duration);
+      std::vector<Scenario> batch = {shipped};
+      std::mt19937_64 rng(++seed);
+      for (std::size_t k = 1; k < lanes(); ++k) {
+        Scenario lane = perturbed(shipped, rng, static_cast<int>(k));
+        lane.reference = shipped.reference;
+        lane.disturbance = shipped.disturbance;
+        realise_spectra(lane);
+        validate(lane);
+        batch.push_back(std::move(lane));
+      }
+      expect_one_key(batch);
+      // WHEN they run in one batch THEN each lane is its single run
+      expect_lanes_equal_single_runs(batch, path(), every(10));
+    }
+  }
+}
+
 TEST_P(Lanes, DifferentSignalsCompensationAndObserverStartsShareABatch) {
   // GIVEN every config that runs in lanes (sines, a spectrum of 1024 or 256
   // components, steps, gusts, with or without compensation) and case 3 with the

@@ -599,6 +599,86 @@ TEST(SineTerms, LanesStepGivesEachLaneTheBitsOfItsOwnStep) {
   EXPECT_EQ(one_next.disturbance[5], 0.0);
 }
 
+template <class V>
+void expect_packed_sines_give_one_scenarios_bits() {
+  // One scenario's sines with the channels side by side (a batch whose lanes
+  // share them): channels with no, one and three terms, a channel of -0 offset
+  // and slope (its line is -0, which only the neutral terms keep), across
+  // resyncs: step, at (midpoint and not) and advance give the single run's bits.
+  constexpr double kDt = 1e-3;
+  std::array<Signal, kChannels> references, disturbances;
+  references[0].offset = -0.0;
+  references[0].slope = -0.0;
+  references[1].sines = {{0.4, 2.0, 0.3}, {-0.1, 5.0, 0.0}, {0.05, 11.0, -0.4}};
+  references[2].offset = 0.2;
+  references[3].sines = {{1.0, 1.0, 1.5}};
+  references[5].slope = 0.5;
+  references[5].sines = {{0.3, 0.7, 0.0}};
+  disturbances[0].sines = {{1.3, 0.6, 0.0}};
+  disturbances[2].sines = {{0.2, 3.0, 1.0}, {0.5, 0.9, 0.0}};
+  disturbances[3].offset = -0.0;
+  disturbances[3].slope = -0.0;
+  disturbances[4].offset = -0.1;
+  disturbances[4].sines = {{0.3, 4.0, 0.2}};
+  const ExogenousSource source(with_signals(references, disturbances, kDt));
+  SineTermsOf<double> single = source.sines();
+  PackedSinesOf<V> packed(single);
+  typename PackedSinesOf<V>::Signals mid, next;
+  Exogenous one_mid, one_next;
+  const auto expect_same = [](const typename PackedSinesOf<V>::Signals& packed_signals,
+                              const Exogenous& one, const std::string& at) {
+    for (std::size_t i = 0; i < kChannels; ++i) {
+      ASSERT_EQ(std::bit_cast<std::uint64_t>(packed_signals.reference[i]),
+                std::bit_cast<std::uint64_t>(one.reference[i])) << at << " channel " << i;
+      ASSERT_EQ(std::bit_cast<std::uint64_t>(packed_signals.reference_rate[i]),
+                std::bit_cast<std::uint64_t>(one.reference_rate[i])) << at << " channel " << i;
+      ASSERT_EQ(std::bit_cast<std::uint64_t>(packed_signals.reference_acceleration[i]),
+                std::bit_cast<std::uint64_t>(one.reference_acceleration[i]))
+          << at << " channel " << i;
+      ASSERT_EQ(std::bit_cast<std::uint64_t>(packed_signals.disturbance[i]),
+                std::bit_cast<std::uint64_t>(one.disturbance[i])) << at << " channel " << i;
+    }
+  };
+  const long long steps = 2 * ExogenousSource::kResyncSteps + 7;
+  for (long long k = 0; k < steps; ++k) {
+    const double t = static_cast<double>(k) * kDt;
+    const double t_mid = t + 0.5 * kDt;
+    const double t_next = static_cast<double>(k + 1) * kDt;
+    const std::string at = fmt::format("{} lanes, step {}", PackedSinesOf<V>::kWidth, k);
+    if ((k + 1) % ExogenousSource::kResyncSteps == 0) {  // the loop's resync step
+      packed.at(true, t_mid, mid);
+      single.at(true, t_mid, one_mid);
+      packed.resync(t_next);
+      single.resync(t_next);
+      packed.at(false, t_next, next);
+      single.at(false, t_next, one_next);
+    } else if (k % 3 == 0) {  // the Euler loop's: advance, then the signals at t_{k+1}
+      packed.advance();
+      single.advance();
+      packed.at(false, t_next, next);
+      single.at(false, t_next, one_next);
+      packed.at(true, t_mid, mid);  // the midpoint of the phasors' new step
+      single.at(true, t_mid, one_mid);
+    } else {
+      packed.step(t_mid, t_next, mid, next);
+      single.step(t_mid, t_next, one_mid, one_next);
+    }
+    expect_same(mid, one_mid, at + " midpoint");
+    expect_same(next, one_next, at);
+  }
+  // The terms moved their signals; the -0 lines stayed -0.
+  EXPECT_NE(one_next.reference[1], 0.0);
+  EXPECT_NE(one_next.disturbance[2], 0.0);
+  EXPECT_TRUE(std::signbit(one_next.reference[0]) && one_next.reference[0] == 0.0);
+  EXPECT_TRUE(std::signbit(one_next.disturbance[3]) && one_next.disturbance[3] == 0.0);
+}
+
+TEST(PackedSines, EveryWidthGivesTheBitsOfTheScenariosOwnSines) {
+  expect_packed_sines_give_one_scenarios_bits<simd::Lanes<2>>();
+  expect_packed_sines_give_one_scenarios_bits<simd::Lanes<4>>();
+  expect_packed_sines_give_one_scenarios_bits<simd::Lanes<8>>();
+}
+
 TEST(ExogenousSource, RefusesUnrealisedSpectra) {
   Scenario scenario;
   scenario.disturbance[0].spectra.emplace_back().band = {0.0, 1.0};

@@ -82,10 +82,10 @@ ClosedLoopOf<T>::ClosedLoopOf(const Scenario& scenario)
 }
 
 template <class T>
-template <class Kind, class Tilt>
+template <class Kind, class Tilt, class ExoIn>
 inline FailureOf<T> ClosedLoopOf<T>::compute_law(const PerChannelOf<T>& y,
                                                  const PerChannelOf<T>& v_bar,
-                                                 const PerChannelOf<T>& d_hat, const Exo& exo,
+                                                 const PerChannelOf<T>& d_hat, const ExoIn& exo,
                                                  Outputs& outputs, Tilt&& tilt) const {
   if constexpr (std::is_same_v<Kind, SwitchingAtRunTime>) {
     return controller_.compute(y, v_bar, d_hat, exo, outputs.attitude.cos_phi_cos_theta,
@@ -99,8 +99,8 @@ inline FailureOf<T> ClosedLoopOf<T>::compute_law(const PerChannelOf<T>& y,
 }
 
 template <class T>
-template <class Layout, class Kind, class State>
-inline FailureOf<T> ClosedLoopOf<T>::evaluate_law(const Exo& exo, const Sensor& sensor,
+template <class Layout, class Kind, class State, class ExoIn>
+inline FailureOf<T> ClosedLoopOf<T>::evaluate_law(const ExoIn& exo, const Sensor& sensor,
                                                   const ChannelBlocksOf<T>& blocks, const State& x,
                                                   Outputs& outputs) const {
   using namespace loop_detail;
@@ -251,8 +251,8 @@ StateOf<Layout, T> ClosedLoopOf<T>::initial_state(const Exo& exo, const Sensor& 
 }
 
 template <class T>
-template <class Layout, class State>
-FailureOf<T> ClosedLoopOf<T>::derivative(const Exo& exo, const Sensor& sensor, const State& x,
+template <class Layout, class State, class ExoIn>
+FailureOf<T> ClosedLoopOf<T>::derivative(const ExoIn& exo, const Sensor& sensor, const State& x,
                                          StateOf<Layout, T>& dx, Outputs& outputs) const {
   // A batch's paper loop with the sign law has a right-hand side of its own:
   // with the law's switch the three laws shared one read of the blocks, which
@@ -270,8 +270,8 @@ FailureOf<T> ClosedLoopOf<T>::derivative(const Exo& exo, const Sensor& sensor, c
 }
 
 template <class T>
-template <class Layout, class Kind, class State>
-inline FailureOf<T> ClosedLoopOf<T>::derivative_as(const Exo& exo, const Sensor& sensor,
+template <class Layout, class Kind, class State, class ExoIn>
+inline FailureOf<T> ClosedLoopOf<T>::derivative_as(const ExoIn& exo, const Sensor& sensor,
                                                    const State& x, StateOf<Layout, T>& dx,
                                                    Outputs& outputs) const {
   using namespace loop_detail;
@@ -306,9 +306,10 @@ inline FailureOf<T> ClosedLoopOf<T>::derivative_as(const Exo& exo, const Sensor&
   static_assert(kChannels % 2 == 0);
   const auto rows = [&](auto observer_rates) {
     for (std::size_t i = 0; i < kChannels; i += 2) {
-      store_pair(out + L::plant + position_index(i), c.v[i], f_true[i] + exo.disturbance[i]);
+      store_pair(out + L::plant + position_index(i), c.v[i],
+                 f_true[i] + simd::lanes_of<T>(exo.disturbance[i]));
       store_pair(out + L::plant + position_index(i + 1), c.v[i + 1],
-                 f_true[i + 1] + exo.disturbance[i + 1]);
+                 f_true[i + 1] + simd::lanes_of<T>(exo.disturbance[i + 1]));
       const ObserverRatesOf<T> rates = observer_rates(i), next = observer_rates(i + 1);
       store_pair(out + L::position_estimate + i, rates.position_estimate,
                  next.position_estimate);

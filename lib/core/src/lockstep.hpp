@@ -178,6 +178,8 @@ void run_lanes(const Scenario* scenarios, std::size_t count, const RunOptions& o
   // terms (each lane its own values; otherwise each lane's source turns its
   // own); each lane's source adds its steps and gusts.
   std::optional<SineTermsOf<T>> batch_sines;
+  std::optional<PackedSinesOf<T>> packed_sines;  // when the lanes' are alike, values and all
+  typename PackedSinesOf<T>::Signals one_mid, one_next;  // their signals, every lane's
   std::optional<SpectrumTermsOf<T>> batch_spectra;
   bool steps_or_gusts = false;
   if constexpr (!simd::kScalar<T>) {
@@ -190,7 +192,13 @@ void run_lanes(const Scenario* scenarios, std::size_t count, const RunOptions& o
         same_terms = sines.signal_of(j) == first_sines.signal_of(j);
       }
     }
-    if (same_terms) {
+    bool same_values = same_terms;
+    for (std::size_t k = 1; same_values && k < count; ++k) {
+      same_values = signals[k]->sines().same_values(first_sines);
+    }
+    if (same_values) {
+      packed_sines.emplace(first_sines);
+    } else if (same_terms) {
       batch_sines.emplace(SineTermsOf<T>::gather(
           [&](std::size_t k) -> const SineTermsOf<double>& { return signals[k]->sines(); }));
     }
@@ -200,6 +208,11 @@ void run_lanes(const Scenario* scenarios, std::size_t count, const RunOptions& o
       steps_or_gusts = steps_or_gusts || signals[k]->steps_or_gusts();
     }
   }
+  // RK4's stages take the packed signals themselves when nothing else adds to
+  // them and a stage's law is not held (sampled): no lane's copy to store.
+  // Attitude mode's law reads its signals as lanes (psi_d's cos and sin).
+  const bool stages_take_packed = !Layout::has_command_filter && packed_sines &&
+                                  batch_spectra->empty() && !steps_or_gusts && !sampled && rk4;
   // Lane k of `out` from `one`, lane k's signals.
   const auto set_lane = [](Exo& out, std::size_t k, const Exogenous& one) {
     for (std::size_t i = 0; i < kChannels; ++i) {
@@ -207,6 +220,15 @@ void run_lanes(const Scenario* scenarios, std::size_t count, const RunOptions& o
       simd::set_lane(out.reference_rate[i], k, one.reference_rate[i]);
       simd::set_lane(out.reference_acceleration[i], k, one.reference_acceleration[i]);
       simd::set_lane(out.disturbance[i], k, one.disturbance[i]);
+    }
+  };
+  // Every lane of `out` from `one`.
+  const auto broadcast = [](const typename PackedSinesOf<T>::Signals& one, Exo& out) {
+    for (std::size_t i = 0; i < kChannels; ++i) {
+      out.reference[i] = simd::broadcast<T>(one.reference[i]);
+      out.reference_rate[i] = simd::broadcast<T>(one.reference_rate[i]);
+      out.reference_acceleration[i] = simd::broadcast<T>(one.reference_acceleration[i]);
+      out.disturbance[i] = simd::broadcast<T>(one.disturbance[i]);
     }
   };
   // A batch's spectra, steps and gusts at t_k, or at its midpoint t, after its sines.
@@ -225,7 +247,11 @@ void run_lanes(const Scenario* scenarios, std::size_t count, const RunOptions& o
     if constexpr (simd::kScalar<T>) {
       midpoint ? signals[0]->at_midpoint(out) : signals[0]->at_step(out);
     } else {
-      if (batch_sines) {
+      if (packed_sines) {
+        auto& one = midpoint ? one_mid : one_next;
+        packed_sines->at(midpoint, t, one);
+        broadcast(one, out);
+      } else if (batch_sines) {
         batch_sines->at(midpoint, t, out);
       } else {
         Exogenous one;
@@ -242,7 +268,13 @@ void run_lanes(const Scenario* scenarios, std::size_t count, const RunOptions& o
     if constexpr (simd::kScalar<T>) {
       signals[0]->advance();
     } else {
-      if (batch_sines) {
+      if (packed_sines) {
+        if (next % ExogenousSource::kResyncSteps == 0) {
+          packed_sines->resync(static_cast<double>(next) * dt);
+        } else {
+          packed_sines->advance();
+        }
+      } else if (batch_sines) {
         if (next % ExogenousSource::kResyncSteps == 0) {
           batch_sines->resync(static_cast<double>(next) * dt);
         } else {
@@ -262,13 +294,19 @@ void run_lanes(const Scenario* scenarios, std::size_t count, const RunOptions& o
     if constexpr (simd::kScalar<T>) {
       signals[0]->step(mid, end);
     } else {
-      if (!batch_sines || next % ExogenousSource::kResyncSteps == 0) {
+      if (!(batch_sines || packed_sines) || next % ExogenousSource::kResyncSteps == 0) {
         signals_at(true, t_mid, mid);
         advance_signals(next);
         signals_at(false, t_next, end);
         return;
       }
-      batch_sines->step(t_mid, t_next, mid, end);
+      if (packed_sines) {
+        packed_sines->step(t_mid, t_next, one_mid, one_next);
+        if (!stages_take_packed) broadcast(one_mid, mid);
+        broadcast(one_next, end);
+      } else {
+        batch_sines->step(t_mid, t_next, mid, end);
+      }
       add_beyond_sines(true, t_mid, mid);
       batch_spectra->advance();
       add_beyond_sines(false, t_next, end);
@@ -498,8 +536,7 @@ void run_lanes(const Scenario* scenarios, std::size_t count, const RunOptions& o
       // A batch's paper loop gets each stage's state unevaluated (integrator.hpp).
       using StageState = std::conditional_t<Layout::paper_pieces && !simd::kScalar<T>,
                                             StageStateOf<State>, State>;
-      const auto rhs = [&](StagePoint point, const StageState& state, State& dx) {
-        const Exo& exo = point == StagePoint::mid ? exo_mid : *exo_end;
+      const auto stage_rhs = [&](const auto& exo, const StageState& state, State& dx) {
         const FailureOf<T> stage =
             loop.template derivative<Layout>(exo, sensor, state, dx, stage_outputs);
         if constexpr (simd::kScalar<T>) {
@@ -518,16 +555,33 @@ void run_lanes(const Scenario* scenarios, std::size_t count, const RunOptions& o
           return true;  // the lanes that failed are finished after the step
         }
       };
+      // The stages' signals: the lanes' (mid, end), or the packed ones of all lanes.
+      const auto rhs_of = [&](const auto& mid, const auto& end) {
+        return [&](StagePoint point, const StageState& state, State& dx) {
+          return stage_rhs(point == StagePoint::mid ? mid : end, state, dx);
+        };
+      };
       bool completed;
       if constexpr (simd::kScalar<T>) {
-        completed = rk4_step(rhs, x, k1, dt, workspace, x_next);
+        completed = rk4_step(rhs_of(exo_mid, *exo_end), x, k1, dt, workspace, x_next);
       } else {
         // A batch's stages with the right-hand side inlined (flatten): the call's
         // entry and exit were 28 of a 4-lane evaluation's 575 instructions. A
         // single run keeps the call.
-        const auto flat_rhs = [&](StagePoint point, const StageState& state, State& dx)
-                                  __attribute__((flatten)) { return rhs(point, state, dx); };
-        completed = rk4_step(flat_rhs, x, k1, dt, workspace, x_next, rk4_increment_summed);
+        const auto flat = [&](const auto& rhs) {
+          return [&](StagePoint point, const StageState& state, State& dx)
+                     __attribute__((flatten)) { return rhs(point, state, dx); };
+        };
+        const auto step_with = [&](const auto& mid, const auto& end) {
+          return rk4_step(flat(rhs_of(mid, end)), x, k1, dt, workspace, x_next,
+                          rk4_increment_summed);
+        };
+        if constexpr (Layout::has_command_filter) {
+          completed = step_with(exo_mid, *exo_end);
+        } else {
+          completed = stages_take_packed ? step_with(one_mid, one_next)
+                                         : step_with(exo_mid, *exo_end);
+        }
       }
       if constexpr (simd::kScalar<T>) {
         if (!completed) {

@@ -162,8 +162,9 @@ class ClosedLoopOf {
 
   /// Continuous control: dx = F(x, exo) with the law inside. x may be a stage's
   /// state unevaluated (StageStateOf, integrator.hpp).
-  template <class Layout, class State = StateOf<Layout, T>>
-  FailureOf<T> derivative(const Exo& exo, const Sensor& sensor, const State& x,
+  /// `exo` may also be one set of signals for every lane (PackedSignals).
+  template <class Layout, class State = StateOf<Layout, T>, class ExoIn = Exo>
+  FailureOf<T> derivative(const ExoIn& exo, const Sensor& sensor, const State& x,
                           StateOf<Layout, T>& dx, Outputs& outputs) const;
 
   /// Sampled control at t_j: measures, computes u_j into `held`, and steps the
@@ -206,18 +207,18 @@ class ClosedLoopOf {
   struct SwitchingAtRunTime {};
   template <Switching kKind>
   using SwitchingOf = std::integral_constant<Switching, kKind>;
-  template <class Layout, class Kind, class State>
-  [[gnu::always_inline]] FailureOf<T> derivative_as(const Exo& exo, const Sensor& sensor,
+  template <class Layout, class Kind, class State, class ExoIn>
+  [[gnu::always_inline]] FailureOf<T> derivative_as(const ExoIn& exo, const Sensor& sensor,
                                                     const State& x, StateOf<Layout, T>& dx,
                                                     Outputs& outputs) const;
-  template <class Layout, class Kind, class State>
-  [[gnu::always_inline]] FailureOf<T> evaluate_law(const Exo& exo, const Sensor& sensor,
+  template <class Layout, class Kind, class State, class ExoIn>
+  [[gnu::always_inline]] FailureOf<T> evaluate_law(const ExoIn& exo, const Sensor& sensor,
                                                    const ChannelBlocksOf<T>& blocks,
                                                    const State& x, Outputs& outputs) const;
-  template <class Kind, class Tilt>
+  template <class Kind, class Tilt, class ExoIn>
   [[gnu::always_inline]] FailureOf<T> compute_law(const PerChannelOf<T>& y,
                                                   const PerChannelOf<T>& v_bar,
-                                                  const PerChannelOf<T>& d_hat, const Exo& exo,
+                                                  const PerChannelOf<T>& d_hat, const ExoIn& exo,
                                                   Outputs& outputs, Tilt&& tilt) const;
   /// omega_c from the law's U1..U4, with rotors (SPEC §13.2).
   template <class Layout>

@@ -149,11 +149,11 @@ class SlidingModeControllerOf {
   /// theta references once the translational law has given ux, uy (SPEC §5.4;
   /// references holds the signals' values when it is called). Returns why the
   /// inversion failed, if it did (a batch: in which lanes; it computes on).
-  template <class Tilt = SignalTiltReferences>
+  template <class Tilt = SignalTiltReferences, class Exo = ExogenousOf<T>>
   [[gnu::always_inline]] FailureOf<T> compute(const PerChannelOf<T>& q,
                                               const PerChannelOf<T>& v_bar,
                                               const PerChannelOf<T>& d_hat,
-                                              const ExogenousOf<T>& exo, T cos_phi_cos_theta,
+                                              const Exo& exo, T cos_phi_cos_theta,
                                               InputsOf<T>& u, PerChannelOf<T>& s,
                                               Tilt&& tilt = {}) const {
     switch (config_.switching) {
@@ -173,10 +173,12 @@ class SlidingModeControllerOf {
   /// The switching law and the attitude mode's settings of lane 0; the gains are set after.
   explicit SlidingModeControllerOf(const ControllerConfig& config) : config_(config) {}
 
-  /// r, dr, ddr of channel i's signals.
-  [[gnu::always_inline]] static ChannelReferenceOf<T> signal_reference(const ExogenousOf<T>& exo,
+  /// r, dr, ddr of channel i's signals (the lanes' own, or one set for all).
+  template <class Exo>
+  [[gnu::always_inline]] static ChannelReferenceOf<T> signal_reference(const Exo& exo,
                                                                        std::size_t i) {
-    return {exo.reference[i], exo.reference_rate[i], exo.reference_acceleration[i]};
+    return {simd::lanes_of<T>(exo.reference[i]), simd::lanes_of<T>(exo.reference_rate[i]),
+            simd::lanes_of<T>(exo.reference_acceleration[i])};
   }
 
   /// Channels i and i + 1 of SPEC §5.1, one switching evaluation for both:
@@ -224,11 +226,11 @@ class SlidingModeControllerOf {
  public:
   /// compute() for the switching law kKind, which must be switching(): a caller
   /// that chose it once specialises its whole evaluation on it.
-  template <Switching kKind, class Tilt>
+  template <Switching kKind, class Tilt, class Exo = ExogenousOf<T>>
   [[gnu::always_inline]] FailureOf<T> compute_with(const PerChannelOf<T>& q,
                                                    const PerChannelOf<T>& v_bar,
                                                    const PerChannelOf<T>& d_hat,
-                                                   const ExogenousOf<T>& exo, T cos_phi_cos_theta,
+                                                   const Exo& exo, T cos_phi_cos_theta,
                                                    InputsOf<T>& u, PerChannelOf<T>& s,
                                                    Tilt& tilt) const {
     constexpr bool kSignalTilt = std::is_same_v<std::remove_cvref_t<Tilt>, SignalTiltReferences>;
@@ -263,9 +265,7 @@ class SlidingModeControllerOf {
     u[kUy] = a[4] * mass_per_thrust;
 
     if constexpr (!kSignalTilt) {
-      TiltReferencesOf<T> references{
-          {exo.reference[0], exo.reference_rate[0], exo.reference_acceleration[0]},
-          {exo.reference[1], exo.reference_rate[1], exo.reference_acceleration[1]}};
+      TiltReferencesOf<T> references{signal_reference(exo, 0), signal_reference(exo, 1)};
       tilt(u[kUx], u[kUy], references);
       channel_pair<kKind, true>(0, q, v_bar, d_hat, references.phi, references.theta, a, s);
     }

@@ -33,6 +33,12 @@ using Double2 = double __attribute__((vector_size(16)));
   std::memcpy(to, &pair, sizeof pair);
 }
 
+/// Stores the lanes of `value` to to[0], to[1], ... with one store.
+template <class V>
+[[gnu::always_inline]] inline void store_lanes(double* to, V value) {
+  std::memcpy(to, &value, sizeof value);
+}
+
 template <std::size_t L>
 struct VectorOf {
   using type [[gnu::vector_size(L * sizeof(double))]] = double;
@@ -69,6 +75,18 @@ template <class T>
   } else {
     // value - 0 is value in every lane, -0 included (0 + value would make it +0).
     return value - T{};
+  }
+}
+
+/// `value` as lanes of T: itself, or one double in every lane (a batch's
+/// signals when all its lanes share them).
+template <class T, class V>
+[[gnu::always_inline]] inline T lanes_of(V value) {
+  if constexpr (std::is_same_v<V, T>) {
+    return value;
+  } else {
+    static_assert(std::is_same_v<V, double>);
+    return broadcast<T>(value);
   }
 }
 

@@ -4,7 +4,10 @@
 // terms in the same order (batch_key), each lane its own values.
 #pragma once
 
+#include <algorithm>
 #include <array>
+#include <bit>
+#include <cstdint>
 #include <cstddef>
 #include <vector>
 
@@ -113,6 +116,36 @@ class SineTermsOf {
     return kChannels + disturbances_[j - references_.size()].channel;
   }
 
+  /// Whether `other` has these terms with these values, bit for bit (its
+  /// phasors included): a batch whose lanes all do packs the terms instead.
+  [[nodiscard]] bool same_values(const SineTermsOf& other) const
+    requires simd::kScalar<T>
+  {
+    const auto same = [](double a, double b) {
+      return std::bit_cast<std::uint64_t>(a) == std::bit_cast<std::uint64_t>(b);
+    };
+    const auto same_terms = [&](const std::vector<Term>& a, const std::vector<Term>& b) {
+      if (a.size() != b.size()) return false;
+      for (std::size_t j = 0; j < a.size(); ++j) {
+        const Term &x = a[j], &y = b[j];
+        if (x.channel != y.channel || !same(x.sin, y.sin) || !same(x.cos, y.cos) ||
+            !same(x.amplitude, y.amplitude) || !same(x.amplitude_omega, y.amplitude_omega) ||
+            !same(x.amplitude_omega_sq, y.amplitude_omega_sq) ||
+            !same(x.cos_half, y.cos_half) || !same(x.sin_half, y.sin_half) ||
+            !same(x.cos_full, y.cos_full) || !same(x.sin_full, y.sin_full) ||
+            !same(x.omega, y.omega) || !same(x.phase, y.phase)) {
+          return false;
+        }
+      }
+      return true;
+    };
+    for (std::size_t i = 0; i < kSignals; ++i) {
+      if (!same(offset_[i], other.offset_[i]) || !same(slope_[i], other.slope_[i])) return false;
+    }
+    return same_terms(references_, other.references_) &&
+           same_terms(disturbances_, other.disturbances_);
+  }
+
   /// The phasors directly at t.
   void resync(double t) {
     for (std::vector<Term>* terms : {&references_, &disturbances_}) {
@@ -193,6 +226,8 @@ class SineTermsOf {
  private:
   template <class>
   friend class SineTermsOf;
+  template <class>
+  friend class PackedSinesOf;
 
   struct Phasor {
     T sin, cos;
@@ -300,6 +335,183 @@ class SineTermsOf {
   std::vector<Term> references_;    // channel i's: [reference_begin_[i], reference_begin_[i + 1])
   std::vector<Term> disturbances_;  // the same with disturbance_begin_
   std::array<std::size_t, kChannels + 1> reference_begin_{}, disturbance_begin_{};
+};
+
+/// One scenario's signals as PackedSinesOf computes them: each kind's six
+/// channels in the first lanes of its rows.
+template <std::size_t kPadded>
+struct PackedSignals {
+  std::array<double, kPadded> reference{};
+  std::array<double, kPadded> reference_rate{};
+  std::array<double, kPadded> reference_acceleration{};
+  std::array<double, kPadded> disturbance{};
+};
+
+/// The sine terms of a batch whose lanes all have the same ones, values and
+/// all (a grid over gains leaves the signals alike): the channels, not the
+/// lanes, side by side in V's lanes. Slot m of a kind holds each channel's
+/// m-th term of that kind, so that a signal's sums are SineTermsOf's, from its
+/// line, in its terms' order, with the channels' in the same operations: one
+/// scenario's signals, every lane's (docs/performance.md, "Signals alike in
+/// every lane"). A channel with fewer terms gets terms that add exactly
+/// nothing: amplitude -0 and a w -0 (x + -0 is x), a w^2 +0 (x - +0 is x),
+/// phasor (sin, cos) = (+0, 1) whatever its turns (w = 0, phase 0).
+template <class V>
+class PackedSinesOf {
+ public:
+  static constexpr std::size_t kWidth = simd::kLaneCount<V>;
+  static constexpr std::size_t kRows = (kChannels + kWidth - 1) / kWidth;  // packs a slot
+  static constexpr std::size_t kPadded = kRows * kWidth;
+  using Signals = PackedSignals<kPadded>;
+
+  explicit PackedSinesOf(const SineTermsOf<double>& one) {
+    for (std::size_t i = 0; i < kChannels; ++i) {
+      simd::set_lane(reference_offset_[i / kWidth], i % kWidth, one.offset_[i]);
+      simd::set_lane(reference_slope_[i / kWidth], i % kWidth, one.slope_[i]);
+      simd::set_lane(disturbance_offset_[i / kWidth], i % kWidth, one.offset_[kChannels + i]);
+      simd::set_lane(disturbance_slope_[i / kWidth], i % kWidth, one.slope_[kChannels + i]);
+    }
+    pack(one.references_, one.reference_begin_, references_, reference_slots_);
+    pack(one.disturbances_, one.disturbance_begin_, disturbances_, disturbance_slots_);
+  }
+
+  /// The phasors directly at t, as SineTermsOf::resync.
+  void resync(double t) {
+    for (std::vector<Pack>* packs : {&references_, &disturbances_}) {
+      for (Pack& pack : *packs) {
+        const SinCosOf<V> turned = sin_cos(pack.omega * t + pack.phase);
+        pack.sin = turned.sin;
+        pack.cos = turned.cos;
+      }
+    }
+  }
+  /// The phasors from t_k to t_{k+1}, as SineTermsOf::advance.
+  void advance() {
+    for (std::vector<Pack>* packs : {&references_, &disturbances_}) {
+      for (Pack& pack : *packs) {
+        const Phasor turned = advanced(pack);
+        pack.sin = turned.sin;
+        pack.cos = turned.cos;
+      }
+    }
+  }
+  /// The signals at t_k (the phasors' time t), or at its midpoint t, as SineTermsOf::at.
+  void at(bool midpoint, double t, Signals& out) const {
+    for (std::size_t r = 0; r < kRows; ++r) {
+      Reference reference = line(r, t);
+      for (std::size_t m = 0; m < reference_slots_; ++m) {
+        const Pack& pack = references_[m * kRows + r];
+        add_reference(pack, midpoint ? halved(pack) : Phasor{pack.sin, pack.cos}, reference);
+      }
+      store(r, reference, out);
+      V disturbance = disturbance_line(r, t);
+      for (std::size_t m = 0; m < disturbance_slots_; ++m) {
+        const Pack& pack = disturbances_[m * kRows + r];
+        disturbance += pack.amplitude * (midpoint ? halved(pack).sin : pack.sin);
+      }
+      simd::store_lanes(&out.disturbance[r * kWidth], disturbance);
+    }
+  }
+  /// at(true, t_mid, mid), advance() and at(false, t_next, next), as SineTermsOf::step.
+  void step(double t_mid, double t_next, Signals& mid, Signals& next) {
+    for (std::size_t r = 0; r < kRows; ++r) {
+      Reference at_mid = line(r, t_mid), at_next = line(r, t_next);
+      for (std::size_t m = 0; m < reference_slots_; ++m) {
+        Pack& pack = references_[m * kRows + r];
+        const Phasor halfway = halved(pack), turned = advanced(pack);
+        add_reference(pack, halfway, at_mid);
+        add_reference(pack, turned, at_next);
+        pack.sin = turned.sin;
+        pack.cos = turned.cos;
+      }
+      store(r, at_mid, mid);
+      store(r, at_next, next);
+      V disturbance_mid = disturbance_line(r, t_mid), disturbance_next = disturbance_line(r, t_next);
+      for (std::size_t m = 0; m < disturbance_slots_; ++m) {
+        Pack& pack = disturbances_[m * kRows + r];
+        const Phasor turned = advanced(pack);
+        disturbance_mid += pack.amplitude * halved(pack).sin;
+        disturbance_next += pack.amplitude * turned.sin;
+        pack.sin = turned.sin;
+        pack.cos = turned.cos;
+      }
+      simd::store_lanes(&mid.disturbance[r * kWidth], disturbance_mid);
+      simd::store_lanes(&next.disturbance[r * kWidth], disturbance_next);
+    }
+  }
+
+ private:
+  struct Pack {
+    V sin{}, cos = simd::broadcast<V>(1.0);
+    V amplitude = simd::broadcast<V>(-0.0), amplitude_omega = simd::broadcast<V>(-0.0);
+    V amplitude_omega_sq{};
+    V cos_half = simd::broadcast<V>(1.0), sin_half{};
+    V cos_full = simd::broadcast<V>(1.0), sin_full{};
+    V omega{}, phase{};
+  };
+  struct Phasor {
+    V sin, cos;
+  };
+  struct Reference {
+    V value, rate, acceleration;
+  };
+  /// Slot m of channel i: the channel's m-th term, pack m kRows + i / W, lane i % W.
+  static void pack(const std::vector<SineTermsOf<double>::Term>& terms,
+                   const std::array<std::size_t, kChannels + 1>& begin, std::vector<Pack>& packs,
+                   std::size_t& slots) {
+    slots = 0;
+    for (std::size_t i = 0; i < kChannels; ++i) slots = std::max(slots, begin[i + 1] - begin[i]);
+    packs.assign(slots * kRows, Pack{});
+    for (std::size_t i = 0; i < kChannels; ++i) {
+      for (std::size_t m = 0; m < begin[i + 1] - begin[i]; ++m) {
+        const auto& term = terms[begin[i] + m];
+        Pack& pack = packs[m * kRows + i / kWidth];
+        const std::size_t k = i % kWidth;
+        simd::set_lane(pack.sin, k, term.sin);
+        simd::set_lane(pack.cos, k, term.cos);
+        simd::set_lane(pack.amplitude, k, term.amplitude);
+        simd::set_lane(pack.amplitude_omega, k, term.amplitude_omega);
+        simd::set_lane(pack.amplitude_omega_sq, k, term.amplitude_omega_sq);
+        simd::set_lane(pack.cos_half, k, term.cos_half);
+        simd::set_lane(pack.sin_half, k, term.sin_half);
+        simd::set_lane(pack.cos_full, k, term.cos_full);
+        simd::set_lane(pack.sin_full, k, term.sin_full);
+        simd::set_lane(pack.omega, k, term.omega);
+        simd::set_lane(pack.phase, k, term.phase);
+      }
+    }
+  }
+  // SineTermsOf's operations, on a pack.
+  [[gnu::always_inline]] static Phasor advanced(const Pack& pack) {
+    return {pack.sin * pack.cos_full + pack.cos * pack.sin_full,
+            pack.cos * pack.cos_full - pack.sin * pack.sin_full};
+  }
+  [[gnu::always_inline]] static Phasor halved(const Pack& pack) {
+    return {pack.sin * pack.cos_half + pack.cos * pack.sin_half,
+            pack.cos * pack.cos_half - pack.sin * pack.sin_half};
+  }
+  [[gnu::always_inline]] static void add_reference(const Pack& pack, Phasor at, Reference& out) {
+    out.value += pack.amplitude * at.sin;
+    out.rate += pack.amplitude_omega * at.cos;
+    out.acceleration -= pack.amplitude_omega_sq * at.sin;
+  }
+  [[gnu::always_inline]] Reference line(std::size_t r, double t) const {
+    return {reference_offset_[r] + reference_slope_[r] * t, reference_slope_[r], V{}};
+  }
+  [[gnu::always_inline]] V disturbance_line(std::size_t r, double t) const {
+    return disturbance_offset_[r] + disturbance_slope_[r] * t;
+  }
+  [[gnu::always_inline]] static void store(std::size_t r, const Reference& reference,
+                                           Signals& out) {
+    simd::store_lanes(&out.reference[r * kWidth], reference.value);
+    simd::store_lanes(&out.reference_rate[r * kWidth], reference.rate);
+    simd::store_lanes(&out.reference_acceleration[r * kWidth], reference.acceleration);
+  }
+
+  std::array<V, kRows> reference_offset_{}, reference_slope_{};
+  std::array<V, kRows> disturbance_offset_{}, disturbance_slope_{};
+  std::vector<Pack> references_, disturbances_;  // slot m, row r: m kRows + r
+  std::size_t reference_slots_ = 0, disturbance_slots_ = 0;
 };
 
 }  // namespace quadsim
