@@ -169,13 +169,16 @@ inline hid_t property_list(hid_t list_class, const char* what, bool (*set)(hid_t
 }
 
 /// File access for the writer: libver bounds [1.10, 1.10] (checksummed
-/// metadata, and files that HDF5 1.10 and later read), and closing the file
-/// closes every object still open in it.
+/// metadata, and files that HDF5 1.10 and later read), closing the file
+/// closes every object still open in it, and no flock(2): the writer's file is
+/// a temporary of its own until it is renamed into place, which no other
+/// process opens (a system call less a file).
 inline hid_t checksummed_file_access() {
   static const hid_t access =
       property_list(H5P_FILE_ACCESS, "checksummed_file_access", [](hid_t id) {
         return H5Pset_libver_bounds(id, H5F_LIBVER_V110, H5F_LIBVER_V110) >= 0 &&
-               H5Pset_fclose_degree(id, H5F_CLOSE_STRONG) >= 0;
+               H5Pset_fclose_degree(id, H5F_CLOSE_STRONG) >= 0 &&
+               H5Pset_file_locking(id, false, true) >= 0;
       });
   return access;
 }

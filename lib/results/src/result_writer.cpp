@@ -513,19 +513,10 @@ ResultWriter::ResultWriter(const fs::path& path, const Scenario& scenario,
     throw ResultFileError(
         fmt::format("cannot create results file {}: {}", quoted(path), std::strerror(EISDIR)));
   }
-  // Created with open(2) first so a missing or read-only folder gets errno's
-  // words, and removed again so that HDF5 creates a new file rather than
-  // truncating this one: ext4 gives a truncated file its blocks at close
-  // (auto_da_alloc), and a result with blocks then costs 0.5-5 ms to remove when
-  // the next run replaces it.
+  // HDF5 creates the file itself (it is new: a leftover of a process with this
+  // pid is truncated). Only when that fails is the file opened with open(2), so
+  // that a missing or read-only folder gets errno's words.
   const fs::path temporary = temporary_path_for(path);
-  const int descriptor = ::open(temporary.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
-  if (descriptor < 0) {
-    throw ResultFileError(
-        fmt::format("cannot create results file {}: {}", quoted(path), std::strerror(errno)));
-  }
-  ::close(descriptor);
-  ::unlink(temporary.c_str());
   impl.temporary = temporary;
 
   translating_hdf5_errors(path, "create", [&] {
@@ -535,8 +526,15 @@ ResultWriter::ResultWriter(const fs::path& path, const Scenario& scenario,
     const hid_t id = H5Fcreate(temporary.c_str(), H5F_ACC_TRUNC, checksummed_file_creation(),
                                checksummed_file_access());
     if (id < 0) {
-      throw ResultFileError(
-          fmt::format("cannot create results file {}: {}", quoted(path), innermost_hdf5_message()));
+      const std::string why = innermost_hdf5_message();
+      const int descriptor =
+          ::open(temporary.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
+      if (descriptor < 0) {
+        throw ResultFileError(
+            fmt::format("cannot create results file {}: {}", quoted(path), std::strerror(errno)));
+      }
+      ::close(descriptor);
+      throw ResultFileError(fmt::format("cannot create results file {}: {}", quoted(path), why));
     }
     impl.file.emplace(id);
     H5Idec_ref(id);  // the wrapper took its own reference
