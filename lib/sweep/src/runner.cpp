@@ -238,7 +238,17 @@ struct WriteJob {
   Scenario scenario;         // output.file: where the result goes
   RunResult result;
   std::unique_ptr<io::ResultWriter> writer;  // null: metrics only
+  std::string scenario_yaml;  // metrics only: io::to_yaml(scenario), made by the pushing thread
 };
+
+/// The job of a run that has ended: a metrics-only run's YAML text is made
+/// here, on the thread that ran it, rather than on the file thread, which
+/// writes the files one after the other.
+WriteJob write_job(std::size_t position, Scenario scenario, RunResult result,
+                   std::unique_ptr<io::ResultWriter> writer) {
+  std::string yaml = writer ? std::string() : io::to_yaml(scenario);
+  return {position, std::move(scenario), std::move(result), std::move(writer), std::move(yaml)};
+}
 
 /// Writes the result files of metrics-only runs, and ends the files of runs
 /// that keep trajectories (batch lanes and runs alone), on a thread of its own, so that the compute
@@ -248,8 +258,10 @@ struct WriteJob {
 /// the next batch runs: their last chunks are still being compressed when the
 /// loop ends, and the batch thread would otherwise wait for them and close the
 /// files one by one before starting the next batch, with a core idle once fewer
-/// chunks than cores remain. At most `capacity` results wait; push() blocks
-/// beyond that, which bounds the trajectories in flight.
+/// chunks than cores remain. push() blocks while `capacity` results wait, which
+/// bounds the trajectories in flight, and the file thread wakes a blocked
+/// pusher once half of them are written, not after each file: at a wake-up a
+/// file, the pusher and the file thread took turns at the lock.
 class ResultFileThread {
  public:
   using Done = std::function<void(std::size_t position, RunRecord record)>;
@@ -268,10 +280,12 @@ class ResultFileThread {
     thread_.join();
   }
 
-  void push(WriteJob job) {
+  /// Hands over the jobs of a batch's lanes (or of a run alone) at once.
+  void push(std::vector<WriteJob> jobs) {
+    if (jobs.empty()) return;
     std::unique_lock lock(mutex_);
     space_.wait(lock, [&] { return jobs_.size() < capacity_; });
-    jobs_.push_back(std::move(job));
+    for (WriteJob& job : jobs) jobs_.push_back(std::move(job));
     ready_.notify_one();
   }
 
@@ -286,8 +300,8 @@ class ResultFileThread {
         if (jobs_.empty()) return;
         job = std::move(jobs_.front());
         jobs_.pop_front();
+        if (jobs_.size() <= capacity_ / 2) space_.notify_all();
       }
-      space_.notify_one();
       done_(job.position, write(job));
     }
   }
@@ -297,8 +311,7 @@ class ResultFileThread {
       if (job.writer) {
         job.writer->finish(job.result);
       } else {
-        io::ResultWriter writer(job.scenario.output.file, job.scenario, io::to_yaml(job.scenario),
-                                false);
+        io::ResultWriter writer(job.scenario.output.file, job.scenario, job.scenario_yaml, false);
         writer.finish(job.result);
       }
       return finished_record(job.result);
@@ -369,7 +382,9 @@ void run_alone(const SweepJobs& jobs, std::size_t position) {
     RunResult result = simulate(scenario, run_options, writer.get());
     // Interrupted: the writer's destructor removes its temporary file.
     if (result.status == RunStatus::interrupted) return jobs.finish(position, RunRecord{});
-    jobs.results.push({position, std::move(scenario), std::move(result), std::move(writer)});
+    std::vector<WriteJob> job;
+    job.push_back(write_job(position, std::move(scenario), std::move(result), std::move(writer)));
+    jobs.results.push(std::move(job));
   } catch (const std::exception& error) {
     jobs.finish(position, error_record(error));
   }
@@ -410,6 +425,7 @@ void run_batch(const SweepJobs& jobs, std::span<const std::size_t> positions) {
     for (const std::size_t position : lanes) run_alone(jobs, position);
     return;
   }
+  std::vector<WriteJob> ended;
   for (std::size_t k = 0; k < lanes.size(); ++k) {
     RunResult& result = results[k];
     if (result.status == RunStatus::interrupted) {
@@ -418,8 +434,10 @@ void run_batch(const SweepJobs& jobs, std::span<const std::size_t> positions) {
     }
     std::unique_ptr<io::ResultWriter> writer =
         writers.empty() ? nullptr : std::move(writers[k]);
-    jobs.results.push({lanes[k], std::move(scenarios[k]), std::move(result), std::move(writer)});
+    ended.push_back(
+        write_job(lanes[k], std::move(scenarios[k]), std::move(result), std::move(writer)));
   }
+  jobs.results.push(std::move(ended));
 }
 
 /// Refuses a folder that holds another sweep or shard, so that runs of two
@@ -620,7 +638,6 @@ SweepOutcome run_sweep(const SweepOptions& options, const ProgressCallback& on_p
       progress.errors += record.status == kStatusError ? 1 : 0;
     }
     records[i] = std::move(record);
-    changed.notify_one();
   };
   const Clock::time_point start = Clock::now();
   std::jthread pool([&] {
@@ -676,18 +693,18 @@ SweepOutcome run_sweep(const SweepOptions& options, const ProgressCallback& on_p
     workers_done = true;
     changed.notify_one();
   });
-  // With a predicate: a notification that comes while on_progress runs is not
-  // lost (the end of the sweep would otherwise wait out the interval).
-  std::size_t reported = 0;
+  // Progress every interval, and once at the end: a finished run does not wake
+  // this thread, which would then contend for the mutex with the thread that
+  // ends the runs (the file thread, whose files are a short sweep's slowest
+  // part). With a predicate: the end's notification is not lost while
+  // on_progress runs.
   for (bool done = false; !done;) {
     SweepProgress snapshot;
     {
       std::unique_lock lock(mutex);
-      changed.wait_for(lock, kProgressInterval,
-                       [&] { return workers_done || progress.done != reported; });
+      changed.wait_for(lock, kProgressInterval, [&] { return workers_done; });
       progress.elapsed_s = std::chrono::duration<double>(Clock::now() - start).count();
       snapshot = progress;
-      reported = progress.done;
       done = workers_done;
     }
     if (on_progress) on_progress(snapshot);
