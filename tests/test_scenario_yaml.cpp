@@ -710,6 +710,45 @@ TEST(ScenarioSource, ACopyReusedRunAfterRunGivesWhatAFreshOneGives) {
   }
 }
 
+TEST(ScenarioSource, RunsWithTheLastRunsKeysGiveWhatAFreshCopyGives) {
+  // Runs with the same override keys as the run before take the copy as that
+  // run left it: whole maps replaced and then set inside, sections the base
+  // lacks, list items, a refused run, and a run whose keys cannot be set where
+  // the last run's values left the tree (the text is read again).
+  const std::string path = fmt::format("{}/configs/case3.yaml", QUADSIM_SOURCE_DIR);
+  const std::string text = read_file(path);
+  const ScenarioSource source(text, path);
+  const std::vector<std::vector<std::vector<Override>>> sweeps = {
+      {{{"controller", "{k1: 2, k2: 3, lambda: 4}"}, {"controller.k1", "0.7"}},
+       {{"controller", "{k2: 5}"}, {"controller.k1", "0.9"}},
+       {{"controller", "{k1: 1}"}, {"controller.k1", "1.5"}}},
+      {{{"controller.k1", "0.8"}, {"controller", "{k1: 2, k2: 3}"}},
+       {{"controller.k1", "0.5"}, {"controller", "{k2: 1}"}}},
+      {{{"sensors.noise", "0.01"}}, {{"sensors.noise", "0.02"}}},
+      {{{"disturbance.phi.sines.0.amplitude", "0.25"}},
+       {{"disturbance.phi.sines.0.amplitude", "0.5"}}},
+      {{{"controller.k1", "0.8"}}, {{"controller.k1", "-1"}}, {{"controller.k1", "0.6"}}},
+      {{{"disturbance.phi.sines.0.amplitude", "0.25"}, {"disturbance", "{}"}},
+       {{"disturbance.phi.sines.0.amplitude", "0.5"}, {"disturbance", "{}"}}},
+  };
+  for (std::size_t k = 0; k < sweeps.size(); ++k) {
+    for (int round = 0; round < 2; ++round) {
+      for (const std::vector<Override>& overrides : sweeps[k]) {
+        SCOPED_TRACE(fmt::format("sweep {}, round {}, {}={}", k, round, overrides.front().key,
+                                 overrides.front().value));
+        std::string expected;
+        try {
+          expected = to_yaml(load_scenario_string(text, path, overrides));
+        } catch (const ScenarioError& error) {
+          EXPECT_EQ(source_error(source, overrides), error.what());
+          continue;
+        }
+        EXPECT_EQ(to_yaml(source.scenario(overrides)), expected);
+      }
+    }
+  }
+}
+
 TEST(ScenarioSource, ThrowsTheLoadersErrorsWithLinesAndColumns) {
   const std::vector<std::pair<std::string, std::vector<Override>>> cases = {
       {"name: t\ncontroller:\n  k11: 1\n", {}},

@@ -959,8 +959,14 @@ std::atomic<std::uint64_t> next_source_id{1};
 /// and the rest stays as it is, since reading a tree leaves it as it was. A
 /// run's overrides mostly touch one section (a gains grid: `controller`), so a
 /// resolution copies that section rather than the whole tree (YAML::Clone of
-/// case 3's: 0.47 M instructions of a resolution's 1.2 M). yaml-cpp frees a
-/// tree's nodes only with the tree, so a copy serves kRunsPerCopy runs.
+/// case 3's: 0.47 M instructions of a resolution's 1.2 M). A run whose override
+/// keys are the last run's, in the same order (every run of a sweep but the
+/// first), copies nothing: its overrides set every value the last run's set,
+/// and what a set leaves depends only on the key and the new value. Where the
+/// last run's values left a structure that one of this run's keys cannot be
+/// set in (a later override of a map replaced by a number), the failure reads
+/// the text again, as any failure does. yaml-cpp frees a tree's nodes only
+/// with the tree, so a copy serves kRunsPerCopy runs.
 struct ThreadTree {
   static constexpr std::size_t kRunsPerCopy = 64;
   std::uint64_t source = 0;  // the ScenarioSource's id; 0: no copy
@@ -968,7 +974,13 @@ struct ThreadTree {
   /// take in the new one's nodes rather than free its own.
   std::optional<YAML::Node> root;
   std::vector<std::string> touched;  // top-level keys of the last run's overrides
+  std::vector<std::string> keys;     // the last run's override keys, in order
   std::size_t runs = 0;
+
+  [[nodiscard]] bool same_keys(std::span<const Override> overrides) const {
+    return std::equal(overrides.begin(), overrides.end(), keys.begin(), keys.end(),
+                      [](const Override& given, const std::string& key) { return given.key == key; });
+  }
 };
 thread_local ThreadTree thread_tree;
 
@@ -991,10 +1003,12 @@ ScenarioSource::~ScenarioSource() = default;
 Scenario ScenarioSource::scenario(std::span<const Override> overrides) const {
   if (!tree_) return load(text_, source_name_, overrides);
   ThreadTree& copy = thread_tree;
-  {
+  const bool fresh = copy.source != id_ || copy.runs == ThreadTree::kRunsPerCopy;
+  const bool same_keys = !fresh && copy.same_keys(overrides);
+  if (!same_keys) {
     const std::scoped_lock lock(tree_->mutex);
     const YAML::Node& original = tree_->root;
-    if (copy.source != id_ || copy.runs == ThreadTree::kRunsPerCopy) {
+    if (fresh) {
       copy.root.reset();
       copy.root.emplace(YAML::Clone(original));
       copy.source = id_;
@@ -1010,9 +1024,13 @@ Scenario ScenarioSource::scenario(std::span<const Override> overrides) const {
       }
     }
   }
-  copy.touched.clear();
-  for (const Override& override_arg : overrides) {
-    copy.touched.push_back(override_arg.key.substr(0, override_arg.key.find('.')));
+  if (!same_keys) {
+    copy.touched.clear();
+    copy.keys.clear();
+    for (const Override& override_arg : overrides) {
+      copy.touched.push_back(override_arg.key.substr(0, override_arg.key.find('.')));
+      copy.keys.push_back(override_arg.key);
+    }
   }
   ++copy.runs;
   try {
