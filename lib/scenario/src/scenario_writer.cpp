@@ -1,9 +1,11 @@
 // Scenario -> YAML text with every key (SPEC §10), through the schema of
 // scenario_schema.hpp: what a result stores as its resolved scenario.
+#include <fmt/compile.h>
 #include <fmt/format.h>
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
+#include <array>
 #include <cstddef>
 #include <iterator>
 #include <optional>
@@ -26,9 +28,13 @@ using detail::Presence;
 // the schema is walked (a tree of the output first, then rendered, took three
 // times the instructions: a sweep writes this text twice a run).
 
-/// Shortest text that reads back to the same double (fmt's default).
+/// Shortest text that reads back to the same double (fmt's default), with the
+/// format compiled: the same writer as "{}" without parsing the format at
+/// every number (a scenario writes some 150).
 void append_number(std::string& out, double value) {
-  fmt::format_to(std::back_inserter(out), "{}", value);
+  std::array<char, 32> text;  // "-2.2250738585072014e-308" is 24
+  const auto written = fmt::format_to_n(text.data(), text.size(), FMT_COMPILE("{}"), value);
+  out.append(text.data(), std::min(written.size, text.size()));
 }
 
 /// `text` double-quoted as the emitter writes it: printable ASCII other than
