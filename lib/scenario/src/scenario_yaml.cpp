@@ -671,16 +671,16 @@ class Reader {
     record(path, map);
     MapScope& scope = scopes_.emplace_back(MapScope{path, map, {}, {}, {}});
     if (map.IsMap()) {
+      // A key's path is made only for its message (one for every key of every
+      // map: 67 K instructions a resolution of case 3).
       for (const auto& entry : map) {
-        const KeyPath key_path =
-            path.child(entry.first.IsScalar() ? excerpt(entry.first.Scalar()) : "?");
         if (!entry.first.IsScalar()) {
-          fail_wrong_type(key_path, entry.first, "a key name");
+          fail_wrong_type(path.child("?"), entry.first, "a key name");
         }
         // yaml-cpp keeps both entries of a repeated key; refuse the second one.
         for (const Member& earlier : scope.members) {
           if (earlier.name == entry.first.Scalar()) {
-            fail_at(key_path, entry.first,
+            fail_at(path.child(excerpt(entry.first.Scalar())), entry.first,
                     fmt::format("duplicate key (first given at line {})",
                                 earlier.key.Mark().line + 1));
           }
