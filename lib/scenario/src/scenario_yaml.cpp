@@ -277,6 +277,12 @@ class LocationIndex {
     if (kept_) locations_[canonical_path] = locate();
   }
 
+  /// As record(), the path too made only when the index is kept.
+  template <class CanonicalPath, class Locate>
+  void record_at(CanonicalPath&& canonical_path, Locate&& locate) {
+    if (kept_) locations_[canonical_path()] = locate();
+  }
+
   /// Keeps locate()'s location under each channel of `canonical_path` (a
   /// per-channel value given once for all six).
   template <class Locate>
@@ -333,7 +339,7 @@ class Reader {
   template <class Value>
   void scalar(std::string_view key, Value& value, Presence presence = Presence::optional) {
     if (const Member* member = find_member(key, presence)) {
-      value = read<Value>(member->value, current_path().child(key));
+      value = read<Value>(member->value, ChildPath{current_path(), key, key});
     }
   }
 
@@ -369,14 +375,15 @@ class Reader {
     }
     record(path, node);
     for (std::size_t i = 0; i < N; ++i) {
-      values[i] = read<double>(node[i], path.child(std::to_string(i)));
+      const std::string index = std::to_string(i);
+      values[i] = read<double>(node[i], ChildPath{path, index, index});
     }
   }
 
   /// A value that stays absent unless given (controller.model, SPEC §13.4).
   void optional_scalar(std::string_view key, std::optional<double>& value) {
     if (const Member* member = find_member(key, Presence::optional)) {
-      value = read<double>(member->value, current_path().child(key));
+      value = read<double>(member->value, ChildPath{current_path(), key, key});
     }
   }
 
@@ -404,17 +411,18 @@ class Reader {
                                         node.size()));
       }
       for (std::size_t i = 0; i < kChannels; ++i) {
-        values[i] = read<double>(node[i], path.child(std::to_string(i), kChannelNames[i]));
+        const std::string index = std::to_string(i);
+        values[i] = read<double>(node[i], ChildPath{path, index, kChannelNames[i]});
       }
     } else if (node.IsMap()) {
       within_map(node, path, [&] {
         const Member* fallback = find_member("default", Presence::optional);
         const double fallback_value =
-            fallback ? read<double>(fallback->value, path.child("default")) : 0.0;
+            fallback ? read<double>(fallback->value, ChildPath{path, "default", "default"}) : 0.0;
         for (std::size_t i = 0; i < kChannels; ++i) {
           const std::string_view channel = kChannelNames[i];
           if (const Member* given = find_member(channel, Presence::optional)) {
-            values[i] = read<double>(given->value, path.child(channel));
+            values[i] = read<double>(given->value, ChildPath{path, channel, channel});
           } else if (fallback) {
             values[i] = fallback_value;
             locations_.record(path.child(channel).canonical,
@@ -452,7 +460,7 @@ class Reader {
   void signals_by_channel(std::string_view key, std::array<Signal, kChannels>& signals,
                           std::optional<std::string_view> all_key) {
     section(key, [&] {
-      const KeyPath path = current_path();
+      const KeyPath& path = current_path();  // the deque keeps it in place
       std::optional<Signal> for_all;
       const Member* all_member = all_key ? find_member(*all_key, Presence::optional) : nullptr;
       if (all_member) signal(*all_key, for_all.emplace());
@@ -520,8 +528,8 @@ class Reader {
         fail_wrong_type(item_path, item, "a pair [w, S]");
       }
       record(item_path, item);
-      points.push_back({read<double>(item[0], item_path.child("0")),
-                        read<double>(item[1], item_path.child("1"))});
+      points.push_back({read<double>(item[0], ChildPath{item_path, "0", "0"}),
+                        read<double>(item[1], ChildPath{item_path, "1", "1"})});
     }
   }
 
@@ -531,16 +539,16 @@ class Reader {
                       double& second, bool& second_given) {
     const Member* first_member = find_member(first_key, Presence::optional);
     const Member* second_member = find_member(second_key, Presence::optional);
-    const KeyPath path = current_path();
+    const KeyPath& path = current_path();  // the deque keeps it in place
     if (first_member && second_member) {
       fail_at(path.child(second_key), second_member->key,
               fmt::format("give either {} or {}, not both", first_key, second_key));
     }
     second_given = second_member != nullptr;
     if (first_member) {
-      first = read<double>(first_member->value, path.child(first_key));
+      first = read<double>(first_member->value, ChildPath{path, first_key, first_key});
     } else if (second_member) {
-      second = read<double>(second_member->value, path.child(second_key));
+      second = read<double>(second_member->value, ChildPath{path, second_key, second_key});
     } else {
       report_missing(path.child(first_key),
                      fmt::format("required: give {} or {}", first_key, second_key));
@@ -586,7 +594,7 @@ class Reader {
                          double& omega) {
     const Member* in_rad_per_s = find_member(omega_key, Presence::optional);
     const Member* in_hz = find_member(frequency_key, Presence::optional);
-    const KeyPath path = current_path();
+    const KeyPath& path = current_path();  // the deque keeps it in place
     if (in_rad_per_s && in_hz) {
       fail_at(path.child(frequency_key), in_hz->key,
               fmt::format("give either {} [rad/s] or {} [Hz], not both", omega_key, frequency_key));
@@ -595,7 +603,7 @@ class Reader {
       report_missing(path, fmt::format("a sine needs {} [rad/s] or {} [Hz]", omega_key,
                                        frequency_key));
     } else if (in_rad_per_s) {
-      omega = read<double>(in_rad_per_s->value, path.child(omega_key));
+      omega = read<double>(in_rad_per_s->value, ChildPath{path, omega_key, omega_key});
     } else {
       const KeyPath hz_path = path.child(frequency_key);
       omega = 2.0 * std::numbers::pi * read<double>(in_hz->value, hz_path);
@@ -621,6 +629,19 @@ class Reader {
   };
 
   [[nodiscard]] const KeyPath& current_path() const { return scopes_.back().path; }
+
+  /// A value's path, joined only when a message or a kept location needs it
+  /// (read() takes it or a KeyPath): joining the path of every value read was
+  /// 43 K instructions a resolution of case 3.
+  struct ChildPath {
+    const KeyPath& parent;
+    std::string_view yaml;
+    std::string_view canonical;
+  };
+  static const KeyPath& full(const KeyPath& path) { return path; }
+  static KeyPath full(const ChildPath& path) {
+    return path.parent.child(path.yaml, path.canonical);
+  }
 
   /// Records that `path` was read from `node` (LocationIndex: when the index is kept).
   void record(const KeyPath& path, const YAML::Node& node) {
@@ -701,34 +722,35 @@ class Reader {
     scopes_.pop_back();
   }
 
-  template <class Value>
-  Value read(const YAML::Node& node, const KeyPath& path) {
-    record(path, node);
+  template <class Value, class Path>
+  Value read(const YAML::Node& node, const Path& where) {
+    locations_.record_at([&] { return full(where).canonical; },
+                         [&] { return locate(full(where), node); });
     if constexpr (std::is_same_v<Value, std::string>) {
       if (node.IsNull()) return {};
-      if (!node.IsScalar()) fail_wrong_type(path, node, "a string");
+      if (!node.IsScalar()) fail_wrong_type(full(where), node, "a string");
       // Text that is not UTF-8 would not survive the resolved YAML (to_yaml).
-      if (!is_utf8(node.Scalar())) fail_at(path, node, "the text is not valid UTF-8");
+      if (!is_utf8(node.Scalar())) fail_at(full(where), node, "the text is not valid UTF-8");
       return node.Scalar();
     } else if constexpr (std::is_same_v<Value, bool>) {
       // YAML 1.2 core schema booleans only: not yes/no/on/off.
       const std::string text = is_plain_scalar(node) ? node.Scalar() : std::string();
       if (text == "true" || text == "True" || text == "TRUE") return true;
       if (text == "false" || text == "False" || text == "FALSE") return false;
-      fail_wrong_type(path, node, "true or false");
+      fail_wrong_type(full(where), node, "true or false");
     } else {
       constexpr std::string_view kKind = std::is_integral_v<Value> ? "an integer" : "a number";
-      if (!is_plain_scalar(node)) fail_wrong_type(path, node, kKind);
+      if (!is_plain_scalar(node)) fail_wrong_type(full(where), node, kKind);
       const std::string& text = node.Scalar();
       if (names_non_finite(text)) {
-        fail_at(path, node, fmt::format("must be a finite number, got '{}'", excerpt(text)));
+        fail_at(full(where), node, fmt::format("must be a finite number, got '{}'", excerpt(text)));
       }
       const ParsedNumber<Value> parsed = parse_number_text<Value>(text);
       if (parsed.error == std::errc::result_out_of_range) {
-        fail_at(path, node, fmt::format("'{}' is out of range", excerpt(text)));
+        fail_at(full(where), node, fmt::format("'{}' is out of range", excerpt(text)));
       }
       if (parsed.error != std::errc{}) {
-        fail_at(path, node, fmt::format("expected {}, got '{}'", kKind, excerpt(text)));
+        fail_at(full(where), node, fmt::format("expected {}, got '{}'", kKind, excerpt(text)));
       }
       return parsed.value;
     }
@@ -978,8 +1000,9 @@ struct ThreadTree {
   std::size_t runs = 0;
 
   [[nodiscard]] bool same_keys(std::span<const Override> overrides) const {
-    return std::equal(overrides.begin(), overrides.end(), keys.begin(), keys.end(),
-                      [](const Override& given, const std::string& key) { return given.key == key; });
+    return std::equal(
+        overrides.begin(), overrides.end(), keys.begin(), keys.end(),
+        [](const Override& given, const std::string& key) { return given.key == key; });
   }
 };
 thread_local ThreadTree thread_tree;
