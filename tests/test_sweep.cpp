@@ -976,5 +976,61 @@ TEST(ManifestYaml, IsTheTextTheEmitterWritesForEveryKindOfValue) {
   EXPECT_EQ(manifest_yaml(manifest), emitted_manifest(manifest));
 }
 
+TEST(ReadManifest, ReadsTheKeysBeforeTheRunsWithoutTheRuns) {
+  Manifest manifest;
+  manifest.quadsim_version = "0.1.0";
+  manifest.sweep_file = "configs/sweeps/a b.yaml";
+  manifest.sweep_file_hash = "77d8c896e161";
+  manifest.base = "../case3.yaml";
+  manifest.plan = "5a99e67b7edf";
+  manifest.runs_total = 2;
+  manifest.shard = Shard{1, 3};
+  manifest.metrics_only = true;
+  manifest.parameters = {"controller.k1"};
+  manifest.random_samples = 9;
+  manifest.random_seed = 7;
+  for (std::size_t r = 0; r < 2; ++r) {
+    manifest.runs.push_back({r, "29ef83a2f9bc", fmt::format("runs/{:06}-29ef83a2f9bc.h5", r),
+                             {"0.5"}, std::nullopt, 0});
+  }
+  const fs::path path = fs::temp_directory_path() /
+                        fmt::format("quadsim-read-manifest-{}.yaml", ::getpid());
+  const auto read_text = [&](const std::string& text) {
+    std::ofstream(path, std::ios::binary) << text;
+    return read_manifest(path);
+  };
+  const auto expect_header = [&](const Manifest& read) {
+    EXPECT_EQ(read.quadsim_version, manifest.quadsim_version);
+    EXPECT_EQ(read.sweep_file, manifest.sweep_file);
+    EXPECT_EQ(read.sweep_file_hash, manifest.sweep_file_hash);
+    EXPECT_EQ(read.base, manifest.base);
+    EXPECT_EQ(read.plan, manifest.plan);
+    EXPECT_EQ(read.runs_total, manifest.runs_total);
+    EXPECT_EQ(read.shard.text(), manifest.shard.text());
+    EXPECT_EQ(read.metrics_only, manifest.metrics_only);
+    EXPECT_EQ(read.parameters, manifest.parameters);
+    EXPECT_EQ(read.random_samples, manifest.random_samples);
+    EXPECT_EQ(read.random_seed, manifest.random_seed);
+    EXPECT_TRUE(read.runs.empty());
+  };
+  const std::string text = manifest_yaml(manifest);
+  const std::size_t runs_at = text.find("runs:");
+  ASSERT_NE(runs_at, std::string::npos);
+  expect_header(read_text(text));
+  // The run lines are not parsed.
+  expect_header(read_text(text + "  - {run: 2, unclosed\n"));
+  // Keys after `runs` (a hand-edited file): the whole file is read.
+  expect_header(read_text(text.substr(runs_at) + text.substr(0, runs_at)));
+  // A header that is no manifest gets the whole file's message.
+  const std::string foreign = "format: other\nruns: []\n";
+  try {
+    read_text(foreign);
+    ADD_FAILURE() << "read a foreign manifest";
+  } catch (const io::ResultFileError& error) {
+    EXPECT_EQ(std::string(error.what()), path.string() + ": not a quadsim sweep manifest");
+  }
+  fs::remove(path);
+}
+
 }  // namespace
 }  // namespace quadsim::sweep

@@ -56,8 +56,10 @@ struct Manifest {
 
 std::string manifest_yaml(const Manifest& manifest);
 
-/// Reads everything but `runs`. Throws io::ResultFileError when the file is
-/// missing or is not a sweep manifest this build reads.
+/// Reads everything but `runs`: the lines from the top-level `runs` key on are
+/// not parsed when the keys before them read as a manifest (else the whole file
+/// is, for its message). Throws io::ResultFileError when the file is missing or
+/// is not a sweep manifest this build reads.
 Manifest read_manifest(const std::filesystem::path& path);
 
 }  // namespace quadsim::sweep
