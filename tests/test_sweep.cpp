@@ -935,7 +935,8 @@ std::string emitted_manifest(const Manifest& manifest) {
   return text + out.c_str() + "\n";
 }
 
-TEST(ManifestYaml, IsTheTextTheEmitterWritesForEveryKindOfValue) {
+/// A manifest's keys before its runs, of a shard with metrics only.
+Manifest shard_manifest() {
   Manifest manifest;
   manifest.quadsim_version = "0.1.0";
   manifest.sweep_file = "configs/sweeps/a b.yaml";
@@ -944,6 +945,11 @@ TEST(ManifestYaml, IsTheTextTheEmitterWritesForEveryKindOfValue) {
   manifest.plan = "5a99e67b7edf";
   manifest.shard = Shard{1, 3};
   manifest.metrics_only = true;
+  return manifest;
+}
+
+TEST(ManifestYaml, IsTheTextTheEmitterWritesForEveryKindOfValue) {
+  Manifest manifest = shard_manifest();
   EXPECT_EQ(manifest_yaml(manifest), emitted_manifest(manifest));  // no runs
   manifest.parameters = {"controller.k1", "disturbance.all.sines.0.amplitude", "name", "weird key: x",
                          "null", "sensors.noise"};
@@ -977,15 +983,8 @@ TEST(ManifestYaml, IsTheTextTheEmitterWritesForEveryKindOfValue) {
 }
 
 TEST(ReadManifest, ReadsTheKeysBeforeTheRunsWithoutTheRuns) {
-  Manifest manifest;
-  manifest.quadsim_version = "0.1.0";
-  manifest.sweep_file = "configs/sweeps/a b.yaml";
-  manifest.sweep_file_hash = "77d8c896e161";
-  manifest.base = "../case3.yaml";
-  manifest.plan = "5a99e67b7edf";
+  Manifest manifest = shard_manifest();
   manifest.runs_total = 2;
-  manifest.shard = Shard{1, 3};
-  manifest.metrics_only = true;
   manifest.parameters = {"controller.k1"};
   manifest.random_samples = 9;
   manifest.random_seed = 7;
