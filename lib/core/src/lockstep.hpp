@@ -408,7 +408,7 @@ void run_lanes(const Scenario* scenarios, std::size_t count, const RunOptions& o
     std::array<T, 2> sum;  // in registers: out's stores could alias abs_sum
 #pragma GCC unroll 64
     for (std::size_t i = 0; i < Layout::size; ++i) {
-      const T component = from[i] + h6 * (d1[i] + 2.0 * d2[i] + 2.0 * d3[i] + d4[i]);
+      const T component = rk4_component(from, h6, d1, d2, d3, d4, i);
       out[i] = component;
       add_to_abs_sum(sum, i, component);
     }

@@ -13,6 +13,7 @@
 #include "quadsim/core/actuators.hpp"
 #include "quadsim/core/command_filter.hpp"
 #include "quadsim/core/controller.hpp"
+#include "quadsim/core/integrator.hpp"
 #include "quadsim/core/model.hpp"
 #include "quadsim/core/observer.hpp"
 #include "quadsim/core/scenario.hpp"
@@ -74,10 +75,7 @@ struct LaneState {
   friend void add_rk4_increment(LaneState& out, const LaneState& x, double h6, const LaneState& k1,
                                 const LaneState& k2, const LaneState& k3, const LaneState& k4) {
 #pragma GCC unroll 64
-    for (std::size_t i = 0; i < N; ++i) {
-      out.values[i] = x.values[i] + h6 * (k1.values[i] + 2.0 * k2.values[i] + 2.0 * k3.values[i] +
-                                          k4.values[i]);
-    }
+    for (std::size_t i = 0; i < N; ++i) out.values[i] = rk4_component(x, h6, k1, k2, k3, k4, i);
   }
 };
 

@@ -56,6 +56,16 @@ template <class State>
   out = x + h6 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
 }
 
+/// Component i of x + h6 (k1 + 2 k2 + 2 k3 + k4), in the order Eigen evaluates
+/// add_rk4_increment's expression: a batch's combinations compute each
+/// component so (closed_loop.hpp, lockstep.hpp).
+template <class State>
+[[gnu::always_inline]] inline auto rk4_component(const State& x, double h6, const State& k1,
+                                                 const State& k2, const State& k3,
+                                                 const State& k4, std::size_t i) {
+  return x[i] + h6 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+}
+
 /// A stage's state x + h k, unevaluated: component i is add_scaled's, computed
 /// where the right-hand side reads it, so that the stage state is not stored and
 /// read back (a batch's, docs/performance.md).
