@@ -389,7 +389,7 @@ class PackedSinesOf {
   void advance() {
     for (std::vector<Pack>* packs : {&references_, &disturbances_}) {
       for (Pack& pack : *packs) {
-        const Phasor turned = advanced(pack);
+        const Phasor turned = Terms::advanced(pack);
         pack.sin = turned.sin;
         pack.cos = turned.cos;
       }
@@ -401,39 +401,31 @@ class PackedSinesOf {
       Reference reference = line(r, t);
       for (std::size_t m = 0; m < reference_slots_; ++m) {
         const Pack& pack = references_[m * kRows + r];
-        add_reference(pack, midpoint ? halved(pack) : Phasor{pack.sin, pack.cos}, reference);
+        const Phasor at = midpoint ? Terms::halved(pack) : Phasor{pack.sin, pack.cos};
+        Terms::add_reference(pack, at.sin, at.cos, reference);
       }
       store(r, reference, out);
       V disturbance = disturbance_line(r, t);
       for (std::size_t m = 0; m < disturbance_slots_; ++m) {
         const Pack& pack = disturbances_[m * kRows + r];
-        disturbance += pack.amplitude * (midpoint ? halved(pack).sin : pack.sin);
+        disturbance += pack.amplitude * (midpoint ? Terms::halved(pack).sin : pack.sin);
       }
       simd::store_lanes(&out.disturbance[r * kWidth], disturbance);
     }
   }
-  /// at(true, t_mid, mid), advance() and at(false, t_next, next), as SineTermsOf::step.
+  /// at(true, t_mid, mid), advance() and at(false, t_next, next), as
+  /// SineTermsOf::step: its turns of a term, on a pack.
   void step(double t_mid, double t_next, Signals& mid, Signals& next) {
     for (std::size_t r = 0; r < kRows; ++r) {
       Reference at_mid = line(r, t_mid), at_next = line(r, t_next);
       for (std::size_t m = 0; m < reference_slots_; ++m) {
-        Pack& pack = references_[m * kRows + r];
-        const Phasor halfway = halved(pack), turned = advanced(pack);
-        add_reference(pack, halfway, at_mid);
-        add_reference(pack, turned, at_next);
-        pack.sin = turned.sin;
-        pack.cos = turned.cos;
+        Terms::turn_reference(references_[m * kRows + r], at_mid, at_next);
       }
       store(r, at_mid, mid);
       store(r, at_next, next);
       V disturbance_mid = disturbance_line(r, t_mid), disturbance_next = disturbance_line(r, t_next);
       for (std::size_t m = 0; m < disturbance_slots_; ++m) {
-        Pack& pack = disturbances_[m * kRows + r];
-        const Phasor turned = advanced(pack);
-        disturbance_mid += pack.amplitude * halved(pack).sin;
-        disturbance_next += pack.amplitude * turned.sin;
-        pack.sin = turned.sin;
-        pack.cos = turned.cos;
+        Terms::turn_disturbance(disturbances_[m * kRows + r], disturbance_mid, disturbance_next);
       }
       simd::store_lanes(&mid.disturbance[r * kWidth], disturbance_mid);
       simd::store_lanes(&next.disturbance[r * kWidth], disturbance_next);
@@ -441,30 +433,29 @@ class PackedSinesOf {
   }
 
  private:
-  struct Pack {
-    V sin{}, cos = simd::broadcast<V>(1.0);
-    V amplitude = simd::broadcast<V>(-0.0), amplitude_omega = simd::broadcast<V>(-0.0);
-    V amplitude_omega_sq{};
-    V cos_half = simd::broadcast<V>(1.0), sin_half{};
-    V cos_full = simd::broadcast<V>(1.0), sin_full{};
-    V omega{}, phase{};
-  };
-  struct Phasor {
-    V sin, cos;
-  };
-  struct Reference {
-    V value, rate, acceleration;
-  };
+  // A pack is SineTermsOf's term over V, its lanes channels (`channel` unused).
+  using Terms = SineTermsOf<V>;
+  using Pack = typename Terms::Term;
+  using Phasor = typename Terms::Phasor;
+  using Reference = typename Terms::Reference;
+
   /// Slot m of channel i: the channel's m-th term, pack m kRows + i / W, lane i % W.
   static void pack(const std::vector<SineTermsOf<double>::Term>& terms,
                    const std::array<std::size_t, kChannels + 1>& begin, std::vector<Pack>& packs,
                    std::size_t& slots) {
+    Pack nothing;  // adds nothing, whatever its turns (the class comment)
+    nothing.sin = V{};
+    nothing.cos = simd::broadcast<V>(1.0);
+    nothing.amplitude = nothing.amplitude_omega = simd::broadcast<V>(-0.0);
+    nothing.amplitude_omega_sq = nothing.sin_half = nothing.sin_full = V{};
+    nothing.cos_half = nothing.cos_full = simd::broadcast<V>(1.0);
+    nothing.omega = nothing.phase = V{};
     slots = 0;
     for (std::size_t i = 0; i < kChannels; ++i) slots = std::max(slots, begin[i + 1] - begin[i]);
-    packs.assign(slots * kRows, Pack{});
+    packs.assign(slots * kRows, nothing);
     for (std::size_t i = 0; i < kChannels; ++i) {
       for (std::size_t m = 0; m < begin[i + 1] - begin[i]; ++m) {
-        const auto& term = terms[begin[i] + m];
+        const SineTermsOf<double>::Term& term = terms[begin[i] + m];
         Pack& pack = packs[m * kRows + i / kWidth];
         const std::size_t k = i % kWidth;
         simd::set_lane(pack.sin, k, term.sin);
@@ -480,20 +471,6 @@ class PackedSinesOf {
         simd::set_lane(pack.phase, k, term.phase);
       }
     }
-  }
-  // SineTermsOf's operations, on a pack.
-  [[gnu::always_inline]] static Phasor advanced(const Pack& pack) {
-    return {pack.sin * pack.cos_full + pack.cos * pack.sin_full,
-            pack.cos * pack.cos_full - pack.sin * pack.sin_full};
-  }
-  [[gnu::always_inline]] static Phasor halved(const Pack& pack) {
-    return {pack.sin * pack.cos_half + pack.cos * pack.sin_half,
-            pack.cos * pack.cos_half - pack.sin * pack.sin_half};
-  }
-  [[gnu::always_inline]] static void add_reference(const Pack& pack, Phasor at, Reference& out) {
-    out.value += pack.amplitude * at.sin;
-    out.rate += pack.amplitude_omega * at.cos;
-    out.acceleration -= pack.amplitude_omega_sq * at.sin;
   }
   [[gnu::always_inline]] Reference line(std::size_t r, double t) const {
     return {reference_offset_[r] + reference_slope_[r] * t, reference_slope_[r], V{}};
