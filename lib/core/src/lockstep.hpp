@@ -557,8 +557,9 @@ void run_lanes(const Scenario* scenarios, std::size_t count, const RunOptions& o
       };
       // The stages' signals: the lanes' (mid, end), or the packed ones of all lanes.
       const auto rhs_of = [&](const auto& mid, const auto& end) {
-        return [&](StagePoint point, const StageState& state, State& dx) {
-          return stage_rhs(point == StagePoint::mid ? mid : end, state, dx);
+        return [&stage_rhs, at_mid = &mid, at_end = &end](StagePoint point, const StageState& state,
+                                                          State& dx) {
+          return stage_rhs(point == StagePoint::mid ? *at_mid : *at_end, state, dx);
         };
       };
       bool completed;
@@ -568,8 +569,8 @@ void run_lanes(const Scenario* scenarios, std::size_t count, const RunOptions& o
         // A batch's stages with the right-hand side inlined (flatten): the call's
         // entry and exit were 28 of a 4-lane evaluation's 575 instructions. A
         // single run keeps the call.
-        const auto flat = [&](const auto& rhs) {
-          return [&](StagePoint point, const StageState& state, State& dx)
+        const auto flat = [](const auto& rhs) {
+          return [rhs](StagePoint point, const StageState& state, State& dx)
                      __attribute__((flatten)) { return rhs(point, state, dx); };
         };
         const auto step_with = [&](const auto& mid, const auto& end) {
