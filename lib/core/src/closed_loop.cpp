@@ -10,9 +10,10 @@ template ClosedLoopOf<double>::ClosedLoopOf(const Scenario&);
       const Exogenous&, const SensorModel&) const;                                                \
   template ControlFailure ClosedLoopOf<double>::derivative<__VA_ARGS__>(                                    \
       const Exogenous&, const SensorModel&, const StateOf<__VA_ARGS__>&,                          \
-      StateOf<__VA_ARGS__>&, LoopOutputs&) const;                                                 \
+      StateOf<__VA_ARGS__>&, LoopOutputs&, const YawRotation*) const;                             \
   template ControlFailure ClosedLoopOf<double>::sample<__VA_ARGS__>(                                        \
-      const Exogenous&, const SensorModel&, StateOf<__VA_ARGS__>&, HeldSample&) const;            \
+      const Exogenous&, const SensorModel&, StateOf<__VA_ARGS__>&, HeldSample&,                   \
+      const YawRotation*) const;                                                                  \
   template void ClosedLoopOf<double>::held_derivative<__VA_ARGS__>(                                         \
       const Exogenous&, const LoopOutputs&, const StateOf<__VA_ARGS__>&,                          \
       StateOf<__VA_ARGS__>&) const;                                                               \

@@ -102,14 +102,16 @@ template <class T>
 template <class Layout, class Kind, class State>
 inline FailureOf<T> ClosedLoopOf<T>::evaluate_law(const Exo& exo, const Sensor& sensor,
                                                   const ChannelBlocksOf<T>& blocks, const State& x,
-                                                  Outputs& outputs) const {
+                                                  Outputs& outputs,
+                                                  const YawRotationOf<T>* stage_yaw) const {
   using namespace loop_detail;
   // The law sees y where SPEC §5 writes q (SPEC §12.3); `measurement` is only
   // written with a sensor (the paper's loop saves the copy).
   if (sensor_on<Layout>(sensor)) outputs.measurement = sensor.measure(blocks.q);
   const PerChannelOf<T>& y = sensor_on<Layout>(sensor) ? outputs.measurement : blocks.q;
-  // Attitude mode: psi_d's cos and sin, which turn ux, uy into the tilt, in the lane
-  // that y's phi, theta, psi leave free.
+  // Attitude mode: psi_d's cos and sin, which turn ux, uy into the tilt: a single
+  // run's in the lane that y's phi, theta, psi leave free, a batch's the loop's
+  // (taken once per stage time).
   YawRotationOf<T> yaw;
   if constexpr (Layout::has_command_filter && simd::kScalar<T>) {
     const SinCos4 trig = sin_cos({y[0], y[1], y[2], exo.reference[2]});
@@ -117,9 +119,8 @@ inline FailureOf<T> ClosedLoopOf<T>::evaluate_law(const Exo& exo, const Sensor& 
     yaw = {trig.cos[3], trig.sin[3]};
   } else if constexpr (Layout::has_command_filter) {  // a batch: each angle in all lanes
     const SinCosOf<T> phi = sin_cos(y[0]), theta = sin_cos(y[1]), psi = sin_cos(y[2]);
-    const SinCosOf<T> psi_d = sin_cos(exo.reference[2]);
     outputs.attitude = attitude_terms(phi.sin, theta.sin, psi.sin, phi.cos, theta.cos, psi.cos);
-    yaw = {psi_d.cos, psi_d.sin};
+    yaw = *stage_yaw;
   } else {  // the direction is not used: one store, not three, on the paper's path
     outputs.attitude.cos_phi_cos_theta = attitude_terms<false>(y).cos_phi_cos_theta;
   }
@@ -235,13 +236,15 @@ StateOf<Layout, T> ClosedLoopOf<T>::initial_state(const Exo& exo, const Sensor& 
   LoopOutputs outputs;
   if constexpr (Layout::has_command_filter) {
     // a_f(0) = a_c(0), da_f(0) = 0 (SPEC §13.1); a_c does not depend on the filter.
-    evaluate_law<Layout, SwitchingAtRunTime>(exo, sensor, read_channels<Layout, T>(x), x, outputs);
+    evaluate_law<Layout, SwitchingAtRunTime>(exo, sensor, read_channels<Layout, T>(x), x, outputs,
+                                             nullptr);
     x[Layout::command_filter] = outputs.tilt_command.phi;
     x[Layout::command_filter + 2] = outputs.tilt_command.theta;
   }
   if constexpr (Layout::has_rotor_lag) {
     // omega(0) = omega_c(0) (SPEC §13.2).
-    evaluate_law<Layout, SwitchingAtRunTime>(exo, sensor, read_channels<Layout, T>(x), x, outputs);
+    evaluate_law<Layout, SwitchingAtRunTime>(exo, sensor, read_channels<Layout, T>(x), x, outputs,
+                                             nullptr);
     command_rotors<Layout>(outputs);
     for (std::size_t i = 0; i < kRotors; ++i) {
       x[Layout::rotor_speed + i] = outputs.rotor_command.speed[i];
@@ -253,7 +256,8 @@ StateOf<Layout, T> ClosedLoopOf<T>::initial_state(const Exo& exo, const Sensor& 
 template <class T>
 template <class Layout, class State>
 FailureOf<T> ClosedLoopOf<T>::derivative(const Exo& exo, const Sensor& sensor, const State& x,
-                                         StateOf<Layout, T>& dx, Outputs& outputs) const {
+                                         StateOf<Layout, T>& dx, Outputs& outputs,
+                                         const YawRotationOf<T>* yaw) const {
   // A batch's paper loop with the sign law has a right-hand side of its own:
   // with the law's switch the three laws shared one read of the blocks, which
   // the tanh and sat laws' loop over channel pairs indexes at run time, and
@@ -263,21 +267,23 @@ FailureOf<T> ClosedLoopOf<T>::derivative(const Exo& exo, const Sensor& sensor, c
   // tanh law's 8-lane step 6 % more).
   if constexpr (!simd::kScalar<T> && Layout::paper_pieces) {
     if (controller_.switching() == Switching::sign) {
-      return derivative_as<Layout, SwitchingOf<Switching::sign>>(exo, sensor, x, dx, outputs);
+      return derivative_as<Layout, SwitchingOf<Switching::sign>>(exo, sensor, x, dx, outputs,
+                                                                 yaw);
     }
   }
-  return derivative_as<Layout, SwitchingAtRunTime>(exo, sensor, x, dx, outputs);
+  return derivative_as<Layout, SwitchingAtRunTime>(exo, sensor, x, dx, outputs, yaw);
 }
 
 template <class T>
 template <class Layout, class Kind, class State>
 inline FailureOf<T> ClosedLoopOf<T>::derivative_as(const Exo& exo, const Sensor& sensor,
                                                    const State& x, StateOf<Layout, T>& dx,
-                                                   Outputs& outputs) const {
+                                                   Outputs& outputs,
+                                                   const YawRotationOf<T>* yaw) const {
   using namespace loop_detail;
   using L = Layout;
   const ChannelBlocksOf<T> c = read_channels<Layout, T>(x);
-  const FailureOf<T> failure = evaluate_law<Layout, Kind>(exo, sensor, c, x, outputs);
+  const FailureOf<T> failure = evaluate_law<Layout, Kind>(exo, sensor, c, x, outputs, yaw);
   // A single run stops at a failure; a batch's failed lanes compute on, unused.
   if constexpr (simd::kScalar<T>) {
     if (failure != ControlFailure::none) return failure;
@@ -350,12 +356,13 @@ inline FailureOf<T> ClosedLoopOf<T>::derivative_as(const Exo& exo, const Sensor&
 template <class T>
 template <class Layout>
 FailureOf<T> ClosedLoopOf<T>::sample(const Exo& exo, const Sensor& sensor, StateOf<Layout, T>& x,
-                                     HeldSampleOf<T>& held) const {
+                                     HeldSampleOf<T>& held, const YawRotationOf<T>* yaw) const {
   using namespace loop_detail;
   using L = Layout;
   const ChannelBlocksOf<T> c = read_channels<Layout, T>(x);
   Outputs& law = held.outputs;
-  const FailureOf<T> failure = evaluate_law<Layout, SwitchingAtRunTime>(exo, sensor, c, x, law);
+  const FailureOf<T> failure =
+      evaluate_law<Layout, SwitchingAtRunTime>(exo, sensor, c, x, law, yaw);
   // A single run stops at a failure; a batch's failed lanes compute on, unused.
   if constexpr (simd::kScalar<T>) {
     if (failure != ControlFailure::none) return failure;

@@ -296,6 +296,18 @@ void run_lanes(const Scenario* scenarios, std::size_t count, const RunOptions& o
   Exo exo_a, exo_b, exo_mid;
   Exo* exo_start = &exo_a;  // signals at t_k
   Exo* exo_end = &exo_b;    // signals at t_{k+1}
+  // Attitude mode: psi_d's rotation at each stage time, taken once (the law took
+  // it in each evaluation): RK4's stages 2 and 3 share t + h/2, and step k's
+  // t + h is step k+1's t. Elsewhere the calls are the ones they were: passed in
+  // every layout, the argument made the 8-lane case-3 stage compile otherwise,
+  // 3 to 4 % slower (docs/performance.md).
+  constexpr bool kYaw = Layout::has_command_filter && !simd::kScalar<T>;
+  YawRotationOf<T> yaw_a, yaw_b, yaw_mid;
+  YawRotationOf<T>* yaw_start = &yaw_a;
+  YawRotationOf<T>* yaw_end = &yaw_b;
+  const auto take_yaw = [](const Exo& exo, YawRotationOf<T>* yaw) {
+    if constexpr (kYaw) *yaw = yaw_rotation(exo.reference[2]);
+  };
   PlantViewOf<T> view{};  // applied inputs, rotor speeds and delta at t_k, with mismatch or rotors
   long long last_recorded = -1;
   long long steps_to_record = 0;  // counts down to the next k that is a multiple of every
@@ -306,6 +318,7 @@ void run_lanes(const Scenario* scenarios, std::size_t count, const RunOptions& o
   for (std::size_t k = 0; k < count; ++k) running[k] = true;
 
   signals_at(false, 0.0, *exo_start);
+  if (!sampled) take_yaw(*exo_start, yaw_start);
   draw();  // n_0, which y_0 and q_hat(0) use (SPEC §12.3)
   // x_k and x_{k-1} (the last good sample's state when the law fails at t_k); the
   // step writes x_{k+1} over x_{k-1}, and the two swap: no state is copied.
@@ -399,13 +412,22 @@ void run_lanes(const Scenario* scenarios, std::size_t count, const RunOptions& o
     FailureOf<T> failure{};
     if (!sampled) {
       if (k > 0) draw();  // one draw per step, held over its stages
-      failure = loop.template derivative<Layout>(*exo_start, sensor, x, k1, outputs);
+      if constexpr (kYaw) {
+        failure = loop.template derivative<Layout>(*exo_start, sensor, x, k1, outputs, yaw_start);
+      } else {
+        failure = loop.template derivative<Layout>(*exo_start, sensor, x, k1, outputs);
+      }
     } else if constexpr (!Layout::paper_pieces) {
       if (steps_to_sample == 0) {  // a sample: the law, and the observer's step over Ts
         if (k > 0) draw();  // one draw per sample
         previous_held = held;
         held_at_last_good = &previous_held;
-        failure = loop.template sample<Layout>(*exo_start, sensor, x, held);
+        take_yaw(*exo_start, yaw_start);
+        if constexpr (kYaw) {
+          failure = loop.template sample<Layout>(*exo_start, sensor, x, held, yaw_start);
+        } else {
+          failure = loop.template sample<Layout>(*exo_start, sensor, x, held);
+        }
         steps_to_sample = sample_steps;
       }
       --steps_to_sample;
@@ -478,10 +500,12 @@ void run_lanes(const Scenario* scenarios, std::size_t count, const RunOptions& o
     const double t_next = static_cast<double>(k + 1) * dt;
     if (rk4) {
       step_signals(k + 1, t + 0.5 * dt, t_next, exo_mid, *exo_end);
+      if (!sampled) take_yaw(exo_mid, &yaw_mid);
     } else {
       advance_signals(k + 1);
       signals_at(false, t_next, *exo_end);
     }
+    if (!sampled) take_yaw(*exo_end, yaw_end);
     State& x_next = *x_before;
     if (rk4 && sampled) {
       if constexpr (!Layout::paper_pieces) {
@@ -500,8 +524,14 @@ void run_lanes(const Scenario* scenarios, std::size_t count, const RunOptions& o
                                             StageStateOf<State>, State>;
       const auto rhs = [&](StagePoint point, const StageState& state, State& dx) {
         const Exo& exo = point == StagePoint::mid ? exo_mid : *exo_end;
-        const FailureOf<T> stage =
-            loop.template derivative<Layout>(exo, sensor, state, dx, stage_outputs);
+        const FailureOf<T> stage = [&] {
+          if constexpr (kYaw) {
+            return loop.template derivative<Layout>(exo, sensor, state, dx, stage_outputs,
+                                                    point == StagePoint::mid ? &yaw_mid : yaw_end);
+          } else {
+            return loop.template derivative<Layout>(exo, sensor, state, dx, stage_outputs);
+          }
+        }();
         if constexpr (simd::kScalar<T>) {
           stage_failure[0] = stage;  // the message reads stage_outputs
           return stage == ControlFailure::none;
@@ -582,6 +612,7 @@ void run_lanes(const Scenario* scenarios, std::size_t count, const RunOptions& o
     }
     if (lanes_running == 0) break;
     std::swap(exo_start, exo_end);
+    if constexpr (kYaw) std::swap(yaw_start, yaw_end);
     std::swap(x_now, x_before);
   }
 

@@ -161,16 +161,24 @@ class ClosedLoopOf {
                                               const Sensor& sensor) const;
 
   /// Continuous control: dx = F(x, exo) with the law inside. x may be a stage's
-  /// state unevaluated (StageStateOf, integrator.hpp).
+  /// state unevaluated (StageStateOf, integrator.hpp). `yaw`: a batch in attitude
+  /// mode, psi_d's rotation at exo's time (yaw_rotation of exo.reference[2]),
+  /// which its loop takes once per stage time; a single run takes it with the
+  /// attitude's sines, and passes none.
   template <class Layout, class State = StateOf<Layout, T>>
   FailureOf<T> derivative(const Exo& exo, const Sensor& sensor, const State& x,
-                          StateOf<Layout, T>& dx, Outputs& outputs) const;
+                          StateOf<Layout, T>& dx, Outputs& outputs,
+                          const YawRotationOf<T>* yaw = nullptr) const;
 
   /// Sampled control at t_j: measures, computes u_j into `held`, and steps the
   /// observer (forward Euler) and the command filter (exact ZOH) in x over Ts.
+  /// `yaw` as for derivative(). A call, as GCC 12 made it before `yaw`: inlined
+  /// into the loop, it cost a continuous single run with rotors 2 % more
+  /// instructions (callgrind), where it never runs.
   template <class Layout>
-  FailureOf<T> sample(const Exo& exo, const Sensor& sensor, StateOf<Layout, T>& x,
-                      HeldSampleOf<T>& held) const;
+  [[gnu::noinline]] FailureOf<T> sample(const Exo& exo, const Sensor& sensor,
+                                        StateOf<Layout, T>& x, HeldSampleOf<T>& held,
+                                        const YawRotationOf<T>* yaw = nullptr) const;
 
   /// Sampled control between samples: the plant and rotor lag under the held input;
   /// the observer and filter states have zero derivative.
@@ -209,11 +217,13 @@ class ClosedLoopOf {
   template <class Layout, class Kind, class State>
   [[gnu::always_inline]] FailureOf<T> derivative_as(const Exo& exo, const Sensor& sensor,
                                                     const State& x, StateOf<Layout, T>& dx,
-                                                    Outputs& outputs) const;
+                                                    Outputs& outputs,
+                                                    const YawRotationOf<T>* yaw) const;
   template <class Layout, class Kind, class State>
   [[gnu::always_inline]] FailureOf<T> evaluate_law(const Exo& exo, const Sensor& sensor,
                                                    const ChannelBlocksOf<T>& blocks,
-                                                   const State& x, Outputs& outputs) const;
+                                                   const State& x, Outputs& outputs,
+                                                   const YawRotationOf<T>* yaw) const;
   template <class Kind, class Tilt>
   [[gnu::always_inline]] FailureOf<T> compute_law(const PerChannelOf<T>& y,
                                                   const PerChannelOf<T>& v_bar,

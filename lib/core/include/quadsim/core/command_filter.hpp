@@ -9,6 +9,7 @@
 #include "quadsim/core/arcsine.hpp"
 #include "quadsim/core/exponential.hpp"
 #include "quadsim/core/simd.hpp"
+#include "quadsim/core/sincos.hpp"
 
 namespace quadsim {
 
@@ -27,6 +28,13 @@ struct YawRotationOf {
   T sin{};
 };
 using YawRotation = YawRotationOf<double>;
+
+/// psi_d's rotation in every lane of a batch.
+template <class T>
+[[gnu::always_inline]] inline YawRotationOf<T> yaw_rotation(T psi_d) {
+  const SinCosOf<T> trig = sin_cos(psi_d);
+  return {trig.cos, trig.sin};
+}
 
 /// phi_c = asin(clamp(ux s_psi - uy c_psi)), theta_c = asin(clamp((ux c_psi + uy s_psi) /
 /// cos phi_c)) with psi_d the yaw reference; theta_c divides by the cosine of phi_c
