@@ -334,6 +334,18 @@ void run_lanes(const Scenario* scenarios, std::size_t count, const RunOptions& o
   Exo exo_a, exo_b, exo_mid;
   Exo* exo_start = &exo_a;  // signals at t_k
   Exo* exo_end = &exo_b;    // signals at t_{k+1}
+  // Attitude mode: psi_d's rotation at each stage time, taken once (the law took
+  // it in each evaluation): RK4's stages 2 and 3 share t + h/2, and step k's
+  // t + h is step k+1's t. Elsewhere the calls are the ones they were: passed in
+  // every layout, the argument made the 8-lane case-3 stage compile otherwise,
+  // 3 to 4 % slower (docs/performance.md).
+  constexpr bool kYaw = Layout::has_command_filter && !simd::kScalar<T>;
+  YawRotationOf<T> yaw_a, yaw_b, yaw_mid;
+  YawRotationOf<T>* yaw_start = &yaw_a;
+  YawRotationOf<T>* yaw_end = &yaw_b;
+  const auto take_yaw = [](const Exo& exo, YawRotationOf<T>* yaw) {
+    if constexpr (kYaw) *yaw = yaw_rotation(exo.reference[2]);
+  };
   PlantViewOf<T> view{};  // applied inputs, rotor speeds and delta at t_k, with mismatch or rotors
   long long last_recorded = -1;
   long long steps_to_record = 0;  // counts down to the next k that is a multiple of every
@@ -344,6 +356,7 @@ void run_lanes(const Scenario* scenarios, std::size_t count, const RunOptions& o
   for (std::size_t k = 0; k < count; ++k) running[k] = true;
 
   signals_at(false, 0.0, *exo_start);
+  if (!sampled) take_yaw(*exo_start, yaw_start);
   draw();  // n_0, which y_0 and q_hat(0) use (SPEC §12.3)
   // x_k and x_{k-1} (the last good sample's state when the law fails at t_k); the
   // step writes x_{k+1} over x_{k-1}, and the two swap: no state is copied.
@@ -437,13 +450,22 @@ void run_lanes(const Scenario* scenarios, std::size_t count, const RunOptions& o
     FailureOf<T> failure{};
     if (!sampled) {
       if (k > 0) draw();  // one draw per step, held over its stages
-      failure = loop.template derivative<Layout>(*exo_start, sensor, x, k1, outputs);
+      if constexpr (kYaw) {
+        failure = loop.template derivative<Layout>(*exo_start, sensor, x, k1, outputs, yaw_start);
+      } else {
+        failure = loop.template derivative<Layout>(*exo_start, sensor, x, k1, outputs);
+      }
     } else if constexpr (!Layout::paper_pieces) {
       if (steps_to_sample == 0) {  // a sample: the law, and the observer's step over Ts
         if (k > 0) draw();  // one draw per sample
         previous_held = held;
         held_at_last_good = &previous_held;
-        failure = loop.template sample<Layout>(*exo_start, sensor, x, held);
+        take_yaw(*exo_start, yaw_start);
+        if constexpr (kYaw) {
+          failure = loop.template sample<Layout>(*exo_start, sensor, x, held, yaw_start);
+        } else {
+          failure = loop.template sample<Layout>(*exo_start, sensor, x, held);
+        }
         steps_to_sample = sample_steps;
       }
       --steps_to_sample;
@@ -516,10 +538,12 @@ void run_lanes(const Scenario* scenarios, std::size_t count, const RunOptions& o
     const double t_next = static_cast<double>(k + 1) * dt;
     if (rk4) {
       step_signals(k + 1, t + 0.5 * dt, t_next, exo_mid, *exo_end);
+      if (!sampled) take_yaw(exo_mid, &yaw_mid);
     } else {
       advance_signals(k + 1);
       signals_at(false, t_next, *exo_end);
     }
+    if (!sampled) take_yaw(*exo_end, yaw_end);
     State& x_next = *x_before;
     if (rk4 && sampled) {
       if constexpr (!Layout::paper_pieces) {
@@ -536,9 +560,16 @@ void run_lanes(const Scenario* scenarios, std::size_t count, const RunOptions& o
       // A batch's paper loop gets each stage's state unevaluated (integrator.hpp).
       using StageState = std::conditional_t<Layout::paper_pieces && !simd::kScalar<T>,
                                             StageStateOf<State>, State>;
-      const auto stage_rhs = [&](const auto& exo, const StageState& state, State& dx) {
-        const FailureOf<T> stage =
-            loop.template derivative<Layout>(exo, sensor, state, dx, stage_outputs);
+      // `yaw`: attitude mode's psi_d rotation at the stage's time (kYaw).
+      const auto stage_rhs = [&](const auto& exo, const YawRotationOf<T>* yaw,
+                                 const StageState& state, State& dx) {
+        const FailureOf<T> stage = [&] {
+          if constexpr (kYaw) {
+            return loop.template derivative<Layout>(exo, sensor, state, dx, stage_outputs, yaw);
+          } else {
+            return loop.template derivative<Layout>(exo, sensor, state, dx, stage_outputs);
+          }
+        }();
         if constexpr (simd::kScalar<T>) {
           stage_failure[0] = stage;  // the message reads stage_outputs
           return stage == ControlFailure::none;
@@ -557,9 +588,11 @@ void run_lanes(const Scenario* scenarios, std::size_t count, const RunOptions& o
       };
       // The stages' signals: the lanes' (mid, end), or the packed ones of all lanes.
       const auto rhs_of = [&](const auto& mid, const auto& end) {
-        return [&stage_rhs, at_mid = &mid, at_end = &end](StagePoint point, const StageState& state,
-                                                          State& dx) {
-          return stage_rhs(point == StagePoint::mid ? *at_mid : *at_end, state, dx);
+        return [&stage_rhs, at_mid = &mid, at_end = &end, yaw_at_mid = &yaw_mid,
+                yaw_at_end = yaw_end](StagePoint point, const StageState& state, State& dx) {
+          const bool midpoint = point == StagePoint::mid;
+          return stage_rhs(midpoint ? *at_mid : *at_end, midpoint ? yaw_at_mid : yaw_at_end,
+                           state, dx);
         };
       };
       bool completed;
@@ -637,6 +670,7 @@ void run_lanes(const Scenario* scenarios, std::size_t count, const RunOptions& o
     }
     if (lanes_running == 0) break;
     std::swap(exo_start, exo_end);
+    if constexpr (kYaw) std::swap(yaw_start, yaw_end);
     std::swap(x_now, x_before);
   }
 

@@ -159,17 +159,25 @@ class ClosedLoopOf {
                                               const Sensor& sensor) const;
 
   /// Continuous control: dx = F(x, exo) with the law inside. x may be a stage's
-  /// state unevaluated (StageStateOf, integrator.hpp).
-  /// `exo` may also be one set of signals for every lane (PackedSignals).
+  /// state unevaluated (StageStateOf, integrator.hpp). `exo` may also be one
+  /// set of signals for every lane (PackedSignals). `yaw`: a batch in attitude
+  /// mode, psi_d's rotation at exo's time (yaw_rotation of exo.reference[2]),
+  /// which its loop takes once per stage time; a single run takes it with the
+  /// attitude's sines, and passes none.
   template <class Layout, class State = StateOf<Layout, T>, class ExoIn = Exo>
   FailureOf<T> derivative(const ExoIn& exo, const Sensor& sensor, const State& x,
-                          StateOf<Layout, T>& dx, Outputs& outputs) const;
+                          StateOf<Layout, T>& dx, Outputs& outputs,
+                          const YawRotationOf<T>* yaw = nullptr) const;
 
   /// Sampled control at t_j: measures, computes u_j into `held`, and steps the
   /// observer (forward Euler) and the command filter (exact ZOH) in x over Ts.
+  /// `yaw` as for derivative(). A call, as GCC 12 made it before `yaw`: inlined
+  /// into the loop, it cost a continuous single run with rotors 2 % more
+  /// instructions (callgrind), where it never runs.
   template <class Layout>
-  FailureOf<T> sample(const Exo& exo, const Sensor& sensor, StateOf<Layout, T>& x,
-                      HeldSampleOf<T>& held) const;
+  [[gnu::noinline]] FailureOf<T> sample(const Exo& exo, const Sensor& sensor,
+                                        StateOf<Layout, T>& x, HeldSampleOf<T>& held,
+                                        const YawRotationOf<T>* yaw = nullptr) const;
 
   /// Sampled control between samples: the plant and rotor lag under the held input;
   /// the observer and filter states have zero derivative.
@@ -208,11 +216,13 @@ class ClosedLoopOf {
   template <class Layout, class Kind, class State, class ExoIn>
   [[gnu::always_inline]] FailureOf<T> derivative_as(const ExoIn& exo, const Sensor& sensor,
                                                     const State& x, StateOf<Layout, T>& dx,
-                                                    Outputs& outputs) const;
+                                                    Outputs& outputs,
+                                                    const YawRotationOf<T>* yaw) const;
   template <class Layout, class Kind, class State, class ExoIn>
   [[gnu::always_inline]] FailureOf<T> evaluate_law(const ExoIn& exo, const Sensor& sensor,
                                                    const ChannelBlocksOf<T>& blocks,
-                                                   const State& x, Outputs& outputs) const;
+                                                   const State& x, Outputs& outputs,
+                                                   const YawRotationOf<T>* yaw) const;
   template <class Kind, class Tilt, class ExoIn>
   [[gnu::always_inline]] FailureOf<T> compute_law(const PerChannelOf<T>& y,
                                                   const PerChannelOf<T>& v_bar,
