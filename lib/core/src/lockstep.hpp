@@ -597,7 +597,13 @@ void run_lanes(const Scenario* scenarios, std::size_t count, const RunOptions& o
       };
       bool completed;
       if constexpr (simd::kScalar<T>) {
-        completed = rk4_step(rhs_of(exo_mid, *exo_end), x, k1, dt, workspace, x_next);
+        // A single run's stages read exo_mid and exo_end where they are: with
+        // rhs_of's closure, attitude mode with rotors ran 7 % slower in wall time
+        // at the same instructions (hyperfine, 91.0 against 85.4 ms).
+        const auto rhs = [&](StagePoint point, const StageState& state, State& dx) {
+          return stage_rhs(point == StagePoint::mid ? exo_mid : *exo_end, nullptr, state, dx);
+        };
+        completed = rk4_step(rhs, x, k1, dt, workspace, x_next);
       } else {
         // A batch's stages with the right-hand side inlined (flatten): the call's
         // entry and exit were 28 of a 4-lane evaluation's 575 instructions. A
