@@ -560,8 +560,7 @@ void run_lanes(const Scenario* scenarios, std::size_t count, const RunOptions& o
       // A batch's paper loop gets each stage's state unevaluated (integrator.hpp).
       using StageState = std::conditional_t<Layout::paper_pieces && !simd::kScalar<T>,
                                             StageStateOf<State>, State>;
-      // A batch's stage (a single run's is below). `yaw`: attitude mode's psi_d
-      // rotation at the stage's time (kYaw).
+      // `yaw`: attitude mode's psi_d rotation at the stage's time (kYaw).
       const auto stage_rhs = [&](const auto& exo, const YawRotationOf<T>* yaw,
                                  const StageState& state, State& dx) {
         const FailureOf<T> stage = [&] {
@@ -571,7 +570,10 @@ void run_lanes(const Scenario* scenarios, std::size_t count, const RunOptions& o
             return loop.template derivative<Layout>(exo, sensor, state, dx, stage_outputs);
           }
         }();
-        if constexpr (!simd::kScalar<T>) {
+        if constexpr (simd::kScalar<T>) {
+          stage_failure[0] = stage;  // the message reads stage_outputs
+          return stage == ControlFailure::none;
+        } else {
           if (stage.any()) {
             for (std::size_t j = 0; j < count; ++j) {
               if (stage_failure[j] == ControlFailure::none && stage.at(j) != ControlFailure::none) {
@@ -581,8 +583,8 @@ void run_lanes(const Scenario* scenarios, std::size_t count, const RunOptions& o
               }
             }
           }
+          return true;  // the lanes that failed are finished after the step
         }
-        return true;  // the lanes that failed are finished after the step
       };
       // The stages' signals: the lanes' (mid, end), or the packed ones of all lanes.
       const auto rhs_of = [&](const auto& mid, const auto& end) {
@@ -595,14 +597,11 @@ void run_lanes(const Scenario* scenarios, std::size_t count, const RunOptions& o
       };
       bool completed;
       if constexpr (simd::kScalar<T>) {
-        // A single run's stages, one closure over the loop's own objects: through
-        // stage_rhs's closure as well, attitude mode with sign switching took
-        // 0.6 % more instructions, and through rhs_of's, attitude mode with rotors
-        // ran 7 % slower in wall time (hyperfine, 91.0 against 85.4 ms).
+        // A single run's stages read exo_mid and exo_end where they are: with
+        // rhs_of's closure, attitude mode with rotors ran 7 % slower in wall time
+        // at the same instructions (hyperfine, 91.0 against 85.4 ms).
         const auto rhs = [&](StagePoint point, const StageState& state, State& dx) {
-          const Exo& exo = point == StagePoint::mid ? exo_mid : *exo_end;
-          stage_failure[0] = loop.template derivative<Layout>(exo, sensor, state, dx, stage_outputs);
-          return stage_failure[0] == ControlFailure::none;  // the message reads stage_outputs
+          return stage_rhs(point == StagePoint::mid ? exo_mid : *exo_end, nullptr, state, dx);
         };
         completed = rk4_step(rhs, x, k1, dt, workspace, x_next);
       } else {
