@@ -35,6 +35,15 @@ class SineTermsOf {
     T cos_full{}, sin_full{};  // rotation by w dt
     T omega{}, phase{};
     std::size_t channel = 0;   // of its kind: reference or disturbance i
+
+    /// Every number of a term, for the passes that gather, pack or compare
+    /// them all: one list, so that none is left out of one of them.
+    static constexpr auto numbers() {
+      return std::array{&Term::sin,      &Term::cos,      &Term::amplitude,
+                        &Term::amplitude_omega,           &Term::amplitude_omega_sq,
+                        &Term::cos_half, &Term::sin_half, &Term::cos_full,
+                        &Term::sin_full, &Term::omega,    &Term::phase};
+    }
   };
 
   void set_line(std::size_t signal, T offset, T slope) {
@@ -86,17 +95,11 @@ class SineTermsOf {
           return lanes([&](const auto& one) { return member(kind(one)[j]); });
         };
         Term& term = terms[j];
-        term.sin = field([](const auto& t) { return t.sin; });
-        term.cos = field([](const auto& t) { return t.cos; });
-        term.amplitude = field([](const auto& t) { return t.amplitude; });
-        term.amplitude_omega = field([](const auto& t) { return t.amplitude_omega; });
-        term.amplitude_omega_sq = field([](const auto& t) { return t.amplitude_omega_sq; });
-        term.cos_half = field([](const auto& t) { return t.cos_half; });
-        term.sin_half = field([](const auto& t) { return t.sin_half; });
-        term.cos_full = field([](const auto& t) { return t.cos_full; });
-        term.sin_full = field([](const auto& t) { return t.sin_full; });
-        term.omega = field([](const auto& t) { return t.omega; });
-        term.phase = field([](const auto& t) { return t.phase; });
+        constexpr auto lanes_numbers = Term::numbers();
+        constexpr auto one_numbers = SineTermsOf<double>::Term::numbers();
+        for (std::size_t n = 0; n < lanes_numbers.size(); ++n) {
+          term.*lanes_numbers[n] = field([&](const auto& t) { return t.*one_numbers[n]; });
+        }
         term.channel = kind(of(0))[j].channel;
       }
     };
@@ -128,13 +131,9 @@ class SineTermsOf {
       if (a.size() != b.size()) return false;
       for (std::size_t j = 0; j < a.size(); ++j) {
         const Term &x = a[j], &y = b[j];
-        if (x.channel != y.channel || !same(x.sin, y.sin) || !same(x.cos, y.cos) ||
-            !same(x.amplitude, y.amplitude) || !same(x.amplitude_omega, y.amplitude_omega) ||
-            !same(x.amplitude_omega_sq, y.amplitude_omega_sq) ||
-            !same(x.cos_half, y.cos_half) || !same(x.sin_half, y.sin_half) ||
-            !same(x.cos_full, y.cos_full) || !same(x.sin_full, y.sin_full) ||
-            !same(x.omega, y.omega) || !same(x.phase, y.phase)) {
-          return false;
+        if (x.channel != y.channel) return false;
+        for (double Term::*number : Term::numbers()) {
+          if (!same(x.*number, y.*number)) return false;
         }
       }
       return true;
@@ -458,17 +457,11 @@ class PackedSinesOf {
         const SineTermsOf<double>::Term& term = terms[begin[i] + m];
         Pack& pack = packs[m * kRows + i / kWidth];
         const std::size_t k = i % kWidth;
-        simd::set_lane(pack.sin, k, term.sin);
-        simd::set_lane(pack.cos, k, term.cos);
-        simd::set_lane(pack.amplitude, k, term.amplitude);
-        simd::set_lane(pack.amplitude_omega, k, term.amplitude_omega);
-        simd::set_lane(pack.amplitude_omega_sq, k, term.amplitude_omega_sq);
-        simd::set_lane(pack.cos_half, k, term.cos_half);
-        simd::set_lane(pack.sin_half, k, term.sin_half);
-        simd::set_lane(pack.cos_full, k, term.cos_full);
-        simd::set_lane(pack.sin_full, k, term.sin_full);
-        simd::set_lane(pack.omega, k, term.omega);
-        simd::set_lane(pack.phase, k, term.phase);
+        constexpr auto pack_numbers = Pack::numbers();
+        constexpr auto term_numbers = SineTermsOf<double>::Term::numbers();
+        for (std::size_t n = 0; n < pack_numbers.size(); ++n) {
+          simd::set_lane(pack.*pack_numbers[n], k, term.*term_numbers[n]);
+        }
       }
     }
   }
