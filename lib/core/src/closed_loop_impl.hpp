@@ -86,15 +86,15 @@ template <class Kind, class Tilt, class ExoIn>
 inline FailureOf<T> ClosedLoopOf<T>::compute_law(const PerChannelOf<T>& y,
                                                  const PerChannelOf<T>& v_bar,
                                                  const PerChannelOf<T>& d_hat, const ExoIn& exo,
-                                                 Outputs& outputs, Tilt&& tilt) const {
+                                                 Outputs& outputs, Tilt&& tilt,
+                                                 CouplingTermsOf<T>* coupling) const {
   if constexpr (std::is_same_v<Kind, SwitchingAtRunTime>) {
     return controller_.compute(y, v_bar, d_hat, exo, outputs.attitude.cos_phi_cos_theta,
                                outputs.control, outputs.sliding_surface, tilt);
   } else {
-    return controller_.template compute_with<Kind::value>(y, v_bar, d_hat, exo,
-                                                          outputs.attitude.cos_phi_cos_theta,
-                                                          outputs.control,
-                                                          outputs.sliding_surface, tilt);
+    return controller_.template compute_with<Kind::value, Kind::observer_compensated>(
+        y, v_bar, d_hat, exo, outputs.attitude.cos_phi_cos_theta, outputs.control,
+        outputs.sliding_surface, tilt, coupling);
   }
 }
 
@@ -103,7 +103,8 @@ template <class Layout, class Kind, class State, class ExoIn>
 inline FailureOf<T> ClosedLoopOf<T>::evaluate_law(const ExoIn& exo, const Sensor& sensor,
                                                   const ChannelBlocksOf<T>& blocks, const State& x,
                                                   Outputs& outputs,
-                                                  const YawRotationOf<T>* stage_yaw) const {
+                                                  const YawRotationOf<T>* stage_yaw,
+                                                  CouplingTermsOf<T>* coupling) const {
   using namespace loop_detail;
   // The law sees y where SPEC §5 writes q (SPEC §12.3); `measurement` is only
   // written with a sensor (the paper's loop saves the copy).
@@ -130,7 +131,9 @@ inline FailureOf<T> ClosedLoopOf<T>::evaluate_law(const ExoIn& exo, const Sensor
   // (callgrind: the single run, attitude mode's batch).
   constexpr bool kByValue = !std::is_same_v<Kind, SwitchingAtRunTime>;
   PerChannelOf<T> selected;
-  if constexpr (kByValue) {
+  if constexpr (Kind::observer_compensated) {
+    selected = blocks.v_hat;
+  } else if constexpr (kByValue) {
     const simd::MaskOf<T> observed = mask_of<T>(feedback_observer_);
     for (std::size_t i = 0; i < kChannels; ++i) {
       selected[i] = simd::select<T>(observed, blocks.v_hat[i], blocks.v[i]);
@@ -153,9 +156,10 @@ inline FailureOf<T> ClosedLoopOf<T>::evaluate_law(const ExoIn& exo, const Sensor
                           command_filter_.acceleration(theta, outputs.tilt_command.theta)};
       outputs.tilt = references;
     };
-    failure = compute_law<Kind>(y, v_bar, blocks.d_hat, exo, outputs, tilt);
+    failure = compute_law<Kind>(y, v_bar, blocks.d_hat, exo, outputs, tilt, coupling);
   } else {
-    failure = compute_law<Kind>(y, v_bar, blocks.d_hat, exo, outputs, SignalTiltReferences{});
+    failure = compute_law<Kind>(y, v_bar, blocks.d_hat, exo, outputs, SignalTiltReferences{},
+                                coupling);
   }
   return failure;
 }
@@ -267,8 +271,11 @@ FailureOf<T> ClosedLoopOf<T>::derivative(const ExoIn& exo, const Sensor& sensor,
   // tanh law's 8-lane step 6 % more).
   if constexpr (!simd::kScalar<T> && Layout::paper_pieces) {
     if (controller_.switching() == Switching::sign) {
-      return derivative_as<Layout, SwitchingOf<Switching::sign>>(exo, sensor, x, dx, outputs,
-                                                                 yaw);
+      if (feedback_observer_ && controller_.compensates_everywhere()) {
+        return derivative_as<Layout, FixedLaw<Switching::sign, true>>(exo, sensor, x, dx,
+                                                                      outputs, yaw);
+      }
+      return derivative_as<Layout, FixedLaw<Switching::sign>>(exo, sensor, x, dx, outputs, yaw);
     }
   }
   return derivative_as<Layout, SwitchingAtRunTime>(exo, sensor, x, dx, outputs, yaw);
@@ -283,7 +290,9 @@ inline FailureOf<T> ClosedLoopOf<T>::derivative_as(const ExoIn& exo, const Senso
   using namespace loop_detail;
   using L = Layout;
   const ChannelBlocksOf<T> c = read_channels<Layout, T>(x);
-  const FailureOf<T> failure = evaluate_law<Layout, Kind>(exo, sensor, c, x, outputs, yaw);
+  CouplingTermsOf<T> law_coupling;  // Kind::observer_compensated: the law's, of v_hat
+  const FailureOf<T> failure = evaluate_law<Layout, Kind>(
+      exo, sensor, c, x, outputs, yaw, Kind::observer_compensated ? &law_coupling : nullptr);
   // A single run stops at a failure; a batch's failed lanes compute on, unused.
   if constexpr (simd::kScalar<T>) {
     if (failure != ControlFailure::none) return failure;
@@ -304,8 +313,15 @@ inline FailureOf<T> ClosedLoopOf<T>::derivative_as(const ExoIn& exo, const Senso
       plant_acceleration<Layout>(c.v, plant_attitude, applied, outputs.control);
   // Observer (SPEC §3, §13.5) on y, with the model's f(y, v_hat, u_c).
   const PerChannelOf<T>& y = measured ? outputs.measurement : c.q;
-  const PerChannelOf<T> f_observer =
-      model_acceleration<Layout>(c.v_hat, outputs.control, outputs.attitude);
+  const PerChannelOf<T> f_observer = [&] {
+    if constexpr (Kind::observer_compensated) {
+      static_assert(Layout::paper_pieces && !Layout::has_command_filter);
+      return observer_model<Layout>().nominal_acceleration(law_coupling, outputs.control,
+                                                           outputs.attitude.cos_phi_cos_theta);
+    } else {
+      return model_acceleration<Layout>(c.v_hat, outputs.control, outputs.attitude);
+    }
+  }();
   // One loop per observer kind, so that the channels' loop has no branch. dx is
   // written two components a store, as the integrator loads it (simd.hpp).
   T* const out = dx.data();

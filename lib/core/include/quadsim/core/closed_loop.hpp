@@ -207,27 +207,39 @@ class ClosedLoopOf {
  private:
   // The helpers of the right-hand side are forced inline: as calls they cost the
   // paper's loop a third of its speed (callgrind, case 3).
-  /// A right-hand side's switching law: fixed at compile time (SwitchingOf, a
+  /// A right-hand side's switching law: fixed at compile time (FixedLaw, a
   /// batch's paper loop with the sign law, whose blocks then stay out of
   /// memory), or the controller's, chosen inside the law (SwitchingAtRunTime).
-  struct SwitchingAtRunTime {};
-  template <Switching kKind>
-  using SwitchingOf = std::integral_constant<Switching, kKind>;
+  /// kObserverCompensated: besides, every lane feeds back v_hat and d_hat (the
+  /// paper's method, case 3), so that v_bar is v_hat, w d_hat is d_hat, and the
+  /// observer's model takes the law's coupling terms of v_hat: the same products
+  /// of the same values, as the paper loop's controller model is the vehicle's.
+  struct SwitchingAtRunTime {
+    static constexpr bool observer_compensated = false;
+  };
+  template <Switching kKind, bool kObserverCompensated = false>
+  struct FixedLaw {
+    static constexpr Switching value = kKind;
+    static constexpr bool observer_compensated = kObserverCompensated;
+  };
   template <class Layout, class Kind, class State, class ExoIn>
   [[gnu::always_inline]] FailureOf<T> derivative_as(const ExoIn& exo, const Sensor& sensor,
                                                     const State& x, StateOf<Layout, T>& dx,
                                                     Outputs& outputs,
                                                     const YawRotationOf<T>* yaw) const;
+  /// `coupling`: Kind::observer_compensated's law coupling terms (compute_with).
   template <class Layout, class Kind, class State, class ExoIn>
   [[gnu::always_inline]] FailureOf<T> evaluate_law(const ExoIn& exo, const Sensor& sensor,
                                                    const ChannelBlocksOf<T>& blocks,
                                                    const State& x, Outputs& outputs,
-                                                   const YawRotationOf<T>* yaw) const;
+                                                   const YawRotationOf<T>* yaw,
+                                                   CouplingTermsOf<T>* coupling = nullptr) const;
   template <class Kind, class Tilt, class ExoIn>
   [[gnu::always_inline]] FailureOf<T> compute_law(const PerChannelOf<T>& y,
                                                   const PerChannelOf<T>& v_bar,
                                                   const PerChannelOf<T>& d_hat, const ExoIn& exo,
-                                                  Outputs& outputs, Tilt&& tilt) const;
+                                                  Outputs& outputs, Tilt&& tilt,
+                                                  CouplingTermsOf<T>* coupling) const;
   /// omega_c from the law's U1..U4, with rotors (SPEC §13.2).
   template <class Layout>
   [[gnu::always_inline]] void command_rotors(Outputs& outputs) const;

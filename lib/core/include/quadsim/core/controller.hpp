@@ -115,7 +115,8 @@ class SlidingModeControllerOf {
         inverse_input_gain_{1.0 / model.input_gain[0], 1.0 / model.input_gain[1],
                             1.0 / model.input_gain[2]},
         inverse_boundary_layer_(1.0 / config.boundary_layer),
-        compensation_weight_(config.compensation ? 1.0 : 0.0) {}
+        compensation_weight_(config.compensation ? 1.0 : 0.0),
+        compensates_everywhere_(config.compensation) {}
 
   /// The lanes of the controllers of(0), of(1), ... (single-run controllers).
   template <class Of>
@@ -138,10 +139,16 @@ class SlidingModeControllerOf {
     }
     out.inverse_boundary_layer_ = lanes([](const auto& one) { return one.inverse_boundary_layer_; });
     out.compensation_weight_ = lanes([](const auto& one) { return one.compensation_weight_; });
+    out.compensates_everywhere_ = true;
+    for (std::size_t k = 0; k < simd::kLaneCount<T>; ++k) {
+      out.compensates_everywhere_ = out.compensates_everywhere_ && of(k).compensates_everywhere_;
+    }
     return out;
   }
 
   [[nodiscard]] Switching switching() const { return config_.switching; }
+  /// Whether every lane feeds d_hat back (w = 1, SPEC §5.1).
+  [[nodiscard]] bool compensates_everywhere() const { return compensates_everywhere_; }
 
   /// Inputs from measured q, fed-back velocity v_bar, disturbance estimate d_hat
   /// and the references; `cos_phi_cos_theta` of the measured attitude. Writes the
@@ -185,7 +192,8 @@ class SlidingModeControllerOf {
   ///   s_i = e2_i + c_i e1_i,  a_i = ddr_i - c_i e2_i - k1_i sigma(s_i) - k2_i s_i - w d_hat_i
   /// kLateAcceleration: ddr is added last, for the tilt channels of attitude mode,
   /// whose ddr (the filter's) is the last term to be known.
-  template <Switching kKind, bool kLateAcceleration = false>
+  /// kCompensated: w = 1 in every lane, so that w d_hat_i is d_hat_i itself (1 x is x).
+  template <Switching kKind, bool kLateAcceleration = false, bool kCompensated = false>
   [[gnu::always_inline]] void channel_pair(std::size_t i, const PerChannelOf<T>& q,
                                            const PerChannelOf<T>& v_bar,
                                            const PerChannelOf<T>& d_hat,
@@ -213,33 +221,35 @@ class SlidingModeControllerOf {
     for (std::size_t k = 0; k < 2; ++k) {
       const std::size_t c = i + k;
       const T ddr = reference[k]->acceleration;
+      const T compensation = kCompensated ? d_hat[c] : compensation_weight_ * d_hat[c];
       if constexpr (kLateAcceleration) {
-        a[c] = -lambda_[c] * e2[k] - k1_[c] * sigma[k] - k2_[c] * s[c] -
-               compensation_weight_ * d_hat[c] + ddr;
+        a[c] = -lambda_[c] * e2[k] - k1_[c] * sigma[k] - k2_[c] * s[c] - compensation + ddr;
       } else {
-        a[c] = ddr - lambda_[c] * e2[k] - k1_[c] * sigma[k] - k2_[c] * s[c] -
-               compensation_weight_ * d_hat[c];
+        a[c] = ddr - lambda_[c] * e2[k] - k1_[c] * sigma[k] - k2_[c] * s[c] - compensation;
       }
     }
   }
 
  public:
   /// compute() for the switching law kKind, which must be switching(): a caller
-  /// that chose it once specialises its whole evaluation on it.
-  template <Switching kKind, class Tilt, class Exo = ExogenousOf<T>>
+  /// that chose it once specialises its whole evaluation on it; with kCompensated
+  /// (compensates_everywhere()) on w = 1 as well. `coupling`, if given, gets the
+  /// coupling terms of the inversion, a_j v_bar v_bar (VehicleModelOf::coupling_terms).
+  template <Switching kKind, bool kCompensated = false, class Tilt, class Exo = ExogenousOf<T>>
   [[gnu::always_inline]] FailureOf<T> compute_with(const PerChannelOf<T>& q,
                                                    const PerChannelOf<T>& v_bar,
                                                    const PerChannelOf<T>& d_hat,
                                                    const Exo& exo, T cos_phi_cos_theta,
                                                    InputsOf<T>& u, PerChannelOf<T>& s,
-                                                   Tilt& tilt) const {
+                                                   Tilt& tilt,
+                                                   CouplingTermsOf<T>* coupling = nullptr) const {
     constexpr bool kSignalTilt = std::is_same_v<std::remove_cvref_t<Tilt>, SignalTiltReferences>;
     PerChannelOf<T> a;  // every channel is set below before it is read
     // The paper's setting: every reference is a signal. Attitude mode: the yaw and
     // translational channels first, as ux, uy set the tilt.
     for (std::size_t i = kSignalTilt ? 0 : 2; i < kChannels; i += 2) {
-      channel_pair<kKind>(i, q, v_bar, d_hat, signal_reference(exo, i),
-                          signal_reference(exo, i + 1), a, s);
+      channel_pair<kKind, false, kCompensated>(i, q, v_bar, d_hat, signal_reference(exo, i),
+                                               signal_reference(exo, i + 1), a, s);
     }
     // Inversion into inputs with v_bar in the coupling terms (SPEC §5.2). A
     // single run stops at a failure; a batch computes on and reports the lanes.
@@ -267,13 +277,15 @@ class SlidingModeControllerOf {
     if constexpr (!kSignalTilt) {
       TiltReferencesOf<T> references{signal_reference(exo, 0), signal_reference(exo, 1)};
       tilt(u[kUx], u[kUy], references);
-      channel_pair<kKind, true>(0, q, v_bar, d_hat, references.phi, references.theta, a, s);
+      channel_pair<kKind, true, kCompensated>(0, q, v_bar, d_hat, references.phi,
+                                              references.theta, a, s);
     }
-    const auto& c = model_.coupling;
+    const CouplingTermsOf<T> terms = model_.coupling_terms(v_bar);
     const auto& inverse_b = inverse_input_gain_;
-    u[kU2] = (a[0] - c[0] * v_bar[1] * v_bar[2]) * inverse_b[0];
-    u[kU3] = (a[1] - c[1] * v_bar[0] * v_bar[2]) * inverse_b[1];
-    u[kU4] = (a[2] - c[2] * v_bar[0] * v_bar[1]) * inverse_b[2];
+    u[kU2] = (a[0] - terms[0]) * inverse_b[0];
+    u[kU3] = (a[1] - terms[1]) * inverse_b[1];
+    u[kU4] = (a[2] - terms[2]) * inverse_b[2];
+    if (coupling != nullptr) *coupling = terms;
     return failure;
   }
 
@@ -284,6 +296,7 @@ class SlidingModeControllerOf {
   std::array<T, 3> inverse_input_gain_{};  // 1/b1, 1/b2, 1/b3
   T inverse_boundary_layer_{};
   T compensation_weight_{};
+  bool compensates_everywhere_ = false;
 };
 using SlidingModeController = SlidingModeControllerOf<double>;
 

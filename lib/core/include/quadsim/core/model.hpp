@@ -11,6 +11,10 @@
 
 namespace quadsim {
 
+/// The coupling terms of the rotational rows, a1 dtheta dpsi, a2 dphi dpsi, a3 dphi dtheta.
+template <class T>
+using CouplingTermsOf = std::array<T, 3>;
+
 /// T is double, or a lane type whose lane k is scenario k's (simd.hpp).
 template <class T>
 struct VehicleModelOf {
@@ -55,16 +59,28 @@ struct VehicleModelOf {
     return model;
   }
 
+  /// a1 dtheta dpsi, a2 dphi dpsi, a3 dphi dtheta of the rates v.
+  [[nodiscard, gnu::always_inline]] CouplingTermsOf<T> coupling_terms(
+      const PerChannelOf<T>& v) const {
+    return {coupling[0] * v[1] * v[2], coupling[1] * v[0] * v[2], coupling[2] * v[0] * v[1]};
+  }
+
   /// Nominal accelerations f_i(q, v, u) (SPEC §2 without d_i). The attitude enters
   /// only through cos(phi) cos(theta), computed once per stage by the caller.
   [[nodiscard, gnu::always_inline]] PerChannelOf<T> nominal_acceleration(
       const PerChannelOf<T>& v, const InputsOf<T>& u, T cos_phi_cos_theta) const {
+    return nominal_acceleration(coupling_terms(v), u, cos_phi_cos_theta);
+  }
+  /// The same from the coupling terms of v, where another model's equal
+  /// coefficients computed them from the same v (a batch's paper loop: the law's).
+  [[nodiscard, gnu::always_inline]] PerChannelOf<T> nominal_acceleration(
+      const CouplingTermsOf<T>& terms, const InputsOf<T>& u, T cos_phi_cos_theta) const {
     const T thrust_per_mass = u[kU1] * inverse_mass;
     // a1 dtheta dpsi + b1 U2, a2 dphi dpsi + b2 U3, a3 dphi dtheta + b3 U4,
     // ux U1/m, uy U1/m, cphi ctheta U1/m - g
-    const T phi = coupling[0] * v[1] * v[2] + input_gain[0] * u[kU2];
-    const T theta = coupling[1] * v[0] * v[2] + input_gain[1] * u[kU3];
-    const T psi = coupling[2] * v[0] * v[1] + input_gain[2] * u[kU4];
+    const T phi = terms[0] + input_gain[0] * u[kU2];
+    const T theta = terms[1] + input_gain[1] * u[kU3];
+    const T psi = terms[2] + input_gain[2] * u[kU4];
     const T x = u[kUx] * thrust_per_mass;
     const T y = u[kUy] * thrust_per_mass;
     const T z = cos_phi_cos_theta * thrust_per_mass - gravity;
