@@ -1067,6 +1067,38 @@ TEST_P(Lanes, DivergingLanesStopWhereTheirSingleRunsStopAndTheOthersGoOn) {
   }
 }
 
+TEST_P(Lanes, DivergingLanesOfThePapersMethodStopWhereTheirSingleRunsStop) {
+  // GIVEN the paper's method in every lane (the sign law, observer feedback and
+  // compensation: a batch's right-hand side of its own), completing lanes beside
+  // lanes that diverge: an overflow in the law, a singular start, and a singular
+  // attitude within an RK4 step
+  std::uint64_t seed = 650;
+  for (IntegratorKind integrator : {IntegratorKind::rk4, IntegratorKind::euler}) {
+    Scenario completing = config("case3");
+    completing.simulation.integrator = integrator;
+    ASSERT_EQ(completing.controller.switching, Switching::sign);
+    ASSERT_EQ(completing.controller.feedback, Feedback::observer);
+    std::vector<Scenario> diverging;
+    std::vector<std::vector<std::string>> details;
+    for (Diverging& lane : diverging_lanes(integrator, Feedback::observer)) {
+      if (lane.scenario.name == "phi_offset_50") {  // compensated: its own step
+        lane.scenario.controller.compensation = true;
+        lane.detail = {integrator == IntegratorKind::rk4
+                           ? "(step 2640, within the RK4 step that follows): cos(phi) cos(theta) = "
+                           : "(step 2641): cos(phi) cos(theta) = "};
+      }
+      if (!lane.scenario.controller.compensation) continue;
+      diverging.push_back(lane.scenario);
+      details.push_back(lane.detail);
+    }
+    ASSERT_EQ(diverging.size(), 3U);
+    std::vector<Scenario> good = variants(completing, diverging.size(), ++seed);
+    for (const Scenario& s : good) ASSERT_TRUE(s.controller.compensation) << s.name;
+    // WHEN they run THEN every lane is its single run
+    expect_diverging_in_turn(good, diverging, path(), details);
+  }
+}
+
 TEST_P(Lanes, DivergingLanesInAttitudeModeStopWhereTheirSingleRunsStop) {
   std::uint64_t seed = 680;
   for (IntegratorKind integrator : {IntegratorKind::rk4, IntegratorKind::euler}) {

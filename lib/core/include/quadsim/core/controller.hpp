@@ -29,16 +29,17 @@ using Exogenous = ExogenousOf<double>;
 /// Why an evaluation of the law cannot continue (SPEC §5.3).
 enum class ControlFailure { none, singular_attitude, zero_thrust };
 
-/// The lanes of a batch whose evaluation failed, and why (SPEC §5.3); a lane
-/// with a singular attitude is not also counted for its thrust.
+/// The lanes of a batch whose evaluation failed, and why (SPEC §5.3), bit k
+/// lane k's (simd::LaneBits: on AVX-512F the comparisons' own mask registers); a
+/// lane with a singular attitude is not also counted for its thrust.
 template <class T>
 struct LaneFailures {
-  simd::MaskOf<T> singular_attitude{};
-  simd::MaskOf<T> zero_thrust{};
-  [[nodiscard]] bool any() const { return simd::any(singular_attitude | zero_thrust); }
+  simd::LaneBits singular_attitude = 0;
+  simd::LaneBits zero_thrust = 0;
+  [[nodiscard]] bool any() const { return (singular_attitude | zero_thrust) != 0; }
   [[nodiscard]] ControlFailure at(std::size_t k) const {
-    if (simd::is_set(singular_attitude, k)) return ControlFailure::singular_attitude;
-    if (simd::is_set(zero_thrust, k)) return ControlFailure::zero_thrust;
+    if (((singular_attitude >> k) & 1U) != 0) return ControlFailure::singular_attitude;
+    if (((zero_thrust >> k) & 1U) != 0) return ControlFailure::zero_thrust;
     return ControlFailure::none;
   }
 };
@@ -257,7 +258,7 @@ class SlidingModeControllerOf {
     if constexpr (simd::kScalar<T>) {
       if (!(cos_phi_cos_theta > kMinCosPhiCosTheta)) return ControlFailure::singular_attitude;
     } else {
-      failure.singular_attitude = ~(cos_phi_cos_theta > kMinCosPhiCosTheta);
+      failure.singular_attitude = simd::lanes_not_above(cos_phi_cos_theta, kMinCosPhiCosTheta);
     }
     const T vertical_acceleration = a[5] + model_.gravity;
     // Attitude mode: m / U1 = cos(phi) cos(theta) / (a_z + g), whose division does
@@ -267,7 +268,8 @@ class SlidingModeControllerOf {
     if constexpr (simd::kScalar<T>) {
       if (!(std::abs(u[kU1]) >= kMinThrust)) return ControlFailure::zero_thrust;
     } else {
-      failure.zero_thrust = ~(simd::abs_of(u[kU1]) >= kMinThrust) & ~failure.singular_attitude;
+      failure.zero_thrust = static_cast<simd::LaneBits>(
+          simd::lanes_below(simd::abs_of(u[kU1]), kMinThrust) & ~failure.singular_attitude);
     }
     const T mass_per_thrust = kSignalTilt ? model_.mass / u[kU1]
                                           : cos_phi_cos_theta * inverse_vertical_acceleration;

@@ -132,18 +132,6 @@ template <class M>
   }
 }
 
-template <class M>
-[[gnu::always_inline]] inline bool any(const M& mask) {
-  if constexpr (std::is_same_v<M, bool>) {
-    return mask;
-  } else {
-    constexpr std::size_t n = sizeof(M) / sizeof(std::int64_t);
-    std::int64_t folded = 0;
-    for (std::size_t k = 0; k < n; ++k) folded |= mask[k];
-    return folded != 0;
-  }
-}
-
 /// Whether every lane of a mask is set: one movemask (or AVX-512F test) of the
 /// comparison's lanes rather than a compare and branch per lane.
 template <class M>
@@ -182,6 +170,46 @@ template <class V>
   }
 #endif
   return all(x <= bound);
+}
+
+/// A set of lanes, bit k lane k (8 lanes at most).
+using LaneBits = std::uint8_t;
+
+/// The lanes where !(x > bound), NaN included, or !(x >= bound) with kOrEqual:
+/// on AVX-512F one comparison into a mask register, which a vector of the
+/// comparison's lanes would be made from and tested again.
+template <bool kOrEqual, class V>
+[[gnu::always_inline]] inline LaneBits lanes_not_beyond(V x, double bound) {
+  constexpr std::size_t n = kLaneCount<V>;
+  static_assert(n >= 2 && n <= 8);
+#if defined(__AVX512F__)
+  if constexpr (n == 8) {
+    return _mm512_cmp_pd_mask(std::bit_cast<__m512d>(x), _mm512_set1_pd(bound),
+                              kOrEqual ? _CMP_NGE_UQ : _CMP_NGT_UQ);
+  }
+#endif
+#if defined(__AVX__)
+  if constexpr (n == 4) {
+    return static_cast<LaneBits>(_mm256_movemask_pd(_mm256_cmp_pd(
+        std::bit_cast<__m256d>(x), _mm256_set1_pd(bound), kOrEqual ? _CMP_NGE_UQ : _CMP_NGT_UQ)));
+  }
+#endif
+  unsigned bits = 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    const bool beyond = kOrEqual ? x[k] >= bound : x[k] > bound;
+    bits |= beyond ? 0U : 1U << k;
+  }
+  return static_cast<LaneBits>(bits);
+}
+/// The lanes where !(x > bound), NaN included.
+template <class V>
+[[gnu::always_inline]] inline LaneBits lanes_not_above(V x, double bound) {
+  return lanes_not_beyond<false>(x, bound);
+}
+/// The lanes where !(x >= bound), NaN included.
+template <class V>
+[[gnu::always_inline]] inline LaneBits lanes_below(V x, double bound) {
+  return lanes_not_beyond<true>(x, bound);
 }
 
 /// fallback(k) for every lane k where !(x[k] <= bound) (NaN included): the
