@@ -1070,8 +1070,8 @@ TEST_P(Lanes, DivergingLanesStopWhereTheirSingleRunsStopAndTheOthersGoOn) {
 TEST_P(Lanes, DivergingLanesOfThePapersMethodStopWhereTheirSingleRunsStop) {
   // GIVEN the paper's method in every lane (the sign law, observer feedback and
   // compensation: a batch's right-hand side of its own), completing lanes beside
-  // lanes that diverge: an overflow in the law, a singular start, and a singular
-  // attitude within an RK4 step
+  // lanes that diverge: an overflow in the law, a vanished thrust, a singular
+  // start, and a singular attitude within an RK4 step
   std::uint64_t seed = 650;
   for (IntegratorKind integrator : {IntegratorKind::rk4, IntegratorKind::euler}) {
     Scenario completing = config("case3");
@@ -1081,6 +1081,7 @@ TEST_P(Lanes, DivergingLanesOfThePapersMethodStopWhereTheirSingleRunsStop) {
     std::vector<Scenario> diverging;
     std::vector<std::vector<std::string>> details;
     for (Diverging& lane : diverging_lanes(integrator, Feedback::observer)) {
+      if (lane.scenario.name == "thrust_decays") lane.scenario.controller.compensation = true;
       if (lane.scenario.name == "phi_offset_50") {  // compensated: its own step
         lane.scenario.controller.compensation = true;
         lane.detail = {integrator == IntegratorKind::rk4
@@ -1091,7 +1092,7 @@ TEST_P(Lanes, DivergingLanesOfThePapersMethodStopWhereTheirSingleRunsStop) {
       diverging.push_back(lane.scenario);
       details.push_back(lane.detail);
     }
-    ASSERT_EQ(diverging.size(), 3U);
+    ASSERT_EQ(diverging.size(), 4U);
     std::vector<Scenario> good = variants(completing, diverging.size(), ++seed);
     for (const Scenario& s : good) ASSERT_TRUE(s.controller.compensation) << s.name;
     // WHEN they run THEN every lane is its single run

@@ -92,7 +92,7 @@ inline FailureOf<T> ClosedLoopOf<T>::compute_law(const PerChannelOf<T>& y,
     return controller_.compute(y, v_bar, d_hat, exo, outputs.attitude.cos_phi_cos_theta,
                                outputs.control, outputs.sliding_surface, tilt);
   } else {
-    return controller_.template compute_with<Kind::value, Kind::observer_compensated>(
+    return controller_.template compute_with<Kind::value, Kind::papers_method>(
         y, v_bar, d_hat, exo, outputs.attitude.cos_phi_cos_theta, outputs.control,
         outputs.sliding_surface, tilt, coupling);
   }
@@ -125,13 +125,13 @@ inline FailureOf<T> ClosedLoopOf<T>::evaluate_law(const ExoIn& exo, const Sensor
   } else {  // the direction is not used: one store, not three, on the paper's path
     outputs.attitude.cos_phi_cos_theta = attitude_terms<false>(y).cos_phi_cos_theta;
   }
-  // The sign law's batch selects v_bar value by value: a reference to one of
-  // the blocks takes their address and keeps all 30 in memory
-  // (docs/performance.md). Elsewhere the reference costs fewer instructions
-  // (callgrind: the single run, attitude mode's batch).
+  // The sign law's batch selects v_bar value by value (v_hat itself for the
+  // paper's method): a reference to one of the blocks takes their address and
+  // keeps all 30 in memory (docs/performance.md). Elsewhere the reference costs
+  // fewer instructions (callgrind: the single run, attitude mode's batch).
   constexpr bool kByValue = !std::is_same_v<Kind, SwitchingAtRunTime>;
   PerChannelOf<T> selected;
-  if constexpr (Kind::observer_compensated) {
+  if constexpr (Kind::papers_method) {  // observer feedback in every lane
     selected = blocks.v_hat;
   } else if constexpr (kByValue) {
     const simd::MaskOf<T> observed = mask_of<T>(feedback_observer_);
@@ -268,12 +268,13 @@ FailureOf<T> ClosedLoopOf<T>::derivative(const ExoIn& exo, const Sensor& sensor,
   // so kept in memory for the sign law too (docs/performance.md). The rest
   // keep the law's switch (specialised, case 3's single run took 1.2 M
   // instructions more, attitude mode's 4-lane stage 3 % more: callgrind; the
-  // tanh law's 8-lane step 6 % more).
+  // tanh law's 8-lane step 6 % more). The paper's method in every lane (observer
+  // feedback and compensation) has one of its own besides (FixedLaw).
   if constexpr (!simd::kScalar<T> && Layout::paper_pieces) {
     if (controller_.switching() == Switching::sign) {
-      if (feedback_observer_ && controller_.compensates_everywhere()) {
-        return derivative_as<Layout, FixedLaw<Switching::sign, true>>(exo, sensor, x, dx,
-                                                                      outputs, yaw);
+      if (feedback_observer_ && controller_.compensates_everywhere() && law_shares_coupling_) {
+        return derivative_as<Layout, FixedLaw<Switching::sign, /*kPapersMethod=*/true>>(
+            exo, sensor, x, dx, outputs, yaw);
       }
       return derivative_as<Layout, FixedLaw<Switching::sign>>(exo, sensor, x, dx, outputs, yaw);
     }
@@ -290,9 +291,9 @@ inline FailureOf<T> ClosedLoopOf<T>::derivative_as(const ExoIn& exo, const Senso
   using namespace loop_detail;
   using L = Layout;
   const ChannelBlocksOf<T> c = read_channels<Layout, T>(x);
-  CouplingTermsOf<T> law_coupling;  // Kind::observer_compensated: the law's, of v_hat
+  CouplingTermsOf<T> law_coupling;  // Kind::papers_method: the law's, of v_hat
   const FailureOf<T> failure = evaluate_law<Layout, Kind>(
-      exo, sensor, c, x, outputs, yaw, Kind::observer_compensated ? &law_coupling : nullptr);
+      exo, sensor, c, x, outputs, yaw, Kind::papers_method ? &law_coupling : nullptr);
   // A single run stops at a failure; a batch's failed lanes compute on, unused.
   if constexpr (simd::kScalar<T>) {
     if (failure != ControlFailure::none) return failure;
@@ -314,8 +315,8 @@ inline FailureOf<T> ClosedLoopOf<T>::derivative_as(const ExoIn& exo, const Senso
   // Observer (SPEC §3, §13.5) on y, with the model's f(y, v_hat, u_c).
   const PerChannelOf<T>& y = measured ? outputs.measurement : c.q;
   const PerChannelOf<T> f_observer = [&] {
-    if constexpr (Kind::observer_compensated) {
-      static_assert(Layout::paper_pieces && !Layout::has_command_filter);
+    if constexpr (Kind::papers_method) {
+      static_assert(Layout::paper_pieces);
       return observer_model<Layout>().nominal_acceleration(law_coupling, outputs.control,
                                                            outputs.attitude.cos_phi_cos_theta);
     } else {

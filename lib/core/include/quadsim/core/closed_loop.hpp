@@ -8,6 +8,8 @@
 #include <Eigen/Core>
 
 #include <array>
+#include <bit>
+#include <cstdint>
 #include <type_traits>
 
 #include "quadsim/core/actuators.hpp"
@@ -210,24 +212,25 @@ class ClosedLoopOf {
   /// A right-hand side's switching law: fixed at compile time (FixedLaw, a
   /// batch's paper loop with the sign law, whose blocks then stay out of
   /// memory), or the controller's, chosen inside the law (SwitchingAtRunTime).
-  /// kObserverCompensated: besides, every lane feeds back v_hat and d_hat (the
-  /// paper's method, case 3), so that v_bar is v_hat, w d_hat is d_hat, and the
-  /// observer's model takes the law's coupling terms of v_hat: the same products
-  /// of the same values, as the paper loop's controller model is the vehicle's.
+  /// kPapersMethod: besides, every lane feeds back v_hat and compensates with
+  /// d_hat (the paper's method, case 3), so that v_bar is v_hat, w d_hat is
+  /// d_hat, and the observer's model takes the law's coupling terms of v_hat:
+  /// the same products of the same values where the controller's model
+  /// coefficients are the observer model's (law_shares_coupling_).
   struct SwitchingAtRunTime {
-    static constexpr bool observer_compensated = false;
+    static constexpr bool papers_method = false;
   };
-  template <Switching kKind, bool kObserverCompensated = false>
+  template <Switching kKind, bool kPapersMethod = false>
   struct FixedLaw {
     static constexpr Switching value = kKind;
-    static constexpr bool observer_compensated = kObserverCompensated;
+    static constexpr bool papers_method = kPapersMethod;
   };
   template <class Layout, class Kind, class State, class ExoIn>
   [[gnu::always_inline]] FailureOf<T> derivative_as(const ExoIn& exo, const Sensor& sensor,
                                                     const State& x, StateOf<Layout, T>& dx,
                                                     Outputs& outputs,
                                                     const YawRotationOf<T>* yaw) const;
-  /// `coupling`: Kind::observer_compensated's law coupling terms (compute_with).
+  /// `coupling`: Kind::papers_method's law coupling terms (compute_with).
   template <class Layout, class Kind, class State, class ExoIn>
   [[gnu::always_inline]] FailureOf<T> evaluate_law(const ExoIn& exo, const Sensor& sensor,
                                                    const ChannelBlocksOf<T>& blocks,
@@ -320,6 +323,9 @@ class ClosedLoopOf {
   T max_tilt_;  // attitude mode (SPEC §5.4)
   RotorSetOf<T> rotors_;
   bool feedback_observer_;
+  // A batch: every lane's controller model has the observer model's coupling
+  // coefficients bit for bit (the paper's pieces: both are the vehicle's).
+  bool law_shares_coupling_ = false;
   bool eso_;
   bool rotors_on_;
   long long sample_steps_;
@@ -344,6 +350,14 @@ ClosedLoopOf<T> ClosedLoopOf<T>::gather(Of&& of) {
   out.plant_model_ = VehicleModelOf<T>::gather([&](std::size_t k) -> const VehicleModel& {
     return of(k).plant_model_;
   });
+  out.law_shares_coupling_ = true;
+  for (std::size_t k = 0; k < simd::kLaneCount<T>; ++k) {
+    const ClosedLoopOf<double>& one = of(k);
+    out.law_shares_coupling_ = out.law_shares_coupling_ &&
+                               std::bit_cast<std::array<std::uint64_t, 3>>(one.plant_model_.coupling) ==
+                                   std::bit_cast<std::array<std::uint64_t, 3>>(
+                                       one.controller_.model().coupling);
+  }
   out.control_model_ = VehicleModelOf<T>::gather([&](std::size_t k) -> const VehicleModel& {
     return of(k).control_model_;
   });

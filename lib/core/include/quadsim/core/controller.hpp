@@ -32,7 +32,6 @@ enum class ControlFailure { none, singular_attitude, zero_thrust };
 /// The lanes of a batch whose evaluation failed, and why (SPEC §5.3), bit k
 /// lane k's (simd::LaneBits: on AVX-512F the comparisons' own mask registers); a
 /// lane with a singular attitude is not also counted for its thrust.
-template <class T>
 struct LaneFailures {
   simd::LaneBits singular_attitude = 0;
   simd::LaneBits zero_thrust = 0;
@@ -45,7 +44,7 @@ struct LaneFailures {
 };
 /// What an evaluation returns: the failure of a single run, the failed lanes of a batch.
 template <class T>
-using FailureOf = std::conditional_t<simd::kScalar<T>, ControlFailure, LaneFailures<T>>;
+using FailureOf = std::conditional_t<simd::kScalar<T>, ControlFailure, LaneFailures>;
 
 inline constexpr double kMinCosPhiCosTheta = 1e-6;
 inline constexpr double kMinThrust = 1e-9;  // [N]
@@ -140,16 +139,15 @@ class SlidingModeControllerOf {
     }
     out.inverse_boundary_layer_ = lanes([](const auto& one) { return one.inverse_boundary_layer_; });
     out.compensation_weight_ = lanes([](const auto& one) { return one.compensation_weight_; });
-    out.compensates_everywhere_ = true;
-    for (std::size_t k = 0; k < simd::kLaneCount<T>; ++k) {
-      out.compensates_everywhere_ = out.compensates_everywhere_ && of(k).compensates_everywhere_;
-    }
+    out.compensates_everywhere_ = simd::all(out.compensation_weight_ == 1.0);
     return out;
   }
 
   [[nodiscard]] Switching switching() const { return config_.switching; }
   /// Whether every lane feeds d_hat back (w = 1, SPEC §5.1).
   [[nodiscard]] bool compensates_everywhere() const { return compensates_everywhere_; }
+  /// The controller's own model of the vehicle (SPEC §13.4).
+  [[nodiscard]] const VehicleModelOf<T>& model() const { return model_; }
 
   /// Inputs from measured q, fed-back velocity v_bar, disturbance estimate d_hat
   /// and the references; `cos_phi_cos_theta` of the measured attitude. Writes the
@@ -269,7 +267,8 @@ class SlidingModeControllerOf {
       if (!(std::abs(u[kU1]) >= kMinThrust)) return ControlFailure::zero_thrust;
     } else {
       failure.zero_thrust = static_cast<simd::LaneBits>(
-          simd::lanes_below(simd::abs_of(u[kU1]), kMinThrust) & ~failure.singular_attitude);
+          simd::lanes_not_at_least(simd::abs_of(u[kU1]), kMinThrust) &
+          ~failure.singular_attitude);
     }
     const T mass_per_thrust = kSignalTilt ? model_.mass / u[kU1]
                                           : cos_phi_cos_theta * inverse_vertical_acceleration;

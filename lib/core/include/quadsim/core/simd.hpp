@@ -179,7 +179,7 @@ using LaneBits = std::uint8_t;
 /// on AVX-512F one comparison into a mask register, which a vector of the
 /// comparison's lanes would be made from and tested again.
 template <bool kOrEqual, class V>
-[[gnu::always_inline]] inline LaneBits lanes_not_beyond(V x, double bound) {
+[[gnu::always_inline]] inline LaneBits lanes_failing_bound(V x, double bound) {
   constexpr std::size_t n = kLaneCount<V>;
   static_assert(n >= 2 && n <= 8);
 #if defined(__AVX512F__)
@@ -204,12 +204,12 @@ template <bool kOrEqual, class V>
 /// The lanes where !(x > bound), NaN included.
 template <class V>
 [[gnu::always_inline]] inline LaneBits lanes_not_above(V x, double bound) {
-  return lanes_not_beyond<false>(x, bound);
+  return lanes_failing_bound<false>(x, bound);
 }
 /// The lanes where !(x >= bound), NaN included.
 template <class V>
-[[gnu::always_inline]] inline LaneBits lanes_below(V x, double bound) {
-  return lanes_not_beyond<true>(x, bound);
+[[gnu::always_inline]] inline LaneBits lanes_not_at_least(V x, double bound) {
+  return lanes_failing_bound<true>(x, bound);
 }
 
 /// fallback(k) for every lane k where !(x[k] <= bound) (NaN included): the
