@@ -272,7 +272,7 @@ FailureOf<T> ClosedLoopOf<T>::derivative(const ExoIn& exo, const Sensor& sensor,
   // feedback and compensation) has one of its own besides (FixedLaw).
   if constexpr (!simd::kScalar<T> && Layout::paper_pieces) {
     if (controller_.switching() == Switching::sign) {
-      if (feedback_observer_ && controller_.compensates_everywhere() && law_shares_coupling_) {
+      if (papers_method_) {
         return derivative_as<Layout, FixedLaw<Switching::sign, /*kPapersMethod=*/true>>(
             exo, sensor, x, dx, outputs, yaw);
       }

@@ -216,7 +216,7 @@ class ClosedLoopOf {
   /// d_hat (the paper's method, case 3), so that v_bar is v_hat, w d_hat is
   /// d_hat, and the observer's model takes the law's coupling terms of v_hat:
   /// the same products of the same values where the controller's model
-  /// coefficients are the observer model's (law_shares_coupling_).
+  /// coefficients are the observer model's (papers_method_).
   struct SwitchingAtRunTime {
     static constexpr bool papers_method = false;
   };
@@ -323,9 +323,10 @@ class ClosedLoopOf {
   T max_tilt_;  // attitude mode (SPEC §5.4)
   RotorSetOf<T> rotors_;
   bool feedback_observer_;
-  // A batch: every lane's controller model has the observer model's coupling
-  // coefficients bit for bit (the paper's pieces: both are the vehicle's).
-  bool law_shares_coupling_ = false;
+  // A batch whose every lane feeds back v_hat, compensates (w = 1) and has the
+  // observer model's coupling coefficients bit for bit in its controller model
+  // (the paper's pieces: both are the vehicle's): FixedLaw's kPapersMethod.
+  bool papers_method_ = false;
   bool eso_;
   bool rotors_on_;
   long long sample_steps_;
@@ -350,13 +351,14 @@ ClosedLoopOf<T> ClosedLoopOf<T>::gather(Of&& of) {
   out.plant_model_ = VehicleModelOf<T>::gather([&](std::size_t k) -> const VehicleModel& {
     return of(k).plant_model_;
   });
-  out.law_shares_coupling_ = true;
+  const auto bits = [](const std::array<double, 3>& coupling) {
+    return std::bit_cast<std::array<std::uint64_t, 3>>(coupling);
+  };
+  out.papers_method_ = out.feedback_observer_ && out.controller_.compensates_everywhere();
   for (std::size_t k = 0; k < simd::kLaneCount<T>; ++k) {
     const ClosedLoopOf<double>& one = of(k);
-    out.law_shares_coupling_ = out.law_shares_coupling_ &&
-                               std::bit_cast<std::array<std::uint64_t, 3>>(one.plant_model_.coupling) ==
-                                   std::bit_cast<std::array<std::uint64_t, 3>>(
-                                       one.controller_.model().coupling);
+    out.papers_method_ = out.papers_method_ && bits(one.plant_model_.coupling) ==
+                                                   bits(one.controller_.model().coupling);
   }
   out.control_model_ = VehicleModelOf<T>::gather([&](std::size_t k) -> const VehicleModel& {
     return of(k).control_model_;
