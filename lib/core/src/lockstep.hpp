@@ -268,18 +268,18 @@ void run_lanes(const Scenario* scenarios, std::size_t count, const RunOptions& o
     if constexpr (simd::kScalar<T>) {
       signals[0]->advance();
     } else {
+      // Either kind of the batch's sines: at t_{k+1} directly every kResyncSteps.
+      const auto turn = [&](auto& sines) {
+        if (next % ExogenousSource::kResyncSteps == 0) {
+          sines.resync(static_cast<double>(next) * dt);
+        } else {
+          sines.advance();
+        }
+      };
       if (packed_sines) {
-        if (next % ExogenousSource::kResyncSteps == 0) {
-          packed_sines->resync(static_cast<double>(next) * dt);
-        } else {
-          packed_sines->advance();
-        }
+        turn(*packed_sines);
       } else if (batch_sines) {
-        if (next % ExogenousSource::kResyncSteps == 0) {
-          batch_sines->resync(static_cast<double>(next) * dt);
-        } else {
-          batch_sines->advance();
-        }
+        turn(*batch_sines);
       } else {
         for (std::size_t k = 0; k < count; ++k) signals[k]->advance_sines();
       }

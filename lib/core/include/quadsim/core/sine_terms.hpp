@@ -147,24 +147,14 @@ class SineTermsOf {
 
   /// The phasors directly at t.
   void resync(double t) {
-    for (std::vector<Term>* terms : {&references_, &disturbances_}) {
-      for (Term& term : *terms) {
-        const auto turned = sin_cos(term.omega * t + term.phase);
-        term.sin = turned.sin;
-        term.cos = turned.cos;
-      }
-    }
+    resync_terms(references_, t);
+    resync_terms(disturbances_, t);
   }
   /// The phasors from t_k to t_{k+1}:
   /// sin(a + h) = sin a cos h + cos a sin h; cos(a + h) = cos a cos h - sin a sin h.
   void advance() {
-    for (std::vector<Term>* terms : {&references_, &disturbances_}) {
-      for (Term& term : *terms) {
-        const Phasor turned = advanced(term);
-        term.sin = turned.sin;
-        term.cos = turned.cos;
-      }
-    }
+    advance_terms(references_);
+    advance_terms(disturbances_);
   }
 
   /// at(true, t_mid, mid), advance() and at(false, t_next, next) in one pass over
@@ -231,6 +221,21 @@ class SineTermsOf {
   struct Phasor {
     T sin, cos;
   };
+  /// resync() and advance() of `terms` (PackedSinesOf's packs too).
+  static void resync_terms(std::vector<Term>& terms, double t) {
+    for (Term& term : terms) {
+      const auto turned = sin_cos(term.omega * t + term.phase);
+      term.sin = turned.sin;
+      term.cos = turned.cos;
+    }
+  }
+  static void advance_terms(std::vector<Term>& terms) {
+    for (Term& term : terms) {
+      const Phasor turned = advanced(term);
+      term.sin = turned.sin;
+      term.cos = turned.cos;
+    }
+  }
   /// The term's phasor turned by w dt.
   [[gnu::always_inline]] static Phasor advanced(const Term& term) {
     return {term.sin * term.cos_full + term.cos * term.sin_full,
@@ -376,23 +381,13 @@ class PackedSinesOf {
 
   /// The phasors directly at t, as SineTermsOf::resync.
   void resync(double t) {
-    for (std::vector<Pack>* packs : {&references_, &disturbances_}) {
-      for (Pack& pack : *packs) {
-        const SinCosOf<V> turned = sin_cos(pack.omega * t + pack.phase);
-        pack.sin = turned.sin;
-        pack.cos = turned.cos;
-      }
-    }
+    Terms::resync_terms(references_, t);
+    Terms::resync_terms(disturbances_, t);
   }
   /// The phasors from t_k to t_{k+1}, as SineTermsOf::advance.
   void advance() {
-    for (std::vector<Pack>* packs : {&references_, &disturbances_}) {
-      for (Pack& pack : *packs) {
-        const Phasor turned = Terms::advanced(pack);
-        pack.sin = turned.sin;
-        pack.cos = turned.cos;
-      }
-    }
+    Terms::advance_terms(references_);
+    Terms::advance_terms(disturbances_);
   }
   /// The signals at t_k (the phasors' time t), or at its midpoint t, as SineTermsOf::at.
   void at(bool midpoint, double t, Signals& out) const {
