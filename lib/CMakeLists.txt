@@ -54,8 +54,12 @@ if(quadsim_wide_lane_kernels)
   # refuses AVX-512F without FMA is for its own packets, which they do not build.
   set_source_files_properties(core/src/batch_lanes_4.cpp PROPERTIES COMPILE_OPTIONS -mavx2
     COMPILE_DEFINITIONS EIGEN_DONT_VECTORIZE)
-  set_source_files_properties(core/src/batch_lanes_8.cpp PROPERTIES COMPILE_OPTIONS -mavx512f
-    COMPILE_DEFINITIONS EIGEN_DONT_VECTORIZE)
+  # Scheduled for Zen 3's pipelines (-mtune changes no operation, only their
+  # order and registers): GCC 12's generic tuning spilled more of the stage's
+  # 30 state blocks, and the case-3 grid ran 3.5 % slower (docs/performance.md,
+  # "Batches").
+  set_source_files_properties(core/src/batch_lanes_8.cpp PROPERTIES
+    COMPILE_OPTIONS "-mavx512f;-mtune=znver3" COMPILE_DEFINITIONS EIGEN_DONT_VECTORIZE)
   target_compile_definitions(quadsim_core PRIVATE QUADSIM_LANE_KERNELS_X86)
 endif()
 # SLEEF's deterministic elementary functions (elementary.hpp); Debian ships it
