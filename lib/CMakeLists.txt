@@ -122,6 +122,7 @@ quadsim_library(sweep
   sweep/src/summary.cpp
   sweep/src/statistics.cpp
   sweep/src/manifest.cpp
+  sweep/src/manifest_header.cpp
   sweep/src/runner.cpp
   sweep/src/collect.cpp
 )

@@ -27,6 +27,7 @@
 #include "quadsim/io/scenario_yaml.hpp"
 #include "quadsim/sweep/collect.hpp"
 #include "quadsim/sweep/manifest.hpp"
+#include "quadsim/sweep/manifest_header.hpp"
 #include "quadsim/sweep/plan.hpp"
 #include "quadsim/sweep/runner.hpp"
 #include "quadsim/sweep/statistics.hpp"
@@ -1029,6 +1030,41 @@ TEST(ReadManifest, ReadsTheKeysBeforeTheRunsWithoutTheRuns) {
     EXPECT_EQ(std::string(error.what()), path.string() + ": not a quadsim sweep manifest");
   }
   fs::remove(path);
+}
+
+// The header the sweep and tuning manifests share: written, read back, and
+// refused for another format or a newer version, in the kind's words.
+TEST(ManifestHeader, ReadsWhatItWritesAndRefusesOtherFormatsAndNewerVersions) {
+  const ManifestKind kind{"quadsim-test-manifest", 3, "test"};
+  const auto header_of = [&](const ManifestKind& written) {
+    YAML::Emitter out;
+    out << YAML::BeginMap;
+    emit_manifest_header(out, written, "9.8.7");
+    out << YAML::EndMap;
+    return YAML::Load(out.c_str());
+  };
+  const YAML::Node root = header_of(kind);
+  EXPECT_EQ(root["format"].as<std::string>(), "quadsim-test-manifest");
+  EXPECT_EQ(root["format_version"].as<int>(), 3);
+  EXPECT_EQ(read_manifest_header(root, "m.yaml", kind), "9.8.7");
+  // An older version is read.
+  EXPECT_EQ(read_manifest_header(header_of({kind.format, 2, kind.name}), "m.yaml", kind), "9.8.7");
+  const auto refusal = [&](const YAML::Node& node) -> std::string {
+    try {
+      static_cast<void>(read_manifest_header(node, "m.yaml", kind));
+    } catch (const io::ResultFileError& error) {
+      return error.what();
+    }
+    return "read";
+  };
+  EXPECT_EQ(refusal(header_of({"quadsim-other-manifest", 3, "other"})),
+            "m.yaml: not a quadsim test manifest");
+  EXPECT_EQ(refusal(YAML::Load("[1, 2]")), "m.yaml: not a quadsim test manifest");
+  EXPECT_EQ(refusal(header_of({kind.format, 4, kind.name})),
+            "m.yaml: written by a newer quadsim (format_version 4)");
+  EXPECT_THROW(static_cast<void>(read_manifest_header(YAML::Load("format: quadsim-test-manifest"),
+                                                      "m.yaml", kind)),
+               YAML::Exception);
 }
 
 }  // namespace

@@ -13,11 +13,12 @@
 
 #include "quadsim/io/result_file.hpp"
 #include "quadsim/io/scenario_yaml.hpp"
+#include "quadsim/sweep/manifest_header.hpp"
 
 namespace quadsim::sweep {
 namespace {
 
-constexpr const char* kManifestFormat = "quadsim-sweep-manifest";
+constexpr ManifestKind kSweepManifest{"quadsim-sweep-manifest", kManifestFormatVersion, "sweep"};
 
 /// A value's YAML text as a node of the manifest (a number stays a number).
 void emit_value(YAML::Emitter& out, const std::string& text) {
@@ -76,9 +77,7 @@ std::string string_pair(const std::string& key, const std::string& value) {
 std::string manifest_yaml(const Manifest& manifest) {
   YAML::Emitter out;
   out << YAML::BeginMap;
-  out << YAML::Key << "format" << YAML::Value << kManifestFormat;
-  out << YAML::Key << "format_version" << YAML::Value << kManifestFormatVersion;
-  out << YAML::Key << "quadsim_version" << YAML::Value << manifest.quadsim_version;
+  emit_manifest_header(out, kSweepManifest, manifest.quadsim_version);
   out << YAML::Key << "sweep_file" << YAML::Value << manifest.sweep_file;
   out << YAML::Key << "sweep_file_hash" << YAML::Value << manifest.sweep_file_hash;
   out << YAML::Key << "base" << YAML::Value << manifest.base;
@@ -127,15 +126,8 @@ namespace {
 /// newer version, YAML::Exception where a key is missing or of the wrong type,
 /// io::ScenarioError for a bad shard.
 Manifest manifest_of(const YAML::Node& root, const std::string& name) {
-  if (!root.IsMap() || !root["format"] || root["format"].as<std::string>() != kManifestFormat) {
-    throw io::ResultFileError(fmt::format("{}: not a quadsim sweep manifest", name));
-  }
-  if (root["format_version"].as<int>() > kManifestFormatVersion) {
-    throw io::ResultFileError(fmt::format("{}: written by a newer quadsim (format_version {})",
-                                          name, root["format_version"].as<int>()));
-  }
   Manifest manifest;
-  manifest.quadsim_version = root["quadsim_version"].as<std::string>();
+  manifest.quadsim_version = read_manifest_header(root, name, kSweepManifest);
   manifest.sweep_file = root["sweep_file"].as<std::string>();
   manifest.sweep_file_hash = root["sweep_file_hash"].as<std::string>();
   manifest.base = root["base"].as<std::string>();

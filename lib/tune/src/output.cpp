@@ -10,13 +10,13 @@
 
 #include "quadsim/io/metrics_format.hpp"
 #include "quadsim/io/result_file.hpp"
+#include "quadsim/sweep/manifest_header.hpp"
 #include "quadsim/sweep/summary.hpp"
 
 namespace quadsim::tune::detail {
 namespace {
 
-constexpr std::string_view kManifestFormat = "quadsim-tune-manifest";
-constexpr int kManifestFormatVersion = 1;
+constexpr sweep::ManifestKind kTuneManifest{"quadsim-tune-manifest", 1, "tune"};
 
 std::vector<std::string> split(std::string_view text, char separator) {
   std::vector<std::string> parts;
@@ -172,9 +172,7 @@ std::string pareto_csv(const TuneSpec& spec, const std::vector<Evaluation>& eval
 std::string manifest_yaml(const TuneManifest& manifest) {
   YAML::Emitter out;
   out << YAML::BeginMap;
-  out << YAML::Key << "format" << YAML::Value << std::string(kManifestFormat);
-  out << YAML::Key << "format_version" << YAML::Value << kManifestFormatVersion;
-  out << YAML::Key << "quadsim_version" << YAML::Value << manifest.quadsim_version;
+  sweep::emit_manifest_header(out, kTuneManifest, manifest.quadsim_version);
   out << YAML::Key << "tune_file" << YAML::Value << manifest.tune_file;
   out << YAML::Key << "tune_hash" << YAML::Value << manifest.tune_hash;
   out << YAML::Key << "base_hash" << YAML::Value << manifest.base_hash;
@@ -195,15 +193,8 @@ TuneManifest read_manifest(const std::filesystem::path& path) {
   const std::string name = path.string();
   try {
     const YAML::Node root = YAML::LoadFile(name);
-    if (!root.IsMap() || !root["format"] || root["format"].as<std::string>() != kManifestFormat) {
-      throw io::ResultFileError(fmt::format("{}: not a quadsim tune manifest", name));
-    }
-    if (root["format_version"].as<int>() > kManifestFormatVersion) {
-      throw io::ResultFileError(fmt::format("{}: written by a newer quadsim (format_version {})",
-                                            name, root["format_version"].as<int>()));
-    }
     TuneManifest manifest;
-    manifest.quadsim_version = root["quadsim_version"].as<std::string>();
+    manifest.quadsim_version = sweep::read_manifest_header(root, name, kTuneManifest);
     manifest.tune_file = root["tune_file"].as<std::string>();
     manifest.tune_hash = root["tune_hash"].as<std::string>();
     manifest.base_hash = root["base_hash"].as<std::string>();
