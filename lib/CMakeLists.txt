@@ -55,9 +55,9 @@ if(quadsim_wide_lane_kernels)
   set_source_files_properties(core/src/batch_lanes_4.cpp PROPERTIES COMPILE_OPTIONS -mavx2
     COMPILE_DEFINITIONS EIGEN_DONT_VECTORIZE)
   # Scheduled for Zen 3's pipelines (-mtune changes no operation, only their
-  # order and registers): GCC 12's generic tuning spilled more of the stage's
-  # 30 state blocks, and the case-3 grid ran 3.5 % slower (docs/performance.md,
-  # "Batches").
+  # order and registers): with GCC 12's generic tuning the stage kept fewer of
+  # its values in registers, and the case-3 grid ran 2.5 to 3.5 % slower
+  # (docs/performance.md, "Batches").
   set_source_files_properties(core/src/batch_lanes_8.cpp PROPERTIES
     COMPILE_OPTIONS "-mavx512f;-mtune=znver3" COMPILE_DEFINITIONS EIGEN_DONT_VECTORIZE)
   target_compile_definitions(quadsim_core PRIVATE QUADSIM_LANE_KERNELS_X86)
