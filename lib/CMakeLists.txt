@@ -56,7 +56,7 @@ if(quadsim_wide_lane_kernels)
     COMPILE_DEFINITIONS EIGEN_DONT_VECTORIZE)
   # Scheduled for Zen 3's pipelines (-mtune changes no operation, only their
   # order and registers): with GCC 12's generic tuning the stage kept fewer of
-  # its values in registers, and the case-3 grid ran 2.5 to 3.5 % slower
+  # its values in registers, and the case-3 grid ran 1 to 3.5 % slower
   # (docs/performance.md, "Batches").
   set_source_files_properties(core/src/batch_lanes_8.cpp PROPERTIES
     COMPILE_OPTIONS "-mavx512f;-mtune=znver3" COMPILE_DEFINITIONS EIGEN_DONT_VECTORIZE)
