@@ -271,15 +271,10 @@ class LocationIndex {
  public:
   explicit LocationIndex(bool kept) : kept_(kept) {}
 
-  /// Keeps locate()'s location under `canonical_path`.
-  template <class Locate>
-  void record(const std::string& canonical_path, Locate&& locate) {
-    if (kept_) locations_[canonical_path] = locate();
-  }
-
-  /// As record(), the path too made only when the index is kept.
+  /// Keeps locate()'s location under canonical_path(): both are made only
+  /// when the index is kept.
   template <class CanonicalPath, class Locate>
-  void record_at(CanonicalPath&& canonical_path, Locate&& locate) {
+  void record(CanonicalPath&& canonical_path, Locate&& locate) {
     if (kept_) locations_[canonical_path()] = locate();
   }
 
@@ -425,7 +420,7 @@ class Reader {
             values[i] = read<double>(given->value, ChildPath{path, channel, channel});
           } else if (fallback) {
             values[i] = fallback_value;
-            locations_.record(path.child(channel).canonical,
+            locations_.record([&] { return path.child(channel).canonical; },
                               [&] { return locate(path.child("default"), fallback->value); });
           }
         }
@@ -607,7 +602,7 @@ class Reader {
     } else {
       const KeyPath hz_path = path.child(frequency_key);
       omega = 2.0 * std::numbers::pi * read<double>(in_hz->value, hz_path);
-      locations_.record(path.child(omega_key).canonical,
+      locations_.record([&] { return path.child(omega_key).canonical; },
                         [&] { return locate(hz_path, in_hz->value); });
     }
   }
@@ -645,7 +640,7 @@ class Reader {
 
   /// Records that `path` was read from `node` (LocationIndex: when the index is kept).
   void record(const KeyPath& path, const YAML::Node& node) {
-    locations_.record(path.canonical, [&] { return locate(path, node); });
+    locations_.record([&] { return path.canonical; }, [&] { return locate(path, node); });
   }
 
   [[nodiscard]] std::string locate(const KeyPath& path, const YAML::Node& node) const {
@@ -724,8 +719,8 @@ class Reader {
 
   template <class Value, class Path>
   Value read(const YAML::Node& node, const Path& where) {
-    locations_.record_at([&] { return full(where).canonical; },
-                         [&] { return locate(full(where), node); });
+    locations_.record([&] { return full(where).canonical; },
+                      [&] { return locate(full(where), node); });
     if constexpr (std::is_same_v<Value, std::string>) {
       if (node.IsNull()) return {};
       if (!node.IsScalar()) fail_wrong_type(full(where), node, "a string");
