@@ -501,8 +501,8 @@ TEST_P(Lanes, BeyondConfigsEqualTheirSingleRuns) {
 TEST_P(Lanes, LanesThatShareTheirSinesEqualTheirSingleRuns) {
   // GIVEN the four cases and every configs/beyond/ file, each lane with its own
   // numbers and seed but the same signals (a grid over gains: the batch packs
-  // the sines, and the stages of the paper's loop read them once for all lanes),
-  // under RK4 and Euler
+  // the sines, and RK4's stages read them once for all lanes, attitude mode's
+  // too), under RK4 and Euler
   std::vector<fs::path> files;
   for (int n = 1; n <= 4; ++n) {
     files.push_back(fs::path(QUADSIM_SOURCE_DIR) / "configs" / fmt::format("case{}.yaml", n));

@@ -210,9 +210,8 @@ void run_lanes(const Scenario* scenarios, std::size_t count, const RunOptions& o
   }
   // RK4's stages take the packed signals themselves when nothing else adds to
   // them and a stage's law is not held (sampled): no lane's copy to store.
-  // Attitude mode's law reads its signals as lanes (psi_d's cos and sin).
-  const bool stages_take_packed = !Layout::has_command_filter && packed_sines &&
-                                  batch_spectra->empty() && !steps_or_gusts && !sampled && rk4;
+  const bool stages_take_packed =
+      packed_sines && batch_spectra->empty() && !steps_or_gusts && !sampled && rk4;
   // Lane k of `out` from `one`, lane k's signals.
   const auto set_lane = [](Exo& out, std::size_t k, const Exogenous& one) {
     for (std::size_t i = 0; i < kChannels; ++i) {
@@ -343,8 +342,8 @@ void run_lanes(const Scenario* scenarios, std::size_t count, const RunOptions& o
   YawRotationOf<T> yaw_a, yaw_b, yaw_mid;
   YawRotationOf<T>* yaw_start = &yaw_a;
   YawRotationOf<T>* yaw_end = &yaw_b;
-  const auto take_yaw = [](const Exo& exo, YawRotationOf<T>* yaw) {
-    if constexpr (kYaw) *yaw = yaw_rotation(exo.reference[2]);
+  const auto take_yaw = [](T psi_d, YawRotationOf<T>* yaw) {
+    if constexpr (kYaw) *yaw = yaw_rotation(psi_d);
   };
   PlantViewOf<T> view{};  // applied inputs, rotor speeds and delta at t_k, with mismatch or rotors
   long long last_recorded = -1;
@@ -356,7 +355,7 @@ void run_lanes(const Scenario* scenarios, std::size_t count, const RunOptions& o
   for (std::size_t k = 0; k < count; ++k) running[k] = true;
 
   signals_at(false, 0.0, *exo_start);
-  if (!sampled) take_yaw(*exo_start, yaw_start);
+  if (!sampled) take_yaw(exo_start->reference[2], yaw_start);
   draw();  // n_0, which y_0 and q_hat(0) use (SPEC §12.3)
   // x_k and x_{k-1} (the last good sample's state when the law fails at t_k); the
   // step writes x_{k+1} over x_{k-1}, and the two swap: no state is copied.
@@ -460,7 +459,7 @@ void run_lanes(const Scenario* scenarios, std::size_t count, const RunOptions& o
         if (k > 0) draw();  // one draw per sample
         previous_held = held;
         held_at_last_good = &previous_held;
-        take_yaw(*exo_start, yaw_start);
+        take_yaw(exo_start->reference[2], yaw_start);
         if constexpr (kYaw) {
           failure = loop.template sample<Layout>(*exo_start, sensor, x, held, yaw_start);
         } else {
@@ -538,12 +537,16 @@ void run_lanes(const Scenario* scenarios, std::size_t count, const RunOptions& o
     const double t_next = static_cast<double>(k + 1) * dt;
     if (rk4) {
       step_signals(k + 1, t + 0.5 * dt, t_next, exo_mid, *exo_end);
-      if (!sampled) take_yaw(exo_mid, &yaw_mid);
+      if (!sampled) {  // the midpoint's psi_d: the stages' own signals
+        take_yaw(stages_take_packed ? simd::broadcast<T>(one_mid.reference[2])
+                                    : exo_mid.reference[2],
+                 &yaw_mid);
+      }
     } else {
       advance_signals(k + 1);
       signals_at(false, t_next, *exo_end);
     }
-    if (!sampled) take_yaw(*exo_end, yaw_end);
+    if (!sampled) take_yaw(exo_end->reference[2], yaw_end);
     State& x_next = *x_before;
     if (rk4 && sampled) {
       if constexpr (!Layout::paper_pieces) {
@@ -616,12 +619,8 @@ void run_lanes(const Scenario* scenarios, std::size_t count, const RunOptions& o
           return rk4_step(flat(rhs_of(mid, end)), x, k1, dt, workspace, x_next,
                           rk4_increment_summed);
         };
-        if constexpr (Layout::has_command_filter) {
-          completed = step_with(exo_mid, *exo_end);
-        } else {
-          completed = stages_take_packed ? step_with(one_mid, one_next)
-                                         : step_with(exo_mid, *exo_end);
-        }
+        completed = stages_take_packed ? step_with(one_mid, one_next)
+                                       : step_with(exo_mid, *exo_end);
       }
       if constexpr (simd::kScalar<T>) {
         if (!completed) {
