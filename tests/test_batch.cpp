@@ -1100,6 +1100,37 @@ TEST_P(Lanes, DivergingLanesOfThePapersMethodStopWhereTheirSingleRunsStop) {
   }
 }
 
+TEST_P(Lanes, DivergingLanesThatShareTheirSignalsStopWhereTheirSingleRunsStop) {
+  // GIVEN case 3's signals in every lane (a grid over gains: the batch packs the
+  // sines, and RK4's stages read them once for all lanes), completing lanes
+  // with their own numbers beside lanes that diverge at step 1 (an overflow in
+  // the law) and at step 0 (a singular start), which change gains or the
+  // initial state only
+  std::uint64_t seed = 675;
+  for (IntegratorKind integrator : {IntegratorKind::rk4, IntegratorKind::euler}) {
+    Scenario completing = config("case3");
+    completing.simulation.integrator = integrator;
+    std::vector<Scenario> diverging;
+    std::vector<std::vector<std::string>> details;
+    for (Diverging& lane : diverging_lanes(integrator, Feedback::observer)) {
+      if (lane.scenario.name != "y_gains_1e300" && lane.scenario.name != "phi_starts_at_pi_2") {
+        continue;
+      }
+      diverging.push_back(lane.scenario);
+      details.push_back(lane.detail);
+    }
+    ASSERT_EQ(diverging.size(), 2U);
+    std::vector<Scenario> good = variants(completing, diverging.size(), ++seed);
+    for (Scenario& s : good) {
+      s.reference = completing.reference;
+      s.disturbance = completing.disturbance;
+      validate(s);
+    }
+    // WHEN they run THEN every lane is its single run
+    expect_diverging_in_turn(good, diverging, path(), details);
+  }
+}
+
 TEST_P(Lanes, DivergingLanesInAttitudeModeStopWhereTheirSingleRunsStop) {
   std::uint64_t seed = 680;
   for (IntegratorKind integrator : {IntegratorKind::rk4, IntegratorKind::euler}) {
